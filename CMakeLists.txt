@@ -1,0 +1,35 @@
+# DEM for grain crushing and compaction bands. One target per folder; see docs/ and README.md.
+cmake_minimum_required(VERSION 3.25)
+project(dem_compaction VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+
+option(DEM_BUILD_TESTS "Build the Catch2 test suite" ON)
+option(DEM_BUILD_BENCH "Build dem-bench" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(SQLite3 REQUIRED)
+find_package(OpenMP REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_compile_options(-Wall -Wextra)
+add_compile_definitions(DEM_VERSION="${PROJECT_VERSION}")
+
+add_subdirectory(events)
+add_subdirectory(sim)
+add_subdirectory(replay)
+add_subdirectory(analysis)
+if(DEM_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(DEM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

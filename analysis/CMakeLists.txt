@@ -1,0 +1,1 @@
+# analysis/: see DESIGN in docs/; targets added as the folder fills.

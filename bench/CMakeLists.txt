@@ -1,0 +1,1 @@
+# bench/: see DESIGN in docs/; targets added as the folder fills.

@@ -1,0 +1,1 @@
+# replay/: see DESIGN in docs/; targets added as the folder fills.

@@ -1,0 +1,1 @@
+# sim/: see DESIGN in docs/; targets added as the folder fills.

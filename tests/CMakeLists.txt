@@ -1,0 +1,1 @@
+# tests/: see DESIGN in docs/; targets added as the folder fills.
