@@ -1,0 +1,214 @@
+// Reads a run log for replay and analysis. The file is checked before SQLite touches it (exists,
+// has the SQLite header) and opened read-only, so a bad path never creates anything; WAL mode lets
+// it read a log that is still being written or was left by a killed run.
+#include "log_reader.h"
+
+#include <sqlite3.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "log_schema.h"
+
+namespace dem::events {
+namespace {
+
+class Query {
+ public:
+  Query(sqlite3* db, const std::string& path, const char* sql) : db_(db), path_(path) {
+    if (sqlite3_prepare_v2(db, sql, -1, &s_, nullptr) != SQLITE_OK)
+      throw LogError(path + ": " + sqlite3_errmsg(db));
+  }
+  ~Query() { sqlite3_finalize(s_); }
+  Query(const Query&) = delete;
+  Query& operator=(const Query&) = delete;
+
+  Query& bind(int col, std::int64_t v) { sqlite3_bind_int64(s_, col, v); return *this; }
+  Query& bind(int col, const std::string& v) {
+    sqlite3_bind_text(s_, col, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
+    return *this;
+  }
+  // Advances to the next row; false at the end. Errors (corruption, I/O) throw.
+  bool next() {
+    int rc = sqlite3_step(s_);
+    if (rc == SQLITE_ROW) return true;
+    if (rc == SQLITE_DONE) return false;
+    throw LogError(path_ + ": " + sqlite3_errmsg(db_));
+  }
+  std::int64_t i(int col) const { return sqlite3_column_int64(s_, col); }
+  double d(int col) const { return sqlite3_column_double(s_, col); }
+  bool null(int col) const { return sqlite3_column_type(s_, col) == SQLITE_NULL; }
+  std::string t(int col) const {
+    const auto* p = reinterpret_cast<const char*>(sqlite3_column_text(s_, col));
+    return p ? std::string(p, static_cast<std::size_t>(sqlite3_column_bytes(s_, col))) : std::string();
+  }
+
+ private:
+  sqlite3* db_;
+  const std::string& path_;
+  sqlite3_stmt* s_ = nullptr;
+};
+
+bool has_sqlite_header(const std::string& path) {
+  static constexpr char kMagic[16] = {'S', 'Q', 'L', 'i', 't', 'e', ' ', 'f',
+                                      'o', 'r', 'm', 'a', 't', ' ', '3', '\0'};
+  std::ifstream in(path, std::ios::binary);
+  char head[16] = {};
+  if (!in.read(head, sizeof head)) return false;
+  return std::equal(head, head + 16, kMagic);
+}
+
+}  // namespace
+
+LogReader::LogReader(const std::string& path) : db_(nullptr), path_(path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw LogError(path + ": no such file");
+  if (std::filesystem::is_directory(path, ec) || !has_sqlite_header(path))
+    throw LogError(path + ": not an SQLite database");
+  int rc = sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READONLY, nullptr);
+  if (rc != SQLITE_OK) {
+    std::string msg = db_ ? sqlite3_errmsg(db_) : sqlite3_errstr(rc);
+    sqlite3_close_v2(db_);
+    throw LogError(path + ": cannot open: " + msg);
+  }
+  sqlite3_busy_timeout(db_, 5000);  // a writer's commit or checkpoint may hold a lock briefly
+  try {
+    bool has_run = false;
+    {
+      Query q(db_, path_, "SELECT 1 FROM sqlite_master WHERE type='table' AND name='run'");
+      has_run = q.next();
+    }
+    std::optional<std::string> version = has_run ? run_value("schema_version") : std::nullopt;
+    if (!version) throw LogError(path + ": not a dem-sim run log (no run.schema_version)");
+    if (*version != std::to_string(kSchemaVersion))
+      throw LogError(path + ": schema version " + *version + ", this build reads version " +
+                     std::to_string(kSchemaVersion));
+  } catch (...) {
+    sqlite3_close_v2(db_);
+    throw;
+  }
+}
+
+LogReader::~LogReader() { sqlite3_close_v2(db_); }
+
+std::map<std::string, std::string> LogReader::run() const {
+  std::map<std::string, std::string> out;
+  Query q(db_, path_, "SELECT key, value FROM run");
+  while (q.next()) out[q.t(0)] = q.t(1);
+  return out;
+}
+
+std::optional<std::string> LogReader::run_value(const std::string& key) const {
+  Query q(db_, path_, "SELECT value FROM run WHERE key = ?");
+  q.bind(1, key);
+  if (!q.next() || q.null(0)) return std::nullopt;
+  return q.t(0);
+}
+
+bool LogReader::incomplete() const {
+  auto s = run_value("status");
+  return !s || *s == "running";
+}
+
+std::vector<MacroRow> LogReader::macro() const {
+  std::vector<MacroRow> out;
+  Query q(db_, path_,
+          "SELECT step, time, strain, stress_zz, stress_xx, stress_yy, porosity, particles, contacts,"
+          " bonds, kinetic_energy, stress_zz_bottom, coordination, height, dt FROM macro ORDER BY step");
+  while (q.next()) {
+    MacroRow m;
+    m.step = q.i(0);
+    m.time = q.d(1);
+    m.strain = q.d(2);
+    m.stress_zz = q.d(3);
+    m.stress_xx = q.d(4);
+    m.stress_yy = q.d(5);
+    m.porosity = q.d(6);
+    m.particles = q.i(7);
+    m.contacts = q.i(8);
+    m.bonds = q.i(9);
+    m.kinetic_energy = q.d(10);
+    m.stress_zz_bottom = q.d(11);
+    m.coordination = q.d(12);
+    m.height = q.d(13);
+    m.dt = q.d(14);
+    out.push_back(m);
+  }
+  return out;
+}
+
+std::vector<Event> LogReader::events(std::optional<std::int64_t> up_to_step) const {
+  std::vector<Event> out;
+  Query q(db_, path_,
+          "SELECT step, time, strain, kind, particle, other, x, y, z, radius, value, force, mass,"
+          " mode, id FROM events WHERE ?1 IS NULL OR step <= ?1 ORDER BY id");
+  if (up_to_step) q.bind(1, *up_to_step);
+  while (q.next()) {
+    Event e;
+    e.step = q.i(0);
+    e.time = q.d(1);
+    e.strain = q.d(2);
+    std::string kind = q.t(3);
+    auto k = kind_from_name(kind);
+    if (!k)
+      throw LogError(path_ + ": unknown event kind '" + kind + "' in events id " +
+                     std::to_string(q.i(14)));
+    e.kind = *k;
+    e.particle = q.null(4) ? -1 : q.i(4);
+    e.other = q.null(5) ? -1 : q.i(5);
+    e.x = q.d(6);
+    e.y = q.d(7);
+    e.z = q.d(8);
+    e.radius = q.d(9);
+    e.value = q.d(10);
+    e.force = q.d(11);
+    e.mass = q.d(12);
+    e.mode = q.t(13);
+    out.push_back(std::move(e));
+  }
+  return out;
+}
+
+std::vector<SnapshotInfo> LogReader::snapshots() const {
+  std::vector<SnapshotInfo> out;
+  Query q(db_, path_, "SELECT step, time, strain, height, particles FROM snapshots ORDER BY step");
+  while (q.next()) out.push_back(SnapshotInfo{q.i(0), q.d(1), q.d(2), q.d(3), q.i(4)});
+  return out;
+}
+
+std::vector<SnapshotParticle> LogReader::snapshot_particles(std::int64_t step) const {
+  std::vector<SnapshotParticle> out;
+  Query q(db_, path_,
+          "SELECT id, x, y, z, radius, status, fmax FROM snapshot_particles WHERE step = ? ORDER BY id");
+  q.bind(1, step);
+  while (q.next()) {
+    SnapshotParticle p;
+    p.id = q.i(0);
+    p.x = q.d(1);
+    p.y = q.d(2);
+    p.z = q.d(3);
+    p.radius = q.d(4);
+    p.status = static_cast<ParticleStatus>(q.i(5));
+    p.fmax = q.d(6);
+    out.push_back(p);
+  }
+  return out;
+}
+
+std::vector<SnapshotContact> LogReader::snapshot_contacts(std::int64_t step) const {
+  std::vector<SnapshotContact> out;
+  Query q(db_, path_, "SELECT a, b, fn FROM snapshot_contacts WHERE step = ? ORDER BY a, b");
+  q.bind(1, step);
+  while (q.next()) out.push_back(SnapshotContact{q.i(0), q.i(1), q.d(2)});
+  return out;
+}
+
+std::vector<SnapshotBond> LogReader::snapshot_bonds(std::int64_t step) const {
+  std::vector<SnapshotBond> out;
+  Query q(db_, path_, "SELECT a, b FROM snapshot_bonds WHERE step = ? ORDER BY a, b");
+  q.bind(1, step);
+  while (q.next()) out.push_back(SnapshotBond{q.i(0), q.i(1)});
+  return out;
+}
+
+}  // namespace dem::events

@@ -1,0 +1,198 @@
+// The batched SQLite writer of the run log. Rows wait in memory until commit(), which writes
+// them in one transaction through prepared statements; WAL mode keeps readers (replay, analysis,
+// a researcher's sqlite3 shell) working while a run is still writing, and leaves every committed
+// row intact if the run is killed.
+#include "log_writer.h"
+
+#include <sqlite3.h>
+
+#include <filesystem>
+#include <map>
+#include <system_error>
+
+#include "log_schema.h"
+
+namespace dem::events {
+namespace {
+
+// Removes the database and its WAL side files; used when creation fails half-way.
+void remove_db_files(const std::string& path) {
+  std::error_code ec;
+  for (const char* suffix : {"", "-wal", "-shm", "-journal"})
+    std::filesystem::remove(path + suffix, ec);
+}
+
+std::string sqlite_message(sqlite3* db, int rc) {
+  if (db) return sqlite3_errmsg(db);
+  return sqlite3_errstr(rc);
+}
+
+void exec_or_throw(sqlite3* db, const std::string& path, const char* sql) {
+  char* err = nullptr;
+  int rc = sqlite3_exec(db, sql, nullptr, nullptr, &err);
+  if (rc != SQLITE_OK) {
+    std::string msg = err ? err : sqlite3_errstr(rc);
+    sqlite3_free(err);
+    throw LogError(path + ": " + msg);
+  }
+}
+
+// A prepared statement that finalizes itself.
+class Stmt {
+ public:
+  Stmt(sqlite3* db, const std::string& path, const char* sql) : db_(db), path_(&path) {
+    if (sqlite3_prepare_v2(db, sql, -1, &s_, nullptr) != SQLITE_OK)
+      throw LogError(path + ": " + sqlite3_errmsg(db));
+  }
+  ~Stmt() { sqlite3_finalize(s_); }
+  Stmt(const Stmt&) = delete;
+  Stmt& operator=(const Stmt&) = delete;
+
+  Stmt& i(int col, std::int64_t v) { sqlite3_bind_int64(s_, col, v); return *this; }
+  Stmt& d(int col, double v) { sqlite3_bind_double(s_, col, v); return *this; }
+  Stmt& t(int col, const std::string& v) {
+    if (v.empty()) sqlite3_bind_null(s_, col);  // empty text is stored as NULL, read back as ""
+    else sqlite3_bind_text(s_, col, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
+    return *this;
+  }
+  Stmt& text(int col, const std::string& v) {  // always text, even when empty
+    sqlite3_bind_text(s_, col, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
+    return *this;
+  }
+  void run() {
+    int rc = sqlite3_step(s_);
+    sqlite3_reset(s_);
+    sqlite3_clear_bindings(s_);
+    if (rc != SQLITE_DONE) throw LogError(*path_ + ": " + sqlite_message(db_, rc));
+  }
+
+ private:
+  sqlite3* db_;
+  const std::string* path_;
+  sqlite3_stmt* s_ = nullptr;
+};
+
+struct Snapshot {
+  SnapshotInfo info;
+  std::vector<SnapshotParticle> particles;
+  std::vector<SnapshotContact> contacts;
+  std::vector<SnapshotBond> bonds;
+};
+
+}  // namespace
+
+struct LogWriter::Buffer {
+  std::map<std::string, std::string> run;  // later set_run for a key replaces the earlier one
+  std::vector<Event> events;
+  std::vector<MacroRow> macro;
+  std::vector<Snapshot> snapshots;
+  bool empty() const { return run.empty() && events.empty() && macro.empty() && snapshots.empty(); }
+};
+
+std::unique_ptr<LogWriter> LogWriter::create(const std::string& path, bool overwrite) {
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec)) {
+    if (!overwrite) throw LogError(path + " already exists; pass --force to overwrite");
+    if (std::filesystem::is_directory(path, ec)) throw LogError(path + " is a directory");
+    remove_db_files(path);
+    if (std::filesystem::exists(path, ec)) throw LogError(path + ": cannot remove the existing file");
+  }
+  sqlite3* db = nullptr;
+  int rc = sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr);
+  if (rc != SQLITE_OK) {
+    std::string msg = sqlite_message(db, rc);
+    sqlite3_close_v2(db);
+    remove_db_files(path);
+    throw LogError(path + ": cannot create the run log: " + msg);
+  }
+  try {
+    sqlite3_busy_timeout(db, 5000);
+    exec_or_throw(db, path, "PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;");
+    exec_or_throw(db, path, "BEGIN");
+    exec_or_throw(db, path, std::string(kSchemaDDL).c_str());
+    {
+      Stmt s(db, path, "INSERT INTO run(key, value) VALUES(?, ?)");
+      s.text(1, "schema_version").text(2, std::to_string(kSchemaVersion)).run();
+      s.text(1, "status").text(2, "running").run();
+    }
+    exec_or_throw(db, path, "COMMIT");
+  } catch (const LogError&) {
+    sqlite3_close_v2(db);
+    remove_db_files(path);
+    throw;
+  }
+  return std::unique_ptr<LogWriter>(new LogWriter(db, path));
+}
+
+LogWriter::LogWriter(sqlite3* db, std::string path)
+    : db_(db), path_(std::move(path)), buffer_(std::make_unique<Buffer>()) {}
+
+LogWriter::~LogWriter() { sqlite3_close_v2(db_); }  // never throws; unsaved rows are dropped
+
+void LogWriter::set_run(const std::string& key, const std::string& value) { buffer_->run[key] = value; }
+void LogWriter::add_event(const Event& e) { buffer_->events.push_back(e); }
+void LogWriter::add_macro(const MacroRow& m) { buffer_->macro.push_back(m); }
+void LogWriter::add_snapshot(const SnapshotInfo& info, const std::vector<SnapshotParticle>& particles,
+                             const std::vector<SnapshotContact>& contacts,
+                             const std::vector<SnapshotBond>& bonds) {
+  buffer_->snapshots.push_back(Snapshot{info, particles, contacts, bonds});
+}
+
+void LogWriter::commit() {
+  Buffer& b = *buffer_;
+  if (b.empty()) return;
+  exec_or_throw(db_, path_, "BEGIN IMMEDIATE");
+  try {
+    if (!b.run.empty()) {
+      Stmt s(db_, path_, "INSERT OR REPLACE INTO run(key, value) VALUES(?, ?)");
+      for (const auto& [k, v] : b.run) s.text(1, k).text(2, v).run();
+    }
+    if (!b.events.empty()) {
+      Stmt s(db_, path_,
+             "INSERT INTO events(step, time, strain, kind, particle, other, x, y, z, radius, value,"
+             " force, mass, mode) VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
+      for (const Event& e : b.events)
+        s.i(1, e.step).d(2, e.time).d(3, e.strain).text(4, std::string(kind_name(e.kind)))
+            .i(5, e.particle).i(6, e.other).d(7, e.x).d(8, e.y).d(9, e.z).d(10, e.radius)
+            .d(11, e.value).d(12, e.force).d(13, e.mass).t(14, e.mode).run();
+    }
+    if (!b.macro.empty()) {
+      Stmt s(db_, path_,
+             "INSERT OR REPLACE INTO macro(step, time, strain, stress_zz, stress_xx, stress_yy,"
+             " porosity, particles, contacts, bonds, kinetic_energy, stress_zz_bottom, coordination,"
+             " height, dt) VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
+      for (const MacroRow& m : b.macro)
+        s.i(1, m.step).d(2, m.time).d(3, m.strain).d(4, m.stress_zz).d(5, m.stress_xx)
+            .d(6, m.stress_yy).d(7, m.porosity).i(8, m.particles).i(9, m.contacts).i(10, m.bonds)
+            .d(11, m.kinetic_energy).d(12, m.stress_zz_bottom).d(13, m.coordination)
+            .d(14, m.height).d(15, m.dt).run();
+    }
+    if (!b.snapshots.empty()) {
+      Stmt si(db_, path_,
+              "INSERT OR REPLACE INTO snapshots(step, time, strain, height, particles)"
+              " VALUES(?,?,?,?,?)");
+      Stmt sp(db_, path_,
+              "INSERT OR REPLACE INTO snapshot_particles(step, id, x, y, z, radius, status, fmax)"
+              " VALUES(?,?,?,?,?,?,?,?)");
+      Stmt sc(db_, path_, "INSERT OR REPLACE INTO snapshot_contacts(step, a, b, fn) VALUES(?,?,?,?)");
+      Stmt sb(db_, path_, "INSERT OR REPLACE INTO snapshot_bonds(step, a, b) VALUES(?,?,?)");
+      for (const Snapshot& snap : b.snapshots) {
+        const std::int64_t step = snap.info.step;
+        si.i(1, step).d(2, snap.info.time).d(3, snap.info.strain).d(4, snap.info.height)
+            .i(5, snap.info.particles).run();
+        for (const SnapshotParticle& p : snap.particles)
+          sp.i(1, step).i(2, p.id).d(3, p.x).d(4, p.y).d(5, p.z).d(6, p.radius)
+              .i(7, static_cast<std::int64_t>(p.status)).d(8, p.fmax).run();
+        for (const SnapshotContact& c : snap.contacts) sc.i(1, step).i(2, c.a).i(3, c.b).d(4, c.fn).run();
+        for (const SnapshotBond& bd : snap.bonds) sb.i(1, step).i(2, bd.a).i(3, bd.b).run();
+      }
+    }
+    exec_or_throw(db_, path_, "COMMIT");
+  } catch (const LogError&) {
+    sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;  // the buffer is kept, so the caller may retry after freeing space
+  }
+  b = Buffer{};
+}
+
+}  // namespace dem::events

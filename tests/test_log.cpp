@@ -1,0 +1,285 @@
+// The run log: what the writer stores the reader gives back exactly, bad files are refused with
+// one clear message, and a log can be read while written, after a kill, and by the sqlite3 CLI.
+#include <signal.h>
+#include <sqlite3.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "log_reader.h"
+#include "log_schema.h"
+#include "log_writer.h"
+
+namespace fs = std::filesystem;
+using namespace dem::events;
+
+namespace {
+
+// A fresh, empty file path per test case (ctest may run test cases in parallel processes).
+std::string scratch(const std::string& name) {
+  fs::path dir = fs::path(DEM_TEST_SCRATCH);
+  fs::create_directories(dir);
+  fs::path p = dir / name;
+  for (const char* s : {"", "-wal", "-shm"}) fs::remove(p.string() + s);
+  return p.string();
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const LogError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+void raw_sql(const std::string& path, const char* sql) {
+  sqlite3* db = nullptr;
+  REQUIRE(sqlite3_open(path.c_str(), &db) == SQLITE_OK);
+  REQUIRE(sqlite3_exec(db, sql, nullptr, nullptr, nullptr) == SQLITE_OK);
+  sqlite3_close(db);
+}
+
+Event sample_event(EventKind k, int i) {
+  Event e;
+  e.step = 1000 + i;
+  e.time = 1.0 / 3.0 + i;
+  e.strain = 0.0123456789012345 * (i + 1);
+  e.kind = k;
+  e.particle = 7 + i;
+  e.other = (k == EventKind::crush) ? -1 : 42 + i;
+  e.x = 0.0351234567;
+  e.y = -1e-300;
+  e.z = 0.0172;
+  e.radius = 1.2345678901234567e-3;
+  e.value = 4.0e7 + i;
+  e.force = 160.25;
+  e.mass = 1.11e-5;
+  e.mode = (k == EventKind::bond_break) ? "shear" : (k == EventKind::crush ? "remove" : "");
+  return e;
+}
+
+void require_same(const Event& a, const Event& b) {
+  CHECK(a.step == b.step);
+  CHECK(a.time == b.time);
+  CHECK(a.strain == b.strain);
+  CHECK(a.kind == b.kind);
+  CHECK(a.particle == b.particle);
+  CHECK(a.other == b.other);
+  CHECK(a.x == b.x);
+  CHECK(a.y == b.y);
+  CHECK(a.z == b.z);
+  CHECK(a.radius == b.radius);
+  CHECK(a.value == b.value);
+  CHECK(a.force == b.force);
+  CHECK(a.mass == b.mass);
+  CHECK(a.mode == b.mode);
+}
+
+}  // namespace
+
+TEST_CASE("every record type round-trips with exact values", "[log]") {
+  const std::string path = scratch("roundtrip.db");
+  std::vector<Event> events;
+  int i = 0;
+  for (EventKind k : kAllEventKinds) events.push_back(sample_event(k, i++));
+  MacroRow m{.step = 12, .time = 1.5e-4, .strain = 0.0311, .stress_zz = 8.0e6,
+             .stress_zz_bottom = 7.9e6, .stress_xx = 1.2e6, .stress_yy = 1.3e6, .porosity = 0.457,
+             .particles = 8943, .contacts = 12000, .bonds = 19742, .coordination = 2.683,
+             .kinetic_energy = 2.5e-3, .height = 0.0698, .dt = 1.3e-7};
+  SnapshotInfo si{500, 0.01, 0.014, 0.071, 3};
+  std::vector<SnapshotParticle> ps = {{1, 0.01, 0.02, 0.03, 1e-3, ParticleStatus::intact, 12.5},
+                                      {5, 0.011, 0.021, 0.031, 2e-3, ParticleStatus::fragment, 0},
+                                      {9, 0.012, 0.022, 0.032, 1.5e-3, ParticleStatus::softened, 640.0}};
+  std::vector<SnapshotContact> cs = {{1, 5, 3.25}, {5, 9, 1e-9}};
+  std::vector<SnapshotBond> bs = {{1, 9}};
+  {
+    auto w = LogWriter::create(path, false);
+    w->set_run("seed", "17");
+    w->set_run("scene", "[sample]\nn = 10\n");
+    w->set_run("seed", "18");  // a later value replaces the earlier one
+    w->set_run("empty", "");
+    for (const Event& e : events) w->add_event(e);
+    w->add_macro(m);
+    w->add_snapshot(si, ps, cs, bs);
+    w->commit();
+  }
+  LogReader r(path);
+  auto run = r.run();
+  CHECK(run.at("schema_version") == std::to_string(kSchemaVersion));
+  CHECK(run.at("status") == "running");
+  CHECK(run.at("seed") == "18");
+  CHECK(run.at("scene") == "[sample]\nn = 10\n");
+  CHECK(run.at("empty").empty());
+  CHECK(r.run_value("seed") == std::optional<std::string>("18"));
+  CHECK_FALSE(r.run_value("nope").has_value());
+
+  auto ev = r.events();
+  REQUIRE(ev.size() == events.size());
+  for (std::size_t k = 0; k < ev.size(); ++k) require_same(ev[k], events[k]);
+  CHECK(r.events(1001).size() == 2);  // up_to_step is inclusive
+
+  auto mr = r.macro();
+  REQUIRE(mr.size() == 1);
+  CHECK(mr[0].step == m.step);
+  CHECK(mr[0].time == m.time);
+  CHECK(mr[0].strain == m.strain);
+  CHECK(mr[0].stress_zz == m.stress_zz);
+  CHECK(mr[0].stress_zz_bottom == m.stress_zz_bottom);
+  CHECK(mr[0].stress_xx == m.stress_xx);
+  CHECK(mr[0].stress_yy == m.stress_yy);
+  CHECK(mr[0].porosity == m.porosity);
+  CHECK(mr[0].particles == m.particles);
+  CHECK(mr[0].contacts == m.contacts);
+  CHECK(mr[0].bonds == m.bonds);
+  CHECK(mr[0].coordination == m.coordination);
+  CHECK(mr[0].kinetic_energy == m.kinetic_energy);
+  CHECK(mr[0].height == m.height);
+  CHECK(mr[0].dt == m.dt);
+
+  auto snaps = r.snapshots();
+  REQUIRE(snaps.size() == 1);
+  CHECK(snaps[0].step == si.step);
+  CHECK(snaps[0].time == si.time);
+  CHECK(snaps[0].strain == si.strain);
+  CHECK(snaps[0].height == si.height);
+  CHECK(snaps[0].particles == si.particles);
+  auto rp = r.snapshot_particles(500);
+  REQUIRE(rp.size() == ps.size());
+  for (std::size_t k = 0; k < rp.size(); ++k) {
+    CHECK(rp[k].id == ps[k].id);
+    CHECK(rp[k].x == ps[k].x);
+    CHECK(rp[k].y == ps[k].y);
+    CHECK(rp[k].z == ps[k].z);
+    CHECK(rp[k].radius == ps[k].radius);
+    CHECK(rp[k].status == ps[k].status);
+    CHECK(rp[k].fmax == ps[k].fmax);
+  }
+  auto rc = r.snapshot_contacts(500);
+  REQUIRE(rc.size() == 2);
+  CHECK((rc[1].a == 5 && rc[1].b == 9 && rc[1].fn == 1e-9));
+  auto rb = r.snapshot_bonds(500);
+  REQUIRE(rb.size() == 1);
+  CHECK((rb[0].a == 1 && rb[0].b == 9));
+  CHECK(r.snapshot_particles(501).empty());
+}
+
+TEST_CASE("the writer refuses an existing file unless told to overwrite", "[log]") {
+  const std::string path = scratch("exists.db");
+  { std::ofstream(path) << "precious"; }
+  CHECK(error_of([&] { LogWriter::create(path, false); }) ==
+        path + " already exists; pass --force to overwrite");
+  std::ifstream in(path);
+  std::string content;
+  in >> content;
+  CHECK(content == "precious");  // untouched
+  auto w = LogWriter::create(path, true);
+  w->commit();
+  w.reset();
+  LogReader r(path);
+  CHECK(r.events().empty());
+}
+
+TEST_CASE("a writer that cannot create its file throws naming it and leaves nothing", "[log]") {
+  const std::string path = scratch("no-such-dir") + "/sub/run.db";
+  std::string msg = error_of([&] { LogWriter::create(path, false); });
+  CHECK(msg.find(path) == 0);
+  CHECK_FALSE(fs::exists(path));
+}
+
+TEST_CASE("the reader refuses a missing file without creating it", "[log]") {
+  const std::string path = scratch("missing.db");
+  CHECK(error_of([&] { LogReader r(path); }) == path + ": no such file");
+  CHECK_FALSE(fs::exists(path));
+}
+
+TEST_CASE("the reader refuses a file that is not SQLite", "[log]") {
+  const std::string path = scratch("text.db");
+  { std::ofstream(path) << "step,strain\n1,0.1\n"; }
+  CHECK(error_of([&] { LogReader r(path); }) == path + ": not an SQLite database");
+  const std::string empty = scratch("empty.db");
+  { std::ofstream out(empty); }
+  CHECK(error_of([&] { LogReader r(empty); }) == empty + ": not an SQLite database");
+}
+
+TEST_CASE("the reader refuses an SQLite file that is not a run log", "[log]") {
+  const std::string other = scratch("other.db");
+  raw_sql(other, "CREATE TABLE t(x); INSERT INTO t VALUES(1);");
+  CHECK(error_of([&] { LogReader r(other); }) ==
+        other + ": not a dem-sim run log (no run.schema_version)");
+  const std::string nokey = scratch("nokey.db");
+  raw_sql(nokey, "CREATE TABLE run(key TEXT PRIMARY KEY, value TEXT);");
+  CHECK(error_of([&] { LogReader r(nokey); }) ==
+        nokey + ": not a dem-sim run log (no run.schema_version)");
+}
+
+TEST_CASE("the reader refuses a log of another schema version", "[log]") {
+  const std::string path = scratch("v99.db");
+  LogWriter::create(path, false).reset();
+  raw_sql(path, "UPDATE run SET value='99' WHERE key='schema_version';");
+  CHECK(error_of([&] { LogReader r(path); }) ==
+        path + ": schema version 99, this build reads version " + std::to_string(kSchemaVersion));
+}
+
+TEST_CASE("a log is incomplete while its status is running", "[log]") {
+  const std::string path = scratch("status.db");
+  auto w = LogWriter::create(path, false);
+  CHECK(LogReader(path).incomplete());  // status='running' is committed at creation
+  w->set_run("status", "completed");
+  w->commit();
+  CHECK_FALSE(LogReader(path).incomplete());
+  w->set_run("status", "stopped: max_steps");
+  w->commit();
+  CHECK_FALSE(LogReader(path).incomplete());
+}
+
+TEST_CASE("a reader sees committed rows of a log still being written, not buffered ones", "[log]") {
+  const std::string path = scratch("live.db");
+  auto w = LogWriter::create(path, false);
+  w->add_event(sample_event(EventKind::crush, 0));
+  w->commit();
+  w->add_event(sample_event(EventKind::crush, 1));  // buffered only
+  LogReader r(path);
+  CHECK(r.events().size() == 1);
+  w->commit();
+  CHECK(r.events().size() == 2);  // the same reader sees later commits
+}
+
+TEST_CASE("a log from a killed run keeps every committed row", "[log]") {
+  const std::string path = scratch("killed.db");
+  pid_t pid = fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    auto w = LogWriter::create(path, false);
+    for (int i = 0; i < 3; ++i) w->add_event(sample_event(EventKind::crush, i));
+    w->commit();
+    w->add_event(sample_event(EventKind::crush, 3));  // never committed
+    raise(SIGKILL);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  REQUIRE(WIFSIGNALED(status));
+  LogReader r(path);
+  CHECK(r.incomplete());
+  CHECK(r.events().size() == 3);
+}
+
+TEST_CASE("the sqlite3 command-line shell opens a log", "[log]") {
+  if (std::system("command -v sqlite3 >/dev/null 2>&1") != 0) {
+    WARN("sqlite3 CLI not installed; skipped");
+    return;
+  }
+  const std::string path = scratch("cli.db");
+  LogWriter::create(path, false).reset();
+  std::string cmd = "sqlite3 '" + path + "' \"select value from run where key='schema_version'\"";
+  FILE* p = popen(cmd.c_str(), "r");
+  REQUIRE(p);
+  char buf[64] = {};
+  std::string out = fgets(buf, sizeof buf, p) ? buf : "";
+  CHECK(pclose(p) == 0);
+  CHECK(out == std::to_string(kSchemaVersion) + "\n");
+}
