@@ -1,0 +1,43 @@
+// The Verlet list: every pair of particles (and particle-wall pair) closer than the skin, with
+// the contact's history (shear force) and this step's results. Rebuilt rarely (neighbour/); a
+// contact's history lives in its entry and dies when the pair separates or leaves the list.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "core/vec.h"
+
+namespace dem {
+
+struct ContactList {
+  // Pairs sorted by (i, j), i < j (particle indices).
+  std::vector<std::uint32_t> i, j;
+  std::vector<double> kn, ks, mu;  // [N/m] series stiffness of the two balls; min friction
+  std::vector<Vec3> fs;            // [N] shear force on i (history); zero while not touching
+  // Results of this step.
+  std::vector<double> fn;          // [N] normal force, > 0 touching, 0 apart
+  std::vector<Vec3> f;             // [N] total force on i (on j: -f)
+  std::vector<Vec3> ti, tj;        // [N m] moments on i and on j
+  // Per particle p: its pairs are entry[first[p] .. first[p+1]), each (pair << 1) | (p is j).
+  // Summing forces through this, in this fixed order, makes results independent of threads.
+  std::vector<std::uint32_t> first, entry;
+
+  std::size_t size() const { return i.size(); }
+};
+
+struct WallContactList {
+  // Pairs sorted by (particle, wall).
+  std::vector<std::uint32_t> particle;
+  std::vector<std::uint8_t> wall;
+  std::vector<double> kn, ks, mu;
+  std::vector<Vec3> fs;            // [N] shear force on the particle (history)
+  std::vector<double> fn;          // [N] normal force this step
+  std::vector<Vec3> f, t;          // [N], [N m] force and moment on the particle this step
+
+  std::size_t size() const { return particle.size(); }
+};
+
+// Series stiffness of two springs (PFC: a contact's stiffness from its two bodies').
+inline double in_series(double a, double b) { return a * b / (a + b); }
+
+}  // namespace dem

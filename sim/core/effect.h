@@ -1,0 +1,38 @@
+// An effect is a piece of physics a scene can switch on (gravity, bonds, crushing...). It
+// subscribes to the stages of the step it needs by overriding them; the loop only ever calls
+// the effects the scene built, so an effect that is off costs nothing.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "core/world.h"
+#include "log_records.h"
+
+namespace dem {
+
+class Simulation;
+
+class Effect {
+ public:
+  virtual ~Effect() = default;
+  virtual std::string name() const = 0;
+  // Stage "forces": after contact and wall forces, before integration.
+  virtual void add_forces(World&) {}
+  // Stage "checks": after integration. May change the particle set through the simulation
+  // (which then brings lists and time step up to date) and appends its events.
+  virtual void after_step(Simulation&, std::vector<events::Event>&) {}
+  // Time step: adds this effect's springs to each particle's translational and rotational
+  // stiffness sums [N/m], [N m/rad].
+  virtual void add_stiffness(const World&, std::vector<double>& /*k_trans*/,
+                             std::vector<double>& /*k_rot*/) const {}
+  // The particle set changed: old index -> new index, or -1 for a particle that left.
+  virtual void on_particles_changed(World&, const std::vector<std::int64_t>& /*remap*/) {}
+  // Drop every link this effect holds to particle p (soften mode deletes a grain's bonds),
+  // appending an event for each (bond_break with mode "soften").
+  virtual void release_particle(World&, std::size_t /*p*/, std::vector<events::Event>&) {}
+  // Measurements for the log.
+  virtual void fill_macro(const World&, events::MacroRow&) const {}
+  virtual void fill_snapshot(const World&, std::vector<events::SnapshotBond>&) const {}
+};
+
+}  // namespace dem

@@ -1,0 +1,74 @@
+#include "core/particles.h"
+
+#include <numbers>
+
+namespace dem {
+
+std::size_t Particles::add(const ParticleSpec& s) {
+  x.push_back(s.position);
+  v.push_back(s.velocity);
+  w.push_back(s.spin);
+  f.push_back(Vec3::Zero());
+  torque.push_back(Vec3::Zero());
+  radius.push_back(0);
+  mass.push_back(0);
+  inv_mass.push_back(0);
+  inv_inertia.push_back(0);
+  kn.push_back(s.kn);
+  ks.push_back(s.ks);
+  friction.push_back(s.friction);
+  id.push_back(next_id++);
+  material.push_back(s.material);
+  status.push_back(s.status);
+  const std::size_t p = size() - 1;
+  set_radius(p, s.radius, s.density);
+  return p;
+}
+
+void Particles::set_radius(std::size_t p, double r, double density) {
+  radius[p] = r;
+  mass[p] = density * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  inv_mass[p] = 1.0 / mass[p];
+  inv_inertia[p] = 1.0 / (0.4 * mass[p] * r * r);
+}
+
+namespace {
+template <class T>
+void compact_vector(std::vector<T>& vec, const std::vector<bool>& keep) {
+  std::size_t out = 0;
+  for (std::size_t p = 0; p < vec.size(); ++p)
+    if (keep[p]) vec[out++] = vec[p];
+  vec.resize(out);
+}
+}  // namespace
+
+std::vector<std::int64_t> Particles::compact(const std::vector<bool>& keep) {
+  std::vector<std::int64_t> remap(size(), -1);
+  std::int64_t next = 0;
+  for (std::size_t p = 0; p < size(); ++p)
+    if (keep[p]) remap[p] = next++;
+  compact_vector(x, keep);
+  compact_vector(v, keep);
+  compact_vector(w, keep);
+  compact_vector(f, keep);
+  compact_vector(torque, keep);
+  compact_vector(radius, keep);
+  compact_vector(mass, keep);
+  compact_vector(inv_mass, keep);
+  compact_vector(inv_inertia, keep);
+  compact_vector(kn, keep);
+  compact_vector(ks, keep);
+  compact_vector(friction, keep);
+  compact_vector(id, keep);
+  compact_vector(material, keep);
+  compact_vector(status, keep);
+  return remap;
+}
+
+double Particles::volume() const {
+  double v = 0;
+  for (double r : radius) v += r * r * r;
+  return v * 4.0 / 3.0 * std::numbers::pi;
+}
+
+}  // namespace dem

@@ -1,0 +1,60 @@
+// Particle state as contiguous arrays (structure of arrays): hot kinematic data first, then
+// per-particle properties, then cold bookkeeping. A particle's index is its slot and may change
+// when the set changes; its id is stable for the whole run, never reused, and is what the log uses.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "core/vec.h"
+#include "event_kinds.h"
+
+namespace dem {
+
+using ParticleStatus = events::ParticleStatus;
+
+// Properties of one new particle.
+struct ParticleSpec {
+  Vec3 position = Vec3::Zero();   // [m]
+  Vec3 velocity = Vec3::Zero();   // [m/s]
+  Vec3 spin = Vec3::Zero();       // [rad/s]
+  double radius = 0;              // [m]
+  double density = 0;             // [kg/m^3]
+  double kn = 0, ks = 0;          // [N/m] the ball's own normal and shear stiffness (PFC)
+  double friction = 0;            // Coulomb coefficient
+  std::uint16_t material = 0;
+  ParticleStatus status = ParticleStatus::intact;
+};
+
+struct Particles {
+  // Hot: read and written every step.
+  std::vector<Vec3> x;       // [m] centre
+  std::vector<Vec3> v;       // [m/s] velocity at the last half step
+  std::vector<Vec3> w;       // [rad/s] angular velocity at the last half step
+  std::vector<Vec3> f;       // [N] total force of this step
+  std::vector<Vec3> torque;  // [N m] total moment of this step
+  // Per-particle properties.
+  std::vector<double> radius;       // [m]
+  std::vector<double> mass;         // [kg]
+  std::vector<double> inv_mass;     // [1/kg]
+  std::vector<double> inv_inertia;  // [1/(kg m^2)], solid sphere I = 2/5 m R^2
+  std::vector<double> kn, ks;       // [N/m]
+  std::vector<double> friction;
+  // Cold.
+  std::vector<std::int64_t> id;
+  std::vector<std::uint16_t> material;
+  std::vector<ParticleStatus> status;
+  std::int64_t next_id = 0;  // ids are handed out in increasing order and never reused
+
+  std::size_t size() const { return x.size(); }
+
+  // Appends a particle and returns its index.
+  std::size_t add(const ParticleSpec& s);
+  // Sets radius and density-derived mass/inertia of particle p.
+  void set_radius(std::size_t p, double radius, double density);
+  // Removes the particles whose keep[p] is false, preserving order. Returns old index -> new
+  // index (or -1 for removed ones).
+  std::vector<std::int64_t> compact(const std::vector<bool>& keep);
+  double volume() const;  // [m^3] sum of sphere volumes
+};
+
+}  // namespace dem

@@ -1,0 +1,194 @@
+#include "core/simulation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "contact/linear_contact.h"
+#include "integrate/integrator.h"
+
+namespace dem {
+
+namespace {
+
+// Sweep over all Verlet pairs: each writes only its own entry, so the loop is parallel.
+template <class Law>
+void sweep_pairs(const Particles& p, ContactList& c, double dt) {
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(c.size());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    const std::uint32_t a = c.i[k], b = c.j[k];
+    const Vec3 d = p.x[b] - p.x[a];
+    const double rsum = p.radius[a] + p.radius[b];
+    const double dist2 = d.squaredNorm();
+    if (dist2 >= rsum * rsum) {  // apart: the contact and its history are gone
+      c.fs[k].setZero();
+      c.fn[k] = 0;
+      c.f[k].setZero();
+      c.ti[k].setZero();
+      c.tj[k].setZero();
+      continue;
+    }
+    const double dist = std::sqrt(dist2);
+    ContactKinematics kin;
+    // Coincident centres (a fragment at its sibling's centre): push apart along z.
+    kin.n = dist > 0 ? Vec3(d / dist) : Vec3::UnitZ();
+    kin.overlap = rsum - dist;
+    const double la = p.radius[a] - 0.5 * kin.overlap, lb = p.radius[b] - 0.5 * kin.overlap;
+    kin.v_rel = (p.v[b] - lb * p.w[b].cross(kin.n)) - (p.v[a] + la * p.w[a].cross(kin.n));
+    kin.spin_n = 0.5 * (p.w[a] + p.w[b]).dot(kin.n);
+    const double fn = Law::force(kin, ContactSprings{c.kn[k], c.ks[k], c.mu[k]}, dt, c.fs[k]);
+    c.fn[k] = fn;
+    c.f[k] = -fn * kin.n + c.fs[k];
+    const Vec3 nxfs = kin.n.cross(c.fs[k]);
+    c.ti[k] = la * nxfs;
+    c.tj[k] = lb * nxfs;
+  }
+}
+
+// Each particle sums its pairs' forces in the fixed order of the per-particle index.
+void gather_pairs(Particles& p, const ContactList& c) {
+  const std::ptrdiff_t np = static_cast<std::ptrdiff_t>(p.size());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t q = 0; q < np; ++q) {
+    Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+    for (std::uint32_t e = c.first[q]; e < c.first[q + 1]; ++e) {
+      const std::uint32_t k = c.entry[e] >> 1;
+      if (c.entry[e] & 1u) {
+        f -= c.f[k];
+        t += c.tj[k];
+      } else {
+        f += c.f[k];
+        t += c.ti[k];
+      }
+    }
+    p.f[q] = f;
+    p.torque[q] = t;
+  }
+}
+
+template <class Law>
+void sweep_walls(const Particles& p, const std::vector<Wall>& walls, WallContactList& c, double dt) {
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(c.size());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    const std::uint32_t q = c.particle[k];
+    const Wall& w = walls[c.wall[k]];
+    const double overlap = p.radius[q] - w.distance(p.x[q]);
+    if (overlap <= 0) {
+      c.fs[k].setZero();
+      c.fn[k] = 0;
+      c.f[k].setZero();
+      c.t[k].setZero();
+      continue;
+    }
+    ContactKinematics kin;
+    kin.n = -w.normal();  // from the particle towards the wall
+    kin.overlap = overlap;
+    const double l = p.radius[q] - 0.5 * overlap;
+    Vec3 v_wall = Vec3::Zero();
+    v_wall[w.axis] = w.velocity;
+    kin.v_rel = v_wall - (p.v[q] + l * p.w[q].cross(kin.n));
+    kin.spin_n = 0.5 * p.w[q].dot(kin.n);
+    const double fn = Law::force(kin, ContactSprings{c.kn[k], c.ks[k], c.mu[k]}, dt, c.fs[k]);
+    c.fn[k] = fn;
+    c.f[k] = -fn * kin.n + c.fs[k];
+    c.t[k] = l * kin.n.cross(c.fs[k]);
+  }
+}
+
+}  // namespace
+
+Simulation::Simulation(World world, SolverSettings settings)
+    : world_(std::move(world)), settings_(settings), builder_(settings.skin) {
+  if (!(settings_.skin > 0)) throw std::invalid_argument("Verlet skin must be > 0");
+}
+
+void Simulation::add_effect(std::unique_ptr<Effect> e) {
+  effect_ptrs_.push_back(e.get());
+  effects_.push_back(std::move(e));
+}
+
+void Simulation::initialise() {
+  world_.wall_force.assign(world_.walls.size(), Vec3::Zero());
+  rebuild({});
+}
+
+void Simulation::rebuild(const std::vector<std::int64_t>& remap) {
+  builder_.rebuild(world_.particles, world_.walls, world_.contacts, world_.wall_contacts, remap);
+  max_disp2_ = 0;
+  update_time_step();
+}
+
+void Simulation::update_time_step() {
+  estimate_ = estimate_time_step(world_, effect_ptrs_);
+  world_.dt = settings_.dt_fixed ? *settings_.dt_fixed : settings_.dt_safety * estimate_.critical;
+}
+
+void Simulation::particles_changed(const std::vector<std::int64_t>& remap) {
+  for (Effect* e : effect_ptrs_) e->on_particles_changed(world_, remap);
+  rebuild(remap);
+}
+
+void Simulation::springs_changed() {
+  VerletBuilder::refresh_springs(world_.particles, world_.walls, world_.contacts, world_.wall_contacts);
+  update_time_step();
+}
+
+std::vector<events::Event> Simulation::take_events() {
+  std::vector<events::Event> out;
+  out.swap(events_);
+  return out;
+}
+
+void Simulation::contact_forces() {
+  sweep_pairs<LinearContact>(world_.particles, world_.contacts, world_.dt);
+  gather_pairs(world_.particles, world_.contacts);
+}
+
+void Simulation::wall_forces() {
+  World& w = world_;
+  sweep_walls<LinearContact>(w.particles, w.walls, w.wall_contacts, w.dt);
+  // Few wall pairs: summed serially, in list order.
+  std::fill(w.wall_force.begin(), w.wall_force.end(), Vec3::Zero());
+  const WallContactList& c = w.wall_contacts;
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    w.particles.f[c.particle[k]] += c.f[k];
+    w.particles.torque[c.particle[k]] += c.t[k];
+    w.wall_force[c.wall[k]] -= c.f[k];
+  }
+}
+
+void Simulation::step() {
+  World& w = world_;
+  contact_forces();
+  wall_forces();
+  for (Effect* e : effect_ptrs_) e->add_forces(w);
+
+  const IntegrationResult r =
+      settings_.local_damping > 0
+          ? integrate<true>(w.particles, builder_.reference_positions(), settings_.local_damping, w.dt)
+          : integrate<false>(w.particles, builder_.reference_positions(), 0.0, w.dt);
+  for (Wall& wall : w.walls) wall.position += wall.velocity * w.dt;
+  w.time += w.dt;
+  ++w.step;
+
+  // A step that moves a particle by half the skin could pass through a neighbour unseen.
+  const double limit = 0.5 * builder_.skin();
+  if (!(r.max_step2 <= limit * limit)) {
+    std::ostringstream s;
+    if (std::isnan(r.max_step2))
+      s << "unstable: a particle's position or velocity is not finite at step " << w.step;
+    else
+      s << "unstable: a particle moved " << std::sqrt(r.max_step2) << " m in one step at step "
+        << w.step << ", more than half the Verlet skin (" << builder_.skin()
+        << " m); the time step " << w.dt << " s is too large for this scene";
+    throw InstabilityError(s.str());
+  }
+  max_disp2_ = r.max_disp2;
+
+  for (Effect* e : effect_ptrs_) e->after_step(*this, events_);
+  if (builder_.rebuild_due(max_disp2_, w.walls)) rebuild({});
+}
+
+}  // namespace dem

@@ -1,0 +1,79 @@
+// The time-step loop. One step runs these stages, in order:
+//   contacts  - linear contact forces of all Verlet pairs, then of all wall pairs
+//   forces    - effects' forces (gravity, bonds...)
+//   integrate - PFC's explicit central-difference update with local damping
+//   walls     - walls move at their set velocity (strain control)
+//   checks    - effects' checks (crushing, bond breaking), which may change the particle set
+//   rebuild   - the Verlet list, only when some particle moved more than half the skin
+// Forces are summed per particle in a fixed order, so a run's results do not depend on the
+// thread count.
+#pragma once
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/effect.h"
+#include "core/world.h"
+#include "integrate/time_step.h"
+#include "log_records.h"
+#include "neighbour/verlet_builder.h"
+
+namespace dem {
+
+struct SolverSettings {
+  double skin = 0;                 // [m] Verlet skin
+  double local_damping = 0;        // PFC alpha; 0 is off
+  double dt_safety = 0.8;          // dt = safety * critical estimate
+  std::optional<double> dt_fixed;  // [s] used as given when set
+};
+
+// Thrown when the run goes numerically wrong; the run stops with "stopped: unstable".
+class InstabilityError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class Simulation {
+ public:
+  Simulation(World world, SolverSettings settings);
+
+  void add_effect(std::unique_ptr<Effect> e);
+  // Builds the neighbour lists and the time step; call once before stepping.
+  void initialise();
+  // One step. Throws InstabilityError when a particle's position or velocity is not finite or
+  // it moved so far in one step that contacts could be missed.
+  void step();
+
+  // The particle set changed (compact() and/or add()): lists, histories and time step are
+  // brought up to date at once. remap: old index -> new index or -1 (empty if only appended).
+  void particles_changed(const std::vector<std::int64_t>& remap);
+  // Some particle's kn/ks/friction changed.
+  void springs_changed();
+
+  World& world() { return world_; }
+  const World& world() const { return world_; }
+  const SolverSettings& settings() const { return settings_; }
+  const TimeStepEstimate& time_step_estimate() const { return estimate_; }
+  const std::vector<Effect*>& effects() const { return effect_ptrs_; }
+  // Events the checks produced since the last take_events().
+  std::vector<events::Event> take_events();
+  int neighbour_builds() const { return builder_.builds(); }
+
+ private:
+  void rebuild(const std::vector<std::int64_t>& remap);
+  void update_time_step();
+  void contact_forces();
+  void wall_forces();
+
+  World world_;
+  SolverSettings settings_;
+  VerletBuilder builder_;
+  TimeStepEstimate estimate_;
+  std::vector<std::unique_ptr<Effect>> effects_;
+  std::vector<Effect*> effect_ptrs_;
+  std::vector<events::Event> events_;
+  double max_disp2_ = 0;  // [m^2] largest squared displacement since the last rebuild
+};
+
+}  // namespace dem

@@ -1,0 +1,24 @@
+// Everything the time-step loop reads and writes: particles, walls, the contact lists and the
+// clock. Effects receive it at the stages they subscribe to.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "contact/contact_list.h"
+#include "core/particles.h"
+#include "walls/walls.h"
+
+namespace dem {
+
+struct World {
+  Particles particles;
+  std::vector<Wall> walls;
+  ContactList contacts;
+  WallContactList wall_contacts;
+  std::vector<Vec3> wall_force;  // [N] force the particles exert on each wall, this step
+  std::int64_t step = 0;
+  double time = 0;               // [s]
+  double dt = 0;                 // [s] the step in force
+};
+
+}  // namespace dem

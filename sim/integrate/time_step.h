@@ -1,0 +1,25 @@
+// The stable time step. Each particle's translational and rotational stiffness is summed over
+// every spring that may act on it before the next neighbour rebuild (all Verlet pairs and wall
+// pairs, plus the effects' springs, e.g. bonds); the critical step of the stiffest
+// mass-spring system is then, per particle (Gershgorin bound on the stiffness matrix, as in
+// YADE's GlobalStiffnessTimeStepper): dt_p = sqrt(2) / sqrt(Kt/m + Kr/I).
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/effect.h"
+#include "core/world.h"
+
+namespace dem {
+
+struct TimeStepEstimate {
+  double critical = 0;        // [s] min over particles of dt_p
+  std::int64_t limiting_id = -1;  // the particle that sets it
+  double limiting_mass = 0, limiting_k_trans = 0, limiting_k_rot = 0;
+  std::string explain() const;  // one line: why this step
+};
+
+TimeStepEstimate estimate_time_step(const World& world, const std::vector<Effect*>& effects);
+
+}  // namespace dem

@@ -1,0 +1,92 @@
+#include "measure/measurements.h"
+
+#include <algorithm>
+
+#include "walls/walls.h"
+
+namespace dem {
+
+double platen_height(const World& w) {
+  return w.walls[BoxWalls::top].position - w.walls[BoxWalls::bottom].position;
+}
+
+double axial_strain(const World& w, const BoxGeometry& box) {
+  return (box.h0 - platen_height(w)) / box.h0;
+}
+
+double kinetic_energy(const Particles& p) {
+  double e = 0;
+  for (std::size_t q = 0; q < p.size(); ++q)
+    e += 0.5 * (p.mass[q] * p.v[q].squaredNorm() + p.w[q].squaredNorm() / p.inv_inertia[q]);
+  return e;
+}
+
+std::vector<double> max_normal_force(const World& w) {
+  std::vector<double> fmax(w.particles.size(), 0.0);
+  const ContactList& c = w.contacts;
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    fmax[c.i[k]] = std::max(fmax[c.i[k]], c.fn[k]);
+    fmax[c.j[k]] = std::max(fmax[c.j[k]], c.fn[k]);
+  }
+  const WallContactList& wc = w.wall_contacts;
+  for (std::size_t k = 0; k < wc.size(); ++k)
+    fmax[wc.particle[k]] = std::max(fmax[wc.particle[k]], wc.fn[k]);
+  return fmax;
+}
+
+events::MacroRow measure_macro(const World& w, const BoxGeometry& box,
+                               const std::vector<Effect*>& effects) {
+  events::MacroRow m;
+  m.step = w.step;
+  m.time = w.time;
+  m.dt = w.dt;
+  const double h = platen_height(w);
+  m.height = h;
+  m.strain = axial_strain(w, box);
+  // Compression positive: the force the grains push each wall outwards with, over its area.
+  const double area_z = box.lx * box.ly;
+  m.stress_zz = w.wall_force[BoxWalls::top][2] / area_z;
+  m.stress_zz_bottom = -w.wall_force[BoxWalls::bottom][2] / area_z;
+  m.stress_xx = 0.5 * (w.wall_force[BoxWalls::x_high][0] - w.wall_force[BoxWalls::x_low][0]) / (box.ly * h);
+  m.stress_yy = 0.5 * (w.wall_force[BoxWalls::y_high][1] - w.wall_force[BoxWalls::y_low][1]) / (box.lx * h);
+  const Particles& p = w.particles;
+  m.particles = static_cast<std::int64_t>(p.size());
+  m.porosity = 1.0 - p.volume() / (box.lx * box.ly * h);
+  std::int64_t touching = 0;
+  for (double fn : w.contacts.fn) touching += fn > 0;
+  m.contacts = touching;
+  m.coordination = p.size() ? 2.0 * static_cast<double>(touching) / static_cast<double>(p.size()) : 0;
+  m.kinetic_energy = kinetic_energy(p);
+  for (const Effect* e : effects) e->fill_macro(w, m);
+  return m;
+}
+
+void measure_snapshot(const World& w, const BoxGeometry& box, const std::vector<Effect*>& effects,
+                      bool with_contacts, events::SnapshotInfo& info,
+                      std::vector<events::SnapshotParticle>& particles,
+                      std::vector<events::SnapshotContact>& contacts,
+                      std::vector<events::SnapshotBond>& bonds) {
+  const Particles& p = w.particles;
+  info.step = w.step;
+  info.time = w.time;
+  info.strain = axial_strain(w, box);
+  info.height = platen_height(w);
+  info.particles = static_cast<std::int64_t>(p.size());
+  const std::vector<double> fmax = max_normal_force(w);
+  particles.clear();
+  for (std::size_t q = 0; q < p.size(); ++q)
+    particles.push_back({p.id[q], p.x[q][0], p.x[q][1], p.x[q][2], p.radius[q], p.status[q], fmax[q]});
+  contacts.clear();
+  if (with_contacts) {
+    const ContactList& c = w.contacts;
+    for (std::size_t k = 0; k < c.size(); ++k)
+      if (c.fn[k] > 0) {
+        std::int64_t a = p.id[c.i[k]], b = p.id[c.j[k]];
+        contacts.push_back({std::min(a, b), std::max(a, b), c.fn[k]});
+      }
+  }
+  bonds.clear();
+  for (const Effect* e : effects) e->fill_snapshot(w, bonds);
+}
+
+}  // namespace dem

@@ -1,0 +1,31 @@
+// What the log's macro table and snapshots record, measured from the world.
+#pragma once
+#include <vector>
+
+#include "core/effect.h"
+#include "core/world.h"
+#include "log_records.h"
+
+namespace dem {
+
+// The box a uniaxial test measures stresses on: walls in BoxWalls order.
+struct BoxGeometry {
+  double lx = 0, ly = 0;  // [m] base
+  double h0 = 0;          // [m] initial platen separation
+};
+
+double platen_height(const World& w);  // [m] top - bottom wall position
+double axial_strain(const World& w, const BoxGeometry& box);
+double kinetic_energy(const Particles& p);  // [J] translational + rotational
+// Largest normal contact force on each particle, walls included [N].
+std::vector<double> max_normal_force(const World& w);
+
+events::MacroRow measure_macro(const World& w, const BoxGeometry& box,
+                               const std::vector<Effect*>& effects);
+void measure_snapshot(const World& w, const BoxGeometry& box, const std::vector<Effect*>& effects,
+                      bool with_contacts, events::SnapshotInfo& info,
+                      std::vector<events::SnapshotParticle>& particles,
+                      std::vector<events::SnapshotContact>& contacts,
+                      std::vector<events::SnapshotBond>& bonds);
+
+}  // namespace dem

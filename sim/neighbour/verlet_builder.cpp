@@ -1,0 +1,232 @@
+#include "neighbour/verlet_builder.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <omp.h>
+
+namespace dem {
+
+namespace {
+
+// Linked cells over the particles' bounding box, particles sorted by cell (x fastest), so a run
+// of cells along x is one contiguous range of `order`.
+struct CellGrid {
+  Vec3 origin;
+  double h = 0;
+  int n[3] = {1, 1, 1};
+  std::vector<std::uint32_t> cell_start;  // size cells + 1
+  std::vector<std::uint32_t> order;       // particle indices sorted by cell
+
+  int coord(double x, int axis) const {
+    const int c = static_cast<int>(std::floor((x - origin[axis]) / h));
+    return std::clamp(c, 0, n[axis] - 1);
+  }
+  std::size_t cell(int cx, int cy, int cz) const {
+    return (static_cast<std::size_t>(cz) * n[1] + cy) * n[0] + cx;
+  }
+
+  void build(const Particles& p, double skin) {
+    const std::size_t np = p.size();
+    Vec3 lo = p.x[0], hi = p.x[0];
+    double r_max = 0;
+    for (std::size_t k = 0; k < np; ++k) {
+      lo = lo.cwiseMin(p.x[k]);
+      hi = hi.cwiseMax(p.x[k]);
+      r_max = std::max(r_max, p.radius[k]);
+    }
+    origin = lo;
+    h = r_max + skin;
+    // Keep the grid within a few cells per particle even if one particle strays far.
+    const double max_cells = 8.0 * static_cast<double>(np) + 64;
+    for (;;) {
+      double cells = 1;
+      for (int a = 0; a < 3; ++a) {
+        n[a] = std::max(1, static_cast<int>(std::ceil((hi[a] - lo[a]) / h)));
+        cells *= n[a];
+      }
+      if (cells <= max_cells) break;
+      h *= 1.5;
+    }
+    const std::size_t cells = static_cast<std::size_t>(n[0]) * n[1] * n[2];
+    std::vector<std::uint32_t> cell_of(np);
+    cell_start.assign(cells + 1, 0);
+    for (std::size_t k = 0; k < np; ++k) {
+      cell_of[k] = static_cast<std::uint32_t>(
+          cell(coord(p.x[k][0], 0), coord(p.x[k][1], 1), coord(p.x[k][2], 2)));
+      ++cell_start[cell_of[k] + 1];
+    }
+    for (std::size_t c = 0; c < cells; ++c) cell_start[c + 1] += cell_start[c];
+    order.resize(np);
+    std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
+    for (std::size_t k = 0; k < np; ++k) order[fill[cell_of[k]]++] = static_cast<std::uint32_t>(k);
+  }
+};
+
+std::uint64_t key(std::uint32_t a, std::uint32_t b) {
+  return (static_cast<std::uint64_t>(a) << 32) | b;
+}
+
+// Candidate pairs (i < j, gap below the skin), sorted by (i, j).
+std::vector<std::uint64_t> find_pairs(const Particles& p, double skin) {
+  const std::size_t np = p.size();
+  if (np < 2) return {};
+  CellGrid grid;
+  grid.build(p, skin);
+  const double r_max_reach = *std::max_element(p.radius.begin(), p.radius.end()) + skin;
+  const int threads = omp_get_max_threads();
+  std::vector<std::vector<std::uint64_t>> found(threads);
+#pragma omp parallel num_threads(threads)
+  {
+    const int t = omp_get_thread_num();
+    const std::size_t begin = np * t / threads, end = np * (t + 1) / threads;
+    std::vector<std::uint64_t>& out = found[t];
+    std::vector<std::uint32_t> mine;
+    for (std::size_t a = begin; a < end; ++a) {
+      const Vec3& xa = p.x[a];
+      const double reach = p.radius[a] + r_max_reach;
+      int lo[3], hi[3];
+      for (int ax = 0; ax < 3; ++ax) {
+        lo[ax] = grid.coord(xa[ax] - reach, ax);
+        hi[ax] = grid.coord(xa[ax] + reach, ax);
+      }
+      mine.clear();
+      for (int cz = lo[2]; cz <= hi[2]; ++cz)
+        for (int cy = lo[1]; cy <= hi[1]; ++cy) {
+          const std::uint32_t s = grid.cell_start[grid.cell(lo[0], cy, cz)];
+          const std::uint32_t e = grid.cell_start[grid.cell(hi[0], cy, cz) + 1];
+          for (std::uint32_t k = s; k < e; ++k) {
+            const std::uint32_t b = grid.order[k];
+            if (b <= a) continue;
+            const double cut = p.radius[a] + p.radius[b] + skin;
+            if ((p.x[b] - xa).squaredNorm() < cut * cut) mine.push_back(b);
+          }
+        }
+      std::sort(mine.begin(), mine.end());
+      for (std::uint32_t b : mine) out.push_back(key(static_cast<std::uint32_t>(a), b));
+    }
+  }
+  std::vector<std::uint64_t> all;
+  for (auto& v : found) all.insert(all.end(), v.begin(), v.end());
+  return all;
+}
+
+}  // namespace
+
+void VerletBuilder::refresh_springs(const Particles& p, const std::vector<Wall>& walls,
+                                    ContactList& c, WallContactList& wc) {
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const std::uint32_t a = c.i[k], b = c.j[k];
+    c.kn[k] = in_series(p.kn[a], p.kn[b]);
+    c.ks[k] = in_series(p.ks[a], p.ks[b]);
+    c.mu[k] = std::min(p.friction[a], p.friction[b]);
+  }
+  for (std::size_t k = 0; k < wc.size(); ++k) {
+    const std::uint32_t a = wc.particle[k];
+    const Wall& w = walls[wc.wall[k]];
+    wc.kn[k] = in_series(p.kn[a], w.kn);
+    wc.ks[k] = in_series(p.ks[a], w.ks);
+    wc.mu[k] = std::min(p.friction[a], w.friction);
+  }
+}
+
+void VerletBuilder::rebuild(const Particles& p, const std::vector<Wall>& walls, ContactList& c,
+                            WallContactList& wc, const std::vector<std::int64_t>& remap) {
+  const std::size_t np = p.size();
+  ++builds_;
+
+  // Old histories, keyed by (new) indices, in sorted order.
+  std::vector<std::pair<std::uint64_t, Vec3>> old_pairs;
+  old_pairs.reserve(c.size());
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    std::int64_t a = c.i[k], b = c.j[k];
+    if (!remap.empty()) {
+      a = remap[a];
+      b = remap[b];
+      if (a < 0 || b < 0) continue;
+    }
+    if (c.fs[k].squaredNorm() > 0)
+      old_pairs.emplace_back(key(static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b)), c.fs[k]);
+  }
+  std::vector<std::pair<std::uint64_t, Vec3>> old_walls;
+  for (std::size_t k = 0; k < wc.size(); ++k) {
+    std::int64_t a = wc.particle[k];
+    if (!remap.empty() && (a = remap[a]) < 0) continue;
+    if (wc.fs[k].squaredNorm() > 0)
+      old_walls.emplace_back(key(static_cast<std::uint32_t>(a), wc.wall[k]), wc.fs[k]);
+  }
+
+  // Ball-ball pairs, with the history of those that survive.
+  const std::vector<std::uint64_t> pairs = find_pairs(p, skin_);
+  const std::size_t n = pairs.size();
+  c.i.resize(n);
+  c.j.resize(n);
+  c.kn.resize(n);
+  c.ks.resize(n);
+  c.mu.resize(n);
+  c.fs.assign(n, Vec3::Zero());
+  c.fn.assign(n, 0.0);
+  c.f.assign(n, Vec3::Zero());
+  c.ti.assign(n, Vec3::Zero());
+  c.tj.assign(n, Vec3::Zero());
+  std::size_t o = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    c.i[k] = static_cast<std::uint32_t>(pairs[k] >> 32);
+    c.j[k] = static_cast<std::uint32_t>(pairs[k] & 0xffffffffu);
+    while (o < old_pairs.size() && old_pairs[o].first < pairs[k]) ++o;
+    if (o < old_pairs.size() && old_pairs[o].first == pairs[k]) c.fs[k] = old_pairs[o].second;
+  }
+
+  // Per-particle index of pairs, in pair order.
+  c.first.assign(np + 1, 0);
+  for (std::size_t k = 0; k < n; ++k) {
+    ++c.first[c.i[k] + 1];
+    ++c.first[c.j[k] + 1];
+  }
+  for (std::size_t q = 0; q < np; ++q) c.first[q + 1] += c.first[q];
+  c.entry.resize(2 * n);
+  std::vector<std::uint32_t> fill(c.first.begin(), c.first.end() - 1);
+  for (std::size_t k = 0; k < n; ++k) {
+    c.entry[fill[c.i[k]]++] = static_cast<std::uint32_t>(k << 1);
+    c.entry[fill[c.j[k]]++] = static_cast<std::uint32_t>((k << 1) | 1u);
+  }
+
+  // Particle-wall pairs.
+  wc.particle.clear();
+  wc.wall.clear();
+  for (std::size_t q = 0; q < np; ++q)
+    for (std::size_t w = 0; w < walls.size(); ++w)
+      if (walls[w].distance(p.x[q]) - p.radius[q] < skin_) {
+        wc.particle.push_back(static_cast<std::uint32_t>(q));
+        wc.wall.push_back(static_cast<std::uint8_t>(w));
+      }
+  const std::size_t nw = wc.size();
+  wc.kn.resize(nw);
+  wc.ks.resize(nw);
+  wc.mu.resize(nw);
+  wc.fs.assign(nw, Vec3::Zero());
+  wc.fn.assign(nw, 0.0);
+  wc.f.assign(nw, Vec3::Zero());
+  wc.t.assign(nw, Vec3::Zero());
+  o = 0;
+  for (std::size_t k = 0; k < nw; ++k) {
+    const std::uint64_t kk = key(wc.particle[k], wc.wall[k]);
+    while (o < old_walls.size() && old_walls[o].first < kk) ++o;
+    if (o < old_walls.size() && old_walls[o].first == kk) wc.fs[k] = old_walls[o].second;
+  }
+
+  refresh_springs(p, walls, c, wc);
+  x_ref_ = p.x;
+  wall_ref_.resize(walls.size());
+  for (std::size_t w = 0; w < walls.size(); ++w) wall_ref_[w] = walls[w].position;
+}
+
+bool VerletBuilder::rebuild_due(double max_disp2, const std::vector<Wall>& walls) const {
+  const double d = std::sqrt(max_disp2);
+  if (2 * d > skin_) return true;
+  for (std::size_t w = 0; w < walls.size(); ++w)
+    if (d + std::abs(walls[w].position - wall_ref_[w]) > skin_) return true;
+  return false;
+}
+
+}  // namespace dem

@@ -1,0 +1,44 @@
+// Linked cells + Verlet list. Builds the pair lists of contact/contact_list.h from positions,
+// carrying every surviving pair's history over, and says when a rebuild is due: only when some
+// particle has moved more than half the skin (or a wall and a particle together by the skin).
+// Cells are sized for the large grains; each particle scans the cells its own reach covers, so
+// a 0.08 mm fragment beside 2 mm grains costs no more than a grain does (radius ratios to 25+).
+#pragma once
+#include <vector>
+
+#include "contact/contact_list.h"
+#include "core/particles.h"
+#include "walls/walls.h"
+
+namespace dem {
+
+class VerletBuilder {
+ public:
+  explicit VerletBuilder(double skin) : skin_(skin) {}
+  double skin() const { return skin_; }
+
+  // Rebuilds both lists. `remap` (old index -> new index or -1), if non-empty, maps the old
+  // lists' particle indices after a change of the particle set.
+  void rebuild(const Particles& p, const std::vector<Wall>& walls, ContactList& contacts,
+               WallContactList& wall_contacts, const std::vector<std::int64_t>& remap = {});
+
+  // Contact stiffness and friction of each pair from the particles' current properties
+  // (after a grain's stiffness changes, without a rebuild).
+  static void refresh_springs(const Particles& p, const std::vector<Wall>& walls,
+                              ContactList& contacts, WallContactList& wall_contacts);
+
+  // True when some pair could have come into contact unseen since the last rebuild.
+  // max_disp2: the largest squared displacement of a particle since the last rebuild.
+  bool rebuild_due(double max_disp2, const std::vector<Wall>& walls) const;
+
+  const std::vector<Vec3>& reference_positions() const { return x_ref_; }
+  int builds() const { return builds_; }
+
+ private:
+  double skin_;
+  std::vector<Vec3> x_ref_;           // positions at the last rebuild
+  std::vector<double> wall_ref_;      // wall positions at the last rebuild
+  int builds_ = 0;
+};
+
+}  // namespace dem

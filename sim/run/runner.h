@@ -1,0 +1,42 @@
+// Turns a scene into a run: builds the sample and the simulation with the scene's effects
+// (prepare_run), steps it to the end while writing the log (execute_run), or describes what
+// it would do (describe_run, for `dem-sim check`).
+#pragma once
+#include <iosfwd>
+#include <memory>
+#include <string>
+
+#include "core/simulation.h"
+#include "measure/measurements.h"
+#include "scene/scene.h"
+
+namespace dem {
+
+struct PreparedRun {
+  Scene scene;
+  BoxGeometry box;
+  std::string sample_origin;       // how the sample was made
+  std::unique_ptr<Simulation> sim;
+};
+
+// Throws SceneError for a bad sample (file, packing).
+PreparedRun prepare_run(const Scene& scene);
+
+struct RunOptions {
+  std::string out;         // the log to write
+  bool overwrite = false;  // --force
+  int threads = 1;
+  bool progress = false;   // a progress line on stderr
+};
+
+struct RunOutcome {
+  std::string status;      // "completed" or "stopped: <reason>"
+  std::int64_t steps = 0;
+  double wall_seconds = 0;
+  bool ok() const { return status == "completed"; }
+};
+
+RunOutcome execute_run(PreparedRun& run, const RunOptions& options);
+void describe_run(const PreparedRun& run, std::ostream& out);
+
+}  // namespace dem

@@ -1,0 +1,80 @@
+// Scene settings as plain data: parsed and validated once from TOML (scene_loader.cpp), stored
+// verbatim in the log, and turned into runtime objects by the runner. SI units; every key is
+// documented by example in scenes/demo.toml. A section's presence switches its effect on.
+#pragma once
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include "core/vec.h"
+
+namespace dem {
+
+// A bad scene: the message names the file, the key and what was expected.
+class SceneError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct SampleSettings {
+  std::string generator = "radius_growth";  // "radius_growth" | "file"
+  std::string file;                         // generator = "file": packing in the text format
+  int count = 0;                            // grains (radius_growth)
+  double radius_min = 0, radius_max = 0;    // [m], radii uniform in [min, max]
+  double box_x = 0, box_y = 0;              // [m] base of the box
+  double porosity = 0;                      // radius_growth: porosity the grains grow to
+  double growth_friction = 0;               // friction while growing (0 gives the densest)
+};
+
+struct MaterialSettings {
+  double density = 0;       // [kg/m^3]
+  double kn = 0, ks = 0;    // [N/m] ball normal and shear stiffness (PFC)
+  double friction = 0;
+};
+
+struct WallSettings {
+  double kn = 0, ks = 0;    // [N/m]
+  double friction = 0;
+};
+
+struct LoadingSettings {    // uniaxial strain control: the top platen moves down
+  double platen_velocity = 0;  // [m/s]
+  double end_strain = 0;
+};
+
+struct TimeStepSettings {
+  double safety_factor = 0.8;      // dt = safety * estimated critical step
+  std::optional<double> fixed;     // [s] forces dt; refused if above the estimate
+};
+
+struct OutputSettings {
+  int macro_every_steps = 200;
+  int snapshot_every_steps = 0;    // 0: only the first and the last state
+  bool snapshot_contacts = true;
+};
+
+struct Scene {
+  std::string path;   // where it was read from (for messages)
+  std::string text;   // the TOML as given, stored in the log
+  std::uint64_t seed = 1;
+  SampleSettings sample;
+  MaterialSettings material;
+  WallSettings walls;
+  std::optional<LoadingSettings> loading;
+  std::optional<double> local_damping;  // [damping] alpha, 0 < alpha < 1
+  std::optional<Vec3> gravity;          // [gravity] [m/s^2]
+  std::optional<double> duration;       // [run] duration_s: end time when there is no loading
+  std::optional<double> skin;           // [m] Verlet skin; default 0.05 * the smallest initial radius
+  TimeStepSettings timestep;
+  OutputSettings output;
+
+  std::string effects() const;  // comma list of the active effects, as logged
+};
+
+// Reads and validates a scene file. Throws SceneError.
+Scene load_scene(const std::string& path);
+// The same from TOML text (path used in messages only).
+Scene parse_scene(const std::string& text, const std::string& path);
+
+}  // namespace dem

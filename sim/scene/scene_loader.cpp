@@ -1,0 +1,139 @@
+// Parses a scene file into Scene, validating every value once. Unknown keys are errors.
+#include <fstream>
+#include <sstream>
+
+#include "scene/scene.h"
+#include "scene/toml_reader.h"
+
+namespace dem {
+
+std::string Scene::effects() const {
+  std::string e = "contacts";
+  if (local_damping) e += ",damping";
+  if (gravity) e += ",gravity";
+  if (loading) e += ",loading";
+  return e;
+}
+
+Scene load_scene(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw SceneError(path + ": cannot open the scene file");
+  std::stringstream text;
+  text << in.rdbuf();
+  return parse_scene(text.str(), path);
+}
+
+Scene parse_scene(const std::string& text, const std::string& path) {
+  toml::table root;
+  try {
+    root = toml::parse(text, path);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream s;
+    s << path << ":" << e.source().begin.line << ":" << e.source().begin.column
+      << ": malformed TOML: " << e.description();
+    throw SceneError(s.str());
+  }
+  Scene sc;
+  sc.path = path;
+  sc.text = text;
+  TomlReader top(root, path, "");
+  if (auto seed = top.integer("seed")) {
+    if (*seed < 0) top.fail("seed", "must be >= 0");
+    sc.seed = static_cast<std::uint64_t>(*seed);
+  }
+
+  auto sample = top.section("sample");
+  if (!sample) top.fail("sample", "missing section [sample]");
+  SampleSettings& s = sc.sample;
+  s.generator = sample->string("generator").value_or("radius_growth");
+  s.box_x = sample->positive("box_x_m", sample->required_number("box_x_m"));
+  s.box_y = sample->positive("box_y_m", sample->required_number("box_y_m"));
+  if (s.generator == "radius_growth") {
+    const auto count = sample->integer("count");
+    if (!count) sample->fail("count", "missing (an integer is required)");
+    if (*count < 1 || *count > 50'000'000) sample->fail("count", "must be between 1 and 5e7");
+    s.count = static_cast<int>(*count);
+    s.radius_min = sample->positive("radius_min_m", sample->required_number("radius_min_m"));
+    s.radius_max = sample->positive("radius_max_m", sample->required_number("radius_max_m"));
+    if (s.radius_max < s.radius_min) sample->fail("radius_max_m", "must be >= radius_min_m");
+    s.porosity = sample->in_range("porosity", sample->required_number("porosity"), 0.30, 0.95);
+    s.growth_friction = sample->non_negative("growth_friction", sample->number("growth_friction", 0.0));
+    if (2 * s.radius_max >= std::min(s.box_x, s.box_y))
+      sample->fail("radius_max_m", "a grain does not fit in the box (2 r > box_x_m or box_y_m)");
+  } else if (s.generator == "file") {
+    auto file = sample->string("file");
+    if (!file) sample->fail("file", "missing (generator = \"file\" needs a packing file)");
+    // Relative to the scene's folder.
+    const auto slash = path.find_last_of('/');
+    s.file = ((*file)[0] == '/' || slash == std::string::npos) ? *file : path.substr(0, slash + 1) + *file;
+  } else {
+    sample->fail("generator", "expected \"radius_growth\" or \"file\", got \"" + s.generator + "\"");
+  }
+  sample->reject_unknown();
+
+  auto mat = top.section("material");
+  if (!mat) top.fail("material", "missing section [material]");
+  sc.material.density = mat->positive("density_kg_m3", mat->required_number("density_kg_m3"));
+  sc.material.kn = mat->positive("kn_N_m", mat->required_number("kn_N_m"));
+  sc.material.ks = mat->positive("ks_N_m", mat->required_number("ks_N_m"));
+  sc.material.friction = mat->non_negative("friction", mat->required_number("friction"));
+  mat->reject_unknown();
+
+  auto walls = top.section("walls");
+  if (!walls) top.fail("walls", "missing section [walls]");
+  sc.walls.kn = walls->positive("kn_N_m", walls->required_number("kn_N_m"));
+  sc.walls.ks = walls->positive("ks_N_m", walls->required_number("ks_N_m"));
+  sc.walls.friction = walls->non_negative("friction", walls->required_number("friction"));
+  walls->reject_unknown();
+
+  if (auto load = top.section("loading")) {
+    LoadingSettings l;
+    l.platen_velocity = load->positive("platen_velocity_m_s", load->required_number("platen_velocity_m_s"));
+    l.end_strain = load->in_range("end_strain", load->required_number("end_strain"), 1e-9, 0.9);
+    load->reject_unknown();
+    sc.loading = l;
+  }
+  if (auto damp = top.section("damping")) {
+    const double a = damp->required_number("local");
+    if (!(a >= 0 && a < 1)) damp->fail("local", "must be in [0, 1)");
+    sc.local_damping = a;
+    damp->reject_unknown();
+  }
+  if (auto grav = top.section("gravity")) {
+    auto g = grav->vector3("acceleration_m_s2");
+    if (!g) grav->fail("acceleration_m_s2", "missing (e.g. [0, 0, -9.81])");
+    sc.gravity = *g;
+    grav->reject_unknown();
+  }
+  if (auto run = top.section("run")) {
+    if (auto d = run->number("duration_s")) sc.duration = run->positive("duration_s", *d);
+    run->reject_unknown();
+  }
+  if (!sc.loading && !sc.duration)
+    top.fail("run", "nothing ends the run: give [loading] end_strain or [run] duration_s");
+  if (auto nb = top.section("neighbour")) {
+    if (auto skin = nb->number("skin_m")) sc.skin = nb->positive("skin_m", *skin);
+    nb->reject_unknown();
+  }
+  if (auto ts = top.section("timestep")) {
+    sc.timestep.safety_factor = ts->positive("safety_factor", ts->number("safety_factor", 0.8));
+    if (auto f = ts->number("fixed_s")) sc.timestep.fixed = ts->positive("fixed_s", *f);
+    ts->reject_unknown();
+  }
+  if (auto out = top.section("output")) {
+    if (auto m = out->integer("macro_every_steps")) {
+      if (*m < 1) out->fail("macro_every_steps", "must be >= 1");
+      sc.output.macro_every_steps = static_cast<int>(*m);
+    }
+    if (auto m = out->integer("snapshot_every_steps")) {
+      if (*m < 0) out->fail("snapshot_every_steps", "must be >= 0 (0: first and last only)");
+      sc.output.snapshot_every_steps = static_cast<int>(*m);
+    }
+    if (auto c = out->boolean("snapshot_contacts")) sc.output.snapshot_contacts = *c;
+    out->reject_unknown();
+  }
+  top.reject_unknown();
+  return sc;
+}
+
+}  // namespace dem

@@ -1,0 +1,38 @@
+// Flat, axis-aligned walls. Each is an infinite plane with its own stiffness and friction,
+// fixed or moving at a set velocity along its normal (the strain-controlled platen).
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/vec.h"
+
+namespace dem {
+
+struct Wall {
+  std::string name;       // e.g. "bottom", "top"
+  int axis = 2;           // 0 = x, 1 = y, 2 = z
+  double side = 1;        // +1: the domain lies at larger coordinates (a lower bound); -1: smaller
+  double position = 0;    // [m] the plane's coordinate along `axis`
+  double velocity = 0;    // [m/s] along `axis`
+  double kn = 0, ks = 0;  // [N/m] the wall's own stiffness (in series with the ball's)
+  double friction = 0;
+
+  Vec3 normal() const {   // unit normal pointing into the domain
+    Vec3 n = Vec3::Zero();
+    n[axis] = side;
+    return n;
+  }
+  // Signed distance of point x from the plane, positive inside the domain [m].
+  double distance(const Vec3& x) const { return side * (x[axis] - position); }
+};
+
+// The box of a uniaxial test: x and y walls fixed, bottom fixed, top moving at -v_platen.
+struct BoxWalls {
+  static std::vector<Wall> make(double lx, double ly, double height, double kn, double ks,
+                                double friction, double platen_velocity);
+  // Indices of the walls in the order make() creates them.
+  static constexpr int x_low = 0, x_high = 1, y_low = 2, y_high = 3, bottom = 4, top = 5;
+};
+
+}  // namespace dem
