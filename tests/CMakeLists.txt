@@ -17,3 +17,5 @@ function(dem_add_test)
 endfunction()
 
 dem_add_test(NAME dem_tests_log SOURCES test_log.cpp LIBS dem_events)
+dem_add_test(NAME dem_tests_contact SOURCES test_contact_law.cpp LIBS dem_sim)
+dem_add_test(NAME dem_tests_damping_energy SOURCES test_damping_energy.cpp LIBS dem_sim)

@@ -14,6 +14,8 @@ struct ContactList {
   std::vector<std::uint32_t> i, j;
   std::vector<double> kn, ks, mu;  // [N/m] series stiffness of the two balls; min friction
   std::vector<Vec3> fs;            // [N] shear force on i (history); zero while not touching
+  std::vector<double> slip_work;   // [J] energy lost to sliding, per pair since the last rebuild
+  double retired_slip_work = 0;    // [J] the same, of all lists before this one
   // Results of this step.
   std::vector<double> fn;          // [N] normal force, > 0 touching, 0 apart
   std::vector<Vec3> f;             // [N] total force on i (on j: -f)
@@ -31,6 +33,8 @@ struct WallContactList {
   std::vector<std::uint8_t> wall;
   std::vector<double> kn, ks, mu;
   std::vector<Vec3> fs;            // [N] shear force on the particle (history)
+  std::vector<double> slip_work;   // [J] as in ContactList
+  double retired_slip_work = 0;    // [J]
   std::vector<double> fn;          // [N] normal force this step
   std::vector<Vec3> f, t;          // [N], [N m] force and moment on the particle this step
 

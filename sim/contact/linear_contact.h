@@ -24,8 +24,10 @@ struct ContactSprings {
 
 struct LinearContact {
   // Updates the shear force `fs` (force on i, the contact's history) over a step dt and returns
-  // the normal force magnitude (compression > 0). The force on i is -fn n + fs.
-  static double force(const ContactKinematics& c, const ContactSprings& s, double dt, Vec3& fs) {
+  // the normal force magnitude (compression > 0). The force on i is -fn n + fs. Energy lost to
+  // sliding in this step (slip distance times the Coulomb force) is added to `slip_work`.
+  static double force(const ContactKinematics& c, const ContactSprings& s, double dt, Vec3& fs,
+                      double& slip_work) {
     const double fn = s.kn * c.overlap;
     // Carry the old shear force into the current tangent plane: drop its normal part keeping
     // its size (objectivity under a tilt of the plane), and turn it with the pair's twist.
@@ -41,7 +43,11 @@ struct LinearContact {
     fs += (s.ks * dt) * v_t;
     const double limit = s.mu * fn;
     const double size2 = fs.squaredNorm();
-    if (size2 > limit * limit) fs *= limit / std::sqrt(size2);
+    if (size2 > limit * limit) {
+      const double trial = std::sqrt(size2);
+      slip_work += (trial - limit) * limit / s.ks;
+      fs *= limit / trial;
+    }
     return fn;
   }
 };

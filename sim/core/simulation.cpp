@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "contact/linear_contact.h"
+#include "core/parallel.h"
 #include "integrate/integrator.h"
 
 namespace dem {
@@ -15,7 +16,7 @@ namespace {
 template <class Law>
 void sweep_pairs(const Particles& p, ContactList& c, double dt) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(c.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > kParallelMinItems)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     const std::uint32_t a = c.i[k], b = c.j[k];
     const Vec3 d = p.x[b] - p.x[a];
@@ -37,7 +38,7 @@ void sweep_pairs(const Particles& p, ContactList& c, double dt) {
     const double la = p.radius[a] - 0.5 * kin.overlap, lb = p.radius[b] - 0.5 * kin.overlap;
     kin.v_rel = (p.v[b] - lb * p.w[b].cross(kin.n)) - (p.v[a] + la * p.w[a].cross(kin.n));
     kin.spin_n = 0.5 * (p.w[a] + p.w[b]).dot(kin.n);
-    const double fn = Law::force(kin, ContactSprings{c.kn[k], c.ks[k], c.mu[k]}, dt, c.fs[k]);
+    const double fn = Law::force(kin, ContactSprings{c.kn[k], c.ks[k], c.mu[k]}, dt, c.fs[k], c.slip_work[k]);
     c.fn[k] = fn;
     c.f[k] = -fn * kin.n + c.fs[k];
     const Vec3 nxfs = kin.n.cross(c.fs[k]);
@@ -49,7 +50,7 @@ void sweep_pairs(const Particles& p, ContactList& c, double dt) {
 // Each particle sums its pairs' forces in the fixed order of the per-particle index.
 void gather_pairs(Particles& p, const ContactList& c) {
   const std::ptrdiff_t np = static_cast<std::ptrdiff_t>(p.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (np > kParallelMinItems)
   for (std::ptrdiff_t q = 0; q < np; ++q) {
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
     for (std::uint32_t e = c.first[q]; e < c.first[q + 1]; ++e) {
@@ -70,7 +71,7 @@ void gather_pairs(Particles& p, const ContactList& c) {
 template <class Law>
 void sweep_walls(const Particles& p, const std::vector<Wall>& walls, WallContactList& c, double dt) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(c.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > kParallelMinItems)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     const std::uint32_t q = c.particle[k];
     const Wall& w = walls[c.wall[k]];
@@ -90,7 +91,7 @@ void sweep_walls(const Particles& p, const std::vector<Wall>& walls, WallContact
     v_wall[w.axis] = w.velocity;
     kin.v_rel = v_wall - (p.v[q] + l * p.w[q].cross(kin.n));
     kin.spin_n = 0.5 * p.w[q].dot(kin.n);
-    const double fn = Law::force(kin, ContactSprings{c.kn[k], c.ks[k], c.mu[k]}, dt, c.fs[k]);
+    const double fn = Law::force(kin, ContactSprings{c.kn[k], c.ks[k], c.mu[k]}, dt, c.fs[k], c.slip_work[k]);
     c.fn[k] = fn;
     c.f[k] = -fn * kin.n + c.fs[k];
     c.t[k] = l * kin.n.cross(c.fs[k]);
@@ -169,7 +170,12 @@ void Simulation::step() {
       settings_.local_damping > 0
           ? integrate<true>(w.particles, builder_.reference_positions(), settings_.local_damping, w.dt)
           : integrate<false>(w.particles, builder_.reference_positions(), 0.0, w.dt);
-  for (Wall& wall : w.walls) wall.position += wall.velocity * w.dt;
+  w.damping_work += r.damping_work;
+  for (std::size_t k = 0; k < w.walls.size(); ++k) {
+    Wall& wall = w.walls[k];
+    w.boundary_work -= w.wall_force[k][wall.axis] * wall.velocity * w.dt;
+    wall.position += wall.velocity * w.dt;
+  }
   w.time += w.dt;
   ++w.step;
 

@@ -19,6 +19,9 @@ struct World {
   std::int64_t step = 0;
   double time = 0;               // [s]
   double dt = 0;                 // [s] the step in force
+  // Energy bookkeeping [J], accumulated over the run (see measure/measurements.h energy()).
+  double damping_work = 0;       // removed by local damping
+  double boundary_work = 0;      // done on the particles by moving walls
 };
 
 }  // namespace dem

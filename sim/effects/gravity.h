@@ -1,6 +1,7 @@
 // Gravity as an effect: a body force m g on every particle; off unless the scene has [gravity].
 #pragma once
 #include "core/effect.h"
+#include "core/parallel.h"
 
 namespace dem {
 
@@ -11,7 +12,7 @@ class Gravity final : public Effect {
   void add_forces(World& w) override {
     Particles& p = w.particles;
     const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > kParallelMinItems)
     for (std::ptrdiff_t q = 0; q < n; ++q) p.f[q] += p.mass[q] * g_;
   }
 

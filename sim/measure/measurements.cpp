@@ -21,6 +21,25 @@ double kinetic_energy(const Particles& p) {
   return e;
 }
 
+EnergyBudget energy_budget(const World& w) {
+  EnergyBudget e;
+  e.kinetic = kinetic_energy(w.particles);
+  const ContactList& c = w.contacts;
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    if (c.fn[k] > 0) e.strain += 0.5 * c.fn[k] * c.fn[k] / c.kn[k] + 0.5 * c.fs[k].squaredNorm() / c.ks[k];
+    e.friction += c.slip_work[k];
+  }
+  const WallContactList& wc = w.wall_contacts;
+  for (std::size_t k = 0; k < wc.size(); ++k) {
+    if (wc.fn[k] > 0) e.strain += 0.5 * wc.fn[k] * wc.fn[k] / wc.kn[k] + 0.5 * wc.fs[k].squaredNorm() / wc.ks[k];
+    e.friction += wc.slip_work[k];
+  }
+  e.friction += c.retired_slip_work + wc.retired_slip_work;
+  e.damping = w.damping_work;
+  e.boundary = w.boundary_work;
+  return e;
+}
+
 std::vector<double> max_normal_force(const World& w) {
   std::vector<double> fmax(w.particles.size(), 0.0);
   const ContactList& c = w.contacts;

@@ -17,6 +17,18 @@ struct BoxGeometry {
 double platen_height(const World& w);  // [m] top - bottom wall position
 double axial_strain(const World& w, const BoxGeometry& box);
 double kinetic_energy(const Particles& p);  // [J] translational + rotational
+
+// The energy budget [J]: kinetic + strain + friction + damping - boundary stays constant in a
+// run without body forces or removed particles (energy_balance() is that sum).
+struct EnergyBudget {
+  double kinetic = 0;
+  double strain = 0;         // stored in contact springs: fn^2/2kn + |fs|^2/2ks
+  double friction = 0;       // dissipated by sliding since the start
+  double damping = 0;        // dissipated by local damping since the start
+  double boundary = 0;       // work done on the particles by moving walls
+  double balance() const { return kinetic + strain + friction + damping - boundary; }
+};
+EnergyBudget energy_budget(const World& w);
 // Largest normal contact force on each particle, walls included [N].
 std::vector<double> max_normal_force(const World& w);
 

@@ -135,8 +135,16 @@ void VerletBuilder::rebuild(const Particles& p, const std::vector<Wall>& walls, 
   const std::size_t np = p.size();
   ++builds_;
 
-  // Old histories, keyed by (new) indices, in sorted order.
-  std::vector<std::pair<std::uint64_t, Vec3>> old_pairs;
+  for (double wk : c.slip_work) c.retired_slip_work += wk;
+  for (double wk : wc.slip_work) wc.retired_slip_work += wk;
+  // Old histories (shear force, and the last normal force so measurements right after a
+  // rebuild still see the contacts), keyed by (new) indices, in sorted order.
+  struct Carried {
+    std::uint64_t key;
+    Vec3 fs;
+    double fn;
+  };
+  std::vector<Carried> old_pairs;
   old_pairs.reserve(c.size());
   for (std::size_t k = 0; k < c.size(); ++k) {
     std::int64_t a = c.i[k], b = c.j[k];
@@ -145,15 +153,15 @@ void VerletBuilder::rebuild(const Particles& p, const std::vector<Wall>& walls, 
       b = remap[b];
       if (a < 0 || b < 0) continue;
     }
-    if (c.fs[k].squaredNorm() > 0)
-      old_pairs.emplace_back(key(static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b)), c.fs[k]);
+    if (c.fn[k] > 0 || c.fs[k].squaredNorm() > 0)
+      old_pairs.push_back({key(static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b)), c.fs[k], c.fn[k]});
   }
-  std::vector<std::pair<std::uint64_t, Vec3>> old_walls;
+  std::vector<Carried> old_walls;
   for (std::size_t k = 0; k < wc.size(); ++k) {
     std::int64_t a = wc.particle[k];
     if (!remap.empty() && (a = remap[a]) < 0) continue;
-    if (wc.fs[k].squaredNorm() > 0)
-      old_walls.emplace_back(key(static_cast<std::uint32_t>(a), wc.wall[k]), wc.fs[k]);
+    if (wc.fn[k] > 0 || wc.fs[k].squaredNorm() > 0)
+      old_walls.push_back({key(static_cast<std::uint32_t>(a), wc.wall[k]), wc.fs[k], wc.fn[k]});
   }
 
   // Ball-ball pairs, with the history of those that survive.
@@ -165,6 +173,7 @@ void VerletBuilder::rebuild(const Particles& p, const std::vector<Wall>& walls, 
   c.ks.resize(n);
   c.mu.resize(n);
   c.fs.assign(n, Vec3::Zero());
+  c.slip_work.assign(n, 0.0);
   c.fn.assign(n, 0.0);
   c.f.assign(n, Vec3::Zero());
   c.ti.assign(n, Vec3::Zero());
@@ -173,8 +182,11 @@ void VerletBuilder::rebuild(const Particles& p, const std::vector<Wall>& walls, 
   for (std::size_t k = 0; k < n; ++k) {
     c.i[k] = static_cast<std::uint32_t>(pairs[k] >> 32);
     c.j[k] = static_cast<std::uint32_t>(pairs[k] & 0xffffffffu);
-    while (o < old_pairs.size() && old_pairs[o].first < pairs[k]) ++o;
-    if (o < old_pairs.size() && old_pairs[o].first == pairs[k]) c.fs[k] = old_pairs[o].second;
+    while (o < old_pairs.size() && old_pairs[o].key < pairs[k]) ++o;
+    if (o < old_pairs.size() && old_pairs[o].key == pairs[k]) {
+      c.fs[k] = old_pairs[o].fs;
+      c.fn[k] = old_pairs[o].fn;
+    }
   }
 
   // Per-particle index of pairs, in pair order.
@@ -205,14 +217,18 @@ void VerletBuilder::rebuild(const Particles& p, const std::vector<Wall>& walls, 
   wc.ks.resize(nw);
   wc.mu.resize(nw);
   wc.fs.assign(nw, Vec3::Zero());
+  wc.slip_work.assign(nw, 0.0);
   wc.fn.assign(nw, 0.0);
   wc.f.assign(nw, Vec3::Zero());
   wc.t.assign(nw, Vec3::Zero());
   o = 0;
   for (std::size_t k = 0; k < nw; ++k) {
     const std::uint64_t kk = key(wc.particle[k], wc.wall[k]);
-    while (o < old_walls.size() && old_walls[o].first < kk) ++o;
-    if (o < old_walls.size() && old_walls[o].first == kk) wc.fs[k] = old_walls[o].second;
+    while (o < old_walls.size() && old_walls[o].key < kk) ++o;
+    if (o < old_walls.size() && old_walls[o].key == kk) {
+      wc.fs[k] = old_walls[o].fs;
+      wc.fn[k] = old_walls[o].fn;
+    }
   }
 
   refresh_springs(p, walls, c, wc);
