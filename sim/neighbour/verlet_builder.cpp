@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <omp.h>
 
+#include "core/parallel.h"
+
 namespace dem {
 
 namespace {
@@ -76,10 +78,11 @@ std::vector<std::uint64_t> find_pairs(const Particles& p, double skin) {
   const double r_max_reach = *std::max_element(p.radius.begin(), p.radius.end()) + skin;
   const int threads = omp_get_max_threads();
   std::vector<std::vector<std::uint64_t>> found(threads);
-#pragma omp parallel num_threads(threads)
+#pragma omp parallel num_threads(threads) if (static_cast<std::ptrdiff_t>(np) > kParallelMinItems)
   {
-    const int t = omp_get_thread_num();
-    const std::size_t begin = np * t / threads, end = np * (t + 1) / threads;
+    // Small lists run on one thread (the if clause): chunk by the team actually running.
+    const int t = omp_get_thread_num(), team = omp_get_num_threads();
+    const std::size_t begin = np * t / team, end = np * (t + 1) / team;
     std::vector<std::uint64_t>& out = found[t];
     std::vector<std::uint32_t> mine;
     for (std::size_t a = begin; a < end; ++a) {

@@ -1,0 +1,103 @@
+// The Verlet list against brute force: it must hold every pair within the skin when built, and
+// every touching pair at every step in between, for polydisperse grains up to 25:1 in radius.
+#include <catch2/catch.hpp>
+#include <map>
+#include <set>
+
+#include "sample/packing.h"
+#include "sim_fixtures.h"
+
+using namespace dem;
+using namespace dem::test;
+
+namespace {
+
+using PairSet = std::set<std::pair<std::int64_t, std::int64_t>>;
+
+PairSet brute_force(const Particles& p, double gap) {
+  PairSet s;
+  for (std::size_t a = 0; a < p.size(); ++a)
+    for (std::size_t b = a + 1; b < p.size(); ++b)
+      if ((p.x[a] - p.x[b]).norm() < p.radius[a] + p.radius[b] + gap) s.insert({p.id[a], p.id[b]});
+  return s;
+}
+
+PairSet listed(const World& w, bool touching_only) {
+  PairSet s;
+  const ContactList& c = w.contacts;
+  const Particles& p = w.particles;
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    if (touching_only && !((p.x[c.i[k]] - p.x[c.j[k]]).norm() < p.radius[c.i[k]] + p.radius[c.j[k]])) continue;
+    s.insert({p.id[c.i[k]], p.id[c.j[k]]});
+  }
+  return s;
+}
+
+// Grains of radius 2 mm and fragments down to 0.08 mm (25:1), overlapping freely, moving fast.
+World mixed_sizes(int big, int small, std::uint64_t seed) {
+  World w;
+  Random rng(seed);
+  const double L = 0.02;
+  for (int q = 0; q < big + small; ++q) {
+    const double r = q < big ? rng.uniform(1.0e-3, 2.0e-3) : rng.uniform(0.08e-3, 0.3e-3);
+    const Vec3 x(rng.uniform(0, L), rng.uniform(0, L), rng.uniform(0, L));
+    const Vec3 v(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+    w.particles.add(ball(x, r, 2.0 * v, 1e-3, 0.0, 2650));  // near-zero stiffness: overlaps stay harmless
+  }
+  return w;
+}
+
+}  // namespace
+
+TEST_CASE("the Verlet list holds exactly the pairs within the skin when built", "[neighbour]") {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    const double skin = 1e-4;
+    auto sim = make_sim(mixed_sizes(300, 1200, seed), skin, 0, 1e-6);
+    const World& w = sim->world();
+    CHECK(listed(w, false) == brute_force(w.particles, skin));
+  }
+}
+
+TEST_CASE("every touching pair is in the list at every step while particles move", "[neighbour]") {
+  const double skin = 1e-4;
+  auto sim = make_sim(mixed_sizes(200, 800, 9), skin, 0, 2e-6);
+  int builds_before = sim->neighbour_builds();
+  for (int s = 0; s < 400; ++s) {
+    sim->step();
+    if (s % 20 == 0) {
+      const World& w = sim->world();
+      REQUIRE(listed(w, true) == brute_force(w.particles, 0.0));
+    }
+  }
+  // Particles moved by many skins: the list was rebuilt along the way.
+  CHECK(sim->neighbour_builds() - builds_before > 5);
+}
+
+TEST_CASE("contact histories survive a rebuild", "[neighbour]") {
+  // A sheared heap: many touching pairs carry shear forces. A rebuild (forced through
+  // particles_changed) must hand every surviving pair its shear force unchanged.
+  World w = mixed_sizes(400, 0, 4);
+  for (std::size_t q = 0; q < w.particles.size(); ++q) {
+    w.particles.kn[q] = w.particles.ks[q] = 1e5;
+    w.particles.friction[q] = 0.5;
+  }
+  auto sim = make_sim(std::move(w), 1e-4, 0, 1e-7);
+  for (int s = 0; s < 50; ++s) sim->step();
+  const World& wd = sim->world();
+  std::map<std::pair<std::int64_t, std::int64_t>, Vec3> before;
+  for (std::size_t k = 0; k < wd.contacts.size(); ++k)
+    if (wd.contacts.fs[k].squaredNorm() > 0)
+      before[{wd.particles.id[wd.contacts.i[k]], wd.particles.id[wd.contacts.j[k]]}] = wd.contacts.fs[k];
+  REQUIRE(before.size() > 50);
+  const int builds = sim->neighbour_builds();
+  sim->particles_changed({});
+  REQUIRE(sim->neighbour_builds() == builds + 1);
+  std::size_t matched = 0;
+  for (std::size_t k = 0; k < wd.contacts.size(); ++k) {
+    auto it = before.find({wd.particles.id[wd.contacts.i[k]], wd.particles.id[wd.contacts.j[k]]});
+    if (it == before.end()) continue;
+    CHECK(wd.contacts.fs[k] == it->second);
+    ++matched;
+  }
+  CHECK(matched == before.size());
+}

@@ -1,0 +1,147 @@
+// A whole run through dem-sim's runner into a log, read back with the reader API; scene errors.
+#include <catch2/catch.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "log_reader.h"
+#include "run/runner.h"
+#include "scene/scene.h"
+
+using namespace dem;
+namespace fs = std::filesystem;
+
+namespace {
+
+const char* kTinyScene = R"(
+seed = 3
+[sample]
+count = 150
+radius_min_m = 1.0e-3
+radius_max_m = 2.0e-3
+box_x_m = 0.015
+box_y_m = 0.015
+porosity = 0.42
+[material]
+density_kg_m3 = 2650.0
+kn_N_m = 4.0e6
+ks_N_m = 4.0e6
+friction = 0.5
+[walls]
+kn_N_m = 4.0e6
+ks_N_m = 4.0e6
+friction = 0.0
+[damping]
+local = 0.7
+[loading]
+platen_velocity_m_s = 0.1
+end_strain = 0.004
+[output]
+macro_every_steps = 100
+snapshot_every_steps = 1000
+)";
+
+std::string scratch(const std::string& name) {
+  fs::create_directories(DEM_TEST_SCRATCH);
+  const std::string p = std::string(DEM_TEST_SCRATCH) + "/" + name;
+  fs::remove(p);
+  fs::remove(p + "-wal");
+  fs::remove(p + "-shm");
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("a run writes a log whose macro rows advance and whose run table describes it", "[log][run]") {
+  const std::string db = scratch("tiny.db");
+  Scene scene = parse_scene(kTinyScene, "tiny.toml");
+  PreparedRun run = prepare_run(scene);
+  RunOptions opt;
+  opt.out = db;
+  const RunOutcome r = execute_run(run, opt);
+  REQUIRE(r.ok());
+
+  events::LogReader log(db);
+  CHECK_FALSE(log.incomplete());
+  CHECK(log.run_value("status") == "completed");
+  CHECK(log.run_value("scene") == std::string(kTinyScene));
+  CHECK(log.run_value("seed") == "3");
+  CHECK(log.run_value("effects") == "contacts,damping,loading");
+  const auto macro = log.macro();
+  REQUIRE(macro.size() > 5);
+  for (std::size_t k = 1; k < macro.size(); ++k) {
+    CHECK(macro[k].step > macro[k - 1].step);
+    CHECK(macro[k].strain > macro[k - 1].strain);
+  }
+  CHECK(macro.back().strain >= 0.004);
+  CHECK_THAT(macro.back().strain, Catch::Matchers::WithinAbs(0.004, 1e-4));
+  CHECK(macro.front().particles == 150);
+  const auto snaps = log.snapshots();
+  REQUIRE(snaps.size() >= 2);
+  CHECK(snaps.front().step == 0);
+  CHECK(log.snapshot_particles(0).size() == 150);
+
+  // The plain sqlite3 client opens it.
+  if (std::system("command -v sqlite3 >/dev/null 2>&1") == 0) {
+    const std::string cmd = "sqlite3 '" + db + "' \"select value from run where key='status'\"";
+    FILE* pipe = popen(cmd.c_str(), "r");
+    char buf[64] = {};
+    REQUIRE(pipe);
+    REQUIRE(fgets(buf, sizeof buf, pipe));
+    pclose(pipe);
+    CHECK(std::string(buf) == "completed\n");
+  }
+}
+
+TEST_CASE("the same scene, seed and thread count give the same log", "[log][determinism]") {
+  auto run_once = [](const std::string& db) {
+    Scene scene = parse_scene(kTinyScene, "tiny.toml");
+    PreparedRun run = prepare_run(scene);
+    RunOptions opt;
+    opt.out = db;
+    REQUIRE(execute_run(run, opt).ok());
+    events::LogReader log(db);
+    return std::make_pair(log.macro(), log.snapshot_particles(log.snapshots().back().step));
+  };
+  const auto a = run_once(scratch("det-a.db"));
+  const auto b = run_once(scratch("det-b.db"));
+  REQUIRE(a.first.size() == b.first.size());
+  for (std::size_t k = 0; k < a.first.size(); ++k) {
+    CHECK(a.first[k].stress_zz == b.first[k].stress_zz);
+    CHECK(a.first[k].kinetic_energy == b.first[k].kinetic_energy);
+  }
+  REQUIRE(a.second.size() == b.second.size());
+  for (std::size_t k = 0; k < a.second.size(); ++k) CHECK(a.second[k].x == b.second[k].x);
+}
+
+TEST_CASE("scene errors name the file and the key", "[scene]") {
+  auto message = [](const std::string& text) {
+    try {
+      parse_scene(text, "bad.toml");
+    } catch (const SceneError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  std::string s = kTinyScene;
+  CHECK(message(s + "\n[material2]\nx = 1\n") == "bad.toml: material2: unknown section");
+  std::string unknown = s;
+  unknown.replace(unknown.find("friction = 0.5"), 14, "frction = 0.5");
+  CHECK(message(unknown) == "bad.toml: material.friction: missing (a number is required)");
+  std::string negative = s;
+  negative.replace(negative.find("radius_min_m = 1.0e-3"), 21, "radius_min_m = -1.0e-3");
+  CHECK(message(negative) == "bad.toml: sample.radius_min_m: must be > 0, got -0.001");
+  std::string wrong_type = s;
+  wrong_type.replace(wrong_type.find("count = 150"), 11, "count = \"many\"");
+  CHECK(message(wrong_type) == "bad.toml: sample.count: expected an integer");
+  CHECK_THAT(message("[sample\n"), Catch::Matchers::StartsWith("bad.toml:1:"));
+}
+
+TEST_CASE("a fixed time step above the stability estimate is refused", "[scene][timestep]") {
+  Scene scene = parse_scene(kTinyScene, "tiny.toml");
+  const double critical = prepare_run(scene).sim->time_step_estimate().critical;
+  scene.timestep.fixed = 1.01 * critical;
+  CHECK_THROWS_WITH(prepare_run(scene), Catch::Matchers::Contains("exceeds the stability estimate"));
+  scene.timestep.fixed = 0.99 * critical;
+  CHECK_NOTHROW(prepare_run(scene));
+}
