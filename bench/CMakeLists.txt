@@ -1,1 +1,3 @@
-# bench/: see DESIGN in docs/; targets added as the folder fills.
+# bench/: dem-bench, speed and memory figures (never part of the tests).
+add_executable(dem-bench main.cpp)
+target_link_libraries(dem-bench PRIVATE dem_sim CLI11::CLI11)
