@@ -1,1 +1,18 @@
-# analysis/: see DESIGN in docs/; targets added as the folder fills.
+# analysis/: dem-analyze. dem_analysis_lib holds the pure computations (testable without files)
+# and the report writer; it reads logs through dem_events only, never the solver.
+add_library(dem_analysis_lib STATIC
+  stats.cpp
+  stress_drops.cpp
+  band.cpp
+  front.cpp
+  elastic.cpp
+  fabric.cpp
+  analyze.cpp
+  gnuplot.cpp
+  report_files.cpp
+)
+target_include_directories(dem_analysis_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(dem_analysis_lib PUBLIC dem_events)
+
+add_executable(dem-analyze dem_analyze_main.cpp)
+target_link_libraries(dem-analyze PRIVATE dem_analysis_lib CLI11::CLI11)

@@ -17,3 +17,7 @@ function(dem_add_test)
 endfunction()
 
 dem_add_test(NAME dem_tests_log SOURCES test_log.cpp LIBS dem_events)
+
+dem_add_test(NAME dem_tests_analysis SOURCES test_analysis.cpp LIBS dem_analysis_lib)
+target_compile_definitions(dem_tests_analysis PRIVATE DEM_ANALYZE_EXE="$<TARGET_FILE:dem-analyze>")
+add_dependencies(dem_tests_analysis dem-analyze)

@@ -1,0 +1,77 @@
+// dem-analyze RUN.db --out DIR: reads only the run log and writes the paper's analyses as
+// tables, summaries and plots. The log is read and every result computed before DIR is
+// touched, so a bad log or a bad option leaves nothing behind.
+#include <CLI/CLI.hpp>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "analyze.h"
+#include "log_reader.h"
+#include "report_files.h"
+
+int main(int argc, char** argv) {
+  using namespace dem::analysis;
+  CLI::App app{
+      "dem-analyze: stress-strain, stress drops, crush heights and the crushing front, the "
+      "compaction band, K0, porosity, fabric and force statistics from a dem-sim run log.\n"
+      "Writes summary.json, summary.txt, CSV tables (headers name their units) and PNG + SVG "
+      "plots (gnuplot scripts in DIR/gnuplot/). An existing DIR is written into: only the "
+      "tool's own files are overwritten, others are left alone.",
+      "dem-analyze"};
+  std::string log_path, out_dir;
+  AnalyzeOptions opt;
+  bool no_plots = false, quiet = false;
+  double front_to = opt.front.end, to_strain = opt.to_strain;
+  app.add_option("RUN.db", log_path, "the run log written by dem-sim")->required();
+  app.add_option("--out", out_dir, "output directory (created if missing)")->required();
+  app.add_option("--from-strain", opt.from_strain, "band analysis: only crushes at strain >= this [-]");
+  app.add_option("--to-strain", to_strain, "band analysis: only crushes at strain <= this [-]");
+  app.add_option("--drop", opt.drop, "band analysis: only the crushes during stress drop N (1 = first; see drops.csv)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--drop-threshold", opt.drop_threshold_rel,
+                 "a stress drop must exceed this fraction of the peak stress [-]")->capture_default_str();
+  app.add_option("--drop-threshold-pa", opt.drop_threshold_abs, "... and this absolute size [Pa]")->capture_default_str();
+  app.add_option("--rate-bin", opt.rate_bin, "strain interval of the crush and bond-break rates [-]")->capture_default_str();
+  app.add_option("--front-bin", opt.front_bin, "strain interval of the mean crush height [-]")->capture_default_str();
+  app.add_option("--front-from", opt.front.start, "fit the crushing front to crushes at strain >= this [-]")->capture_default_str();
+  app.add_option("--front-to", front_to, "... and strain <= this [-]");
+  app.add_option("--band-edge", opt.band_fraction,
+                 "band edges: bins holding at least this fraction of the fullest bin [-]")->capture_default_str();
+  app.add_option("--onset-window", opt.onset_window, "band onset: crushes per window")->capture_default_str();
+  app.add_option("--onset-share", opt.onset_share, "band onset: share of a window inside the band [-]")->capture_default_str();
+  app.add_option("--nucleus-crushes", opt.nucleus_count, "nucleus: centroid of this many first band crushes")->capture_default_str();
+  app.add_option("--end-zone", opt.end_zone, "force statistics skip this distance at each platen [m]")->capture_default_str();
+  app.add_option("--radius-classes", opt.radius_classes, "radius classes for the mean maximal force")->capture_default_str();
+  app.add_option("--snapshot", opt.snapshot_steps,
+                 "snapshot steps for fabric and forces (repeatable; default: the first snapshot and "
+                 "those nearest 1/3, 2/3 and 3/3 of the peak stress)");
+  app.add_flag("--no-plots", no_plots, "write tables and summaries only");
+  app.add_flag("-q,--quiet", quiet, "do not print the summary");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::Success& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "dem-analyze: " << e.what() << " (see --help)\n";
+    return 2;
+  }
+  opt.to_strain = to_strain;
+  opt.front.end = front_to;
+  try {
+    dem::events::LogReader log(log_path);
+    Report report = analyze(log, opt);
+    std::filesystem::create_directories(out_dir);
+    WrittenFiles files = write_report(report, opt, out_dir, !no_plots);
+    for (const auto& n : files.notes) std::cerr << "dem-analyze: " << n << "\n";
+    if (!quiet) {
+      std::ifstream in(std::filesystem::path(out_dir) / "summary.txt");
+      std::cout << in.rdbuf();
+    }
+    std::cerr << "dem-analyze: wrote " << files.files.size() << " files to " << out_dir << "\n";
+    return files.notes.empty() ? 0 : 1;
+  } catch (const std::exception& e) {
+    std::cerr << "dem-analyze: " << e.what() << "\n";
+    return 2;
+  }
+}

@@ -1,0 +1,318 @@
+// dem-analyze: the pure computations recover planted features, and the tool run on synthetic
+// logs writes non-empty plots and unit-labelled tables, and refuses bad logs writing nothing.
+#include <sqlite3.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+
+#include "analyze.h"
+#include "band.h"
+#include "elastic.h"
+#include "fabric.h"
+#include "front.h"
+#include "gnuplot.h"
+#include "log_reader.h"
+#include "stats.h"
+#include "stress_drops.h"
+#include "synthetic_log.h"
+
+namespace fs = std::filesystem;
+using namespace dem::analysis;
+
+
+namespace {
+
+fs::path scratch(const std::string& name) {
+  fs::path p = fs::path(DEM_TEST_SCRATCH) / name;
+  fs::create_directories(p.parent_path());
+  fs::remove_all(p);
+  for (const char* s : {"-wal", "-shm"}) fs::remove(p.string() + s);
+  return p;
+}
+
+struct Run {
+  int status = -1;
+  std::string err;
+};
+Run run_tool(const std::string& args) {
+  fs::path errf = scratch("tool-stderr-" + std::to_string(::getpid()) + ".txt");
+  std::string cmd = std::string(DEM_ANALYZE_EXE) + " " + args + " >/dev/null 2>" + errf.string();
+  int rc = std::system(cmd.c_str());
+  Run r;
+  r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  std::ifstream in(errf);
+  r.err.assign(std::istreambuf_iterator<char>(in), {});
+  return r;
+}
+
+std::string first_line(const fs::path& p) {
+  std::ifstream in(p);
+  std::string l;
+  std::getline(in, l);
+  return l;
+}
+
+}  // namespace
+
+TEST_CASE("a least-squares line through exact points has their slope and r2 = 1", "[analysis]") {
+  std::vector<double> x{0, 1, 2, 3}, y{1, 3, 5, 7};
+  LinearFit f = fit_line(x, y);
+  REQUIRE(f.ok);
+  CHECK(f.slope == Approx(2));
+  CHECK(f.intercept == Approx(1));
+  CHECK(f.r2 == Approx(1));
+}
+
+TEST_CASE("stress drops: wiggles below the threshold are ignored, a large drop is found", "[analysis]") {
+  std::vector<double> s, sig;
+  for (int i = 0; i <= 100; ++i) {
+    double e = i * 0.001;
+    double v = e <= 0.05 ? 1e9 * e : (e <= 0.06 ? 5e7 - 2e9 * (e - 0.05) : 3e7 + 5e8 * (e - 0.06));
+    v += (i % 2 ? 1e5 : -1e5);  // +-0.1 MPa noise
+    s.push_back(e), sig.push_back(v);
+  }
+  auto drops = find_drops(s, sig, 1e6);
+  REQUIRE(drops.size() == 1);
+  CHECK(drops[0].strain_start == Approx(0.05).margin(0.0015));
+  CHECK(drops[0].strain_end == Approx(0.06).margin(0.0015));
+  CHECK(drops[0].size() == Approx(2e7).margin(5e5));
+  std::vector<double> crush{0.049, 0.051, 0.055, 0.0599, 0.07};
+  count_crushes(drops, crush);
+  CHECK(drops[0].crushes >= 3);
+  CHECK(find_peak(s, sig).stress == Approx(5e7).margin(2e5));
+}
+
+TEST_CASE("the band of a planted uniform layer is found within one diameter", "[analysis]") {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<CrushPoint> c;
+  for (int i = 0; i < 40; ++i) c.push_back(CrushPoint{i, i, 0.01 * u(rng), u(rng) * 0.06, u(rng) * 0.06, 0.072 * u(rng)});
+  for (int i = 0; i < 500; ++i)
+    c.push_back(CrushPoint{100 + i, 100 + i, 0.05 + 1e-4 * i, 0.03 + 0.001 * u(rng), 0.03, 0.030 + 0.012 * u(rng)});
+  BandOptions o;
+  o.bin = 0.003;
+  o.z_top = 0.072;
+  Band b = find_band(c, o);
+  REQUIRE(b.found);
+  CHECK(b.centre == Approx(0.036).margin(0.0015));
+  CHECK(b.width == Approx(0.012).margin(0.003));
+  CHECK(b.share > 0.9);
+  REQUIRE(b.onset_found);
+  CHECK(b.onset_strain == Approx(0.05).margin(0.002));
+  CHECK(b.share_after_onset == Approx(1.0));
+  CHECK(b.nucleus_x == Approx(0.0305).margin(0.001));
+}
+
+TEST_CASE("the front fit returns the planted dz/dstrain and converts it with Eq. 2", "[analysis]") {
+  std::vector<CrushPoint> c;
+  for (int i = 0; i < 100; ++i) {
+    double s = 0.05 + 0.0005 * i;
+    c.push_back(CrushPoint{i, i, s, 0, 0, 0.01 + 0.8 * (s - 0.05)});
+  }
+  c.push_back(CrushPoint{0, 0, 0.01, 0, 0, 0.07});  // before the fit window: ignored
+  Front f = fit_front(c, FrontOptions{}, 0.07, 0.1, {0, 0.2}, {0.45, 0.25});
+  REQUIRE(f.ok);
+  CHECK(f.dz_dstrain == Approx(0.8));
+  CHECK(f.dz_dt == Approx(0.8 * 0.1 / 0.07));
+  CHECK(f.ratio_to_platen == Approx(0.8 / 0.07));
+  CHECK(olsson_ratio(0.433, 0.408) == Approx(23.68).margin(0.01));  // the paper's Eq. 3: 24
+  auto mh = mean_height_per_interval(c, 0.01);
+  CHECK(mh.size() == 6);
+}
+
+TEST_CASE("K0 is the lateral over axial stress before the first break", "[analysis]") {
+  std::vector<double> s, zz, xx, yy;
+  for (int i = 0; i <= 50; ++i) {
+    double e = 0.001 * i;
+    s.push_back(e), zz.push_back(1e8 * e);
+    double k = e < 0.03 ? 0.15 : 0.5;  // after the break the ratio changes; it must not count
+    xx.push_back(k * 1e8 * e), yy.push_back(k * 1e8 * e);
+  }
+  K0Result k = k0_elastic(s, zz, xx, yy, 0.03);
+  REQUIRE(k.ok);
+  CHECK(k.K0 == Approx(0.15));
+  CHECK(k.rows > 10);
+}
+
+TEST_CASE("contact normals point upwards with phi from vertical and theta from +x", "[analysis]") {
+  using dem::events::SnapshotContact;
+  using dem::events::SnapshotParticle;
+  std::vector<SnapshotParticle> p = {{1, 0, 0, 0, 1e-3}, {2, 0, 0, 1, 1e-3}, {3, 1, 0, 0, 1e-3},
+                                     {4, 0, -1, -1, 1e-3}};
+  std::vector<SnapshotContact> c = {{1, 2, 1}, {1, 3, 1}, {1, 4, 1}, {1, 99, 1}};
+  auto n = contact_normals(p, c);
+  REQUIRE(n.size() == 3);  // the contact with an unknown id is skipped
+  CHECK(n[0].phi_deg == Approx(0).margin(1e-9));
+  CHECK(n[1].phi_deg == Approx(90));
+  CHECK(n[1].theta_deg == Approx(0).margin(1e-9));
+  CHECK(n[2].phi_deg == Approx(45));   // (0,-1,-1) flipped to (0,1,1)
+  CHECK(n[2].theta_deg == Approx(90));
+  Fabric f = fabric(n);
+  double integral = 0;
+  for (double d : f.phi_pdf.counts) integral += d * f.phi_pdf.width;
+  CHECK(integral == Approx(1));
+}
+
+TEST_CASE("force statistics: pdf integrates to 1, end zones are skipped, linear in radius", "[analysis]") {
+  std::vector<dem::events::SnapshotParticle> p;
+  for (int i = 0; i < 200; ++i) {
+    dem::events::SnapshotParticle q;
+    q.id = i;
+    q.z = 0.001 + 0.07 * i / 200.0;
+    q.radius = 0.001 + 0.00025 * (i % 5);  // one radius per class
+    q.fmax = (q.z < 0.009 ? 1e6 : 100.0 * q.radius / 0.001);  // end-zone forces would spoil it
+    p.push_back(q);
+  }
+  ForceStats s = force_stats(p, 0.009, 0.072 - 0.009, 5, 0.1);
+  CHECK(s.grains < 200);
+  CHECK(s.mean_fmax < 1000);
+  double integral = 0;
+  for (double d : s.pdf.counts) integral += d * s.pdf.width;
+  CHECK(integral == Approx(1));
+  REQUIRE(s.by_radius.size() == 5);
+  CHECK(s.by_radius.back().mean_fmax_over_mean > s.by_radius.front().mean_fmax_over_mean);
+  // linear: the class mean over the class's radius is the same in every class
+  for (std::size_t k = 0; k < 5; ++k)
+    CHECK(s.by_radius[k].mean_fmax_over_mean / (0.001 + 0.00025 * k) ==
+          Approx(s.by_radius[0].mean_fmax_over_mean / 0.001));
+}
+
+TEST_CASE("analyze recovers a planted band, drop, first crush and K0 from a log", "[analysis]") {
+  dem::testing::PlantedRun p;
+  p.seed = GENERATE(5u, 6u, 7u, 8u);
+  const fs::path log = scratch("band" + std::to_string(p.seed) + ".db");
+  auto crushes = dem::testing::write_planted_log(log.string(), p);
+  dem::events::LogReader reader(log.string());
+  Report r = analyze(reader, AnalyzeOptions{});
+  CHECK(r.warnings.empty());
+  REQUIRE(r.first_crush.found);
+  CHECK(r.first_crush.strain == Approx(0.03));
+  CHECK(r.first_crush.stress == Approx(p.stress(0.03)).epsilon(1e-6));
+  REQUIRE(r.peak.ok);
+  CHECK(r.peak.stress == Approx(p.modulus * p.peak_strain).epsilon(0.01));
+  REQUIRE(r.drops.size() == 1);
+  CHECK(r.drops[0].strain_start == Approx(p.peak_strain).margin(0.0006));
+  CHECK(r.drops[0].strain_end == Approx(p.drop_end_strain).margin(0.0006));
+  std::size_t planted_in_drop = 0;
+  for (const auto& e : crushes) planted_in_drop += e.strain >= r.drops[0].strain_start && e.strain <= r.drops[0].strain_end;
+  CHECK(r.drops[0].crushes == planted_in_drop);
+  CHECK(planted_in_drop > 20);
+  REQUIRE(r.k0.ok);
+  CHECK(r.k0.K0 == Approx(p.K0).epsilon(1e-9));
+  // the band: centre within half a diameter, width within one diameter
+  REQUIRE(r.band.found);
+  CHECK(r.band.centre == Approx(p.band_centre).margin(0.5 * p.D));
+  CHECK(r.band.width == Approx(p.band_width).margin(p.D));
+  CHECK(r.band.share > 0.9);
+  REQUIRE(r.band.onset_found);
+  CHECK(r.band.onset_strain == Approx(p.band_from).margin(0.005));
+  CHECK(r.band.share_after_onset > 0.97);
+  CHECK(r.band.nucleus_x == Approx(p.nucleus_x).margin(0.003));
+  CHECK(r.band.nucleus_y == Approx(p.nucleus_y).margin(0.003));
+  // growth order: later band crushes lie further from the nucleus on average
+  REQUIRE(r.band.growth.size() > 100);
+  double early = 0, late = 0;
+  for (std::size_t i = 0; i < 50; ++i) early += r.band.growth[i].r_xy, late += r.band.growth[r.band.growth.size() - 1 - i].r_xy;
+  CHECK(late > 2 * early);
+  CHECK(r.bond_breaks_before_peak == 0);
+  CHECK(r.bond_break_strains.size() == 1);
+}
+
+TEST_CASE("analyze --drop 1 restricts the band to the crushes of that drop", "[analysis]") {
+  dem::testing::PlantedRun p;
+  const fs::path log = scratch("band-drop.db");
+  dem::testing::write_planted_log(log.string(), p);
+  dem::events::LogReader reader(log.string());
+  AnalyzeOptions o;
+  o.drop = 1;
+  Report r = analyze(reader, o);
+  CHECK(r.window_crushes.size() == r.drops[0].crushes);
+  o.drop = 2;
+  CHECK_THROWS_AS(analyze(reader, o), std::invalid_argument);
+}
+
+TEST_CASE("analyze recovers a planted crushing front and Olsson's prediction", "[analysis]") {
+  dem::testing::PlantedRun p;
+  p.band = false;
+  p.front = true;
+  const fs::path log = scratch("front.db");
+  dem::testing::write_planted_log(log.string(), p);
+  dem::events::LogReader reader(log.string());
+  Report r = analyze(reader, AnalyzeOptions{});
+  REQUIRE(r.front.ok);
+  CHECK(r.front.dz_dstrain == Approx(p.front_slope).epsilon(0.03));
+  CHECK(r.front.dz_dt == Approx(p.front_slope * p.v / p.H0).epsilon(0.03));
+  CHECK(r.front.ratio_to_platen == Approx(p.front_slope / p.H0).epsilon(0.03));
+  const double before = p.porosity(r.front.strain_from), after = p.porosity(r.front.strain_to);
+  CHECK(r.front.porosity_before == Approx(before).epsilon(1e-6));
+  CHECK(r.front.olsson_ratio == Approx((1 - after) / (before - after)).epsilon(1e-4));
+}
+
+TEST_CASE("dem-analyze writes non-empty plots and tables whose headers name units", "[analysis][tool]") {
+  dem::testing::PlantedRun p;
+  const fs::path log = scratch("tool.db");
+  dem::testing::write_planted_log(log.string(), p);
+  const fs::path out = scratch("tool-out");
+  fs::create_directories(out);
+  { std::ofstream(out / "notes.txt") << "mine"; }  // someone else's file in the directory
+  Run r = run_tool(log.string() + " --out " + out.string() + " -q");
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  CHECK(fs::exists(out / "notes.txt"));
+  for (const char* f : {"summary.json", "summary.txt", "stress_strain.csv", "rates.csv", "drops.csv",
+                        "crushes.csv", "crush_mean_height.csv", "band_histogram.csv", "band_growth.csv",
+                        "fabric_phi_step0.csv", "force_pdf_step0.csv", "force_by_radius_step0.csv"}) {
+    INFO(f);
+    CHECK(fs::file_size(out / f) > 0);
+  }
+  CHECK(first_line(out / "stress_strain.csv").find("stress_zz_Pa") != std::string::npos);
+  CHECK(first_line(out / "crushes.csv").find("z_m") != std::string::npos);
+  CHECK(first_line(out / "drops.csv").find("drop_Pa") != std::string::npos);
+  CHECK(first_line(out / "fabric_phi_step0.csv").find("phi_mid_deg") != std::string::npos);
+  if (!gnuplot_available()) {
+    WARN("gnuplot missing: plots not checked");
+    return;
+  }
+  for (const char* f : {"stress_strain", "crush_heights", "band_histogram", "band_growth_xy", "porosity",
+                        "k0", "fabric", "force_pdf", "force_by_radius"})
+    for (const char* ext : {".png", ".svg"}) {
+      INFO(std::string(f) + ext);
+      REQUIRE(fs::exists(out / (std::string(f) + ext)));
+      CHECK(fs::file_size(out / (std::string(f) + ext)) > 1000);
+    }
+  std::ifstream svg(out / "stress_strain.svg");
+  std::string text((std::istreambuf_iterator<char>(svg)), {});
+  CHECK(text.find("[MPa]") != std::string::npos);  // the axis states its unit
+}
+
+TEST_CASE("dem-analyze rejects bad logs with one message, exit 2, and writes nothing", "[analysis][tool]") {
+  const fs::path out = scratch("bad-out");
+  const fs::path missing = scratch("missing.db");
+  Run r = run_tool(missing.string() + " --out " + out.string());
+  CHECK(r.status == 2);
+  CHECK(r.err == "dem-analyze: " + missing.string() + ": no such file\n");
+  CHECK_FALSE(fs::exists(out));
+
+  const fs::path text = scratch("text.db");
+  { std::ofstream(text) << "not a database\n"; }
+  r = run_tool(text.string() + " --out " + out.string());
+  CHECK(r.status == 2);
+  CHECK(r.err == "dem-analyze: " + text.string() + ": not an SQLite database\n");
+  CHECK_FALSE(fs::exists(out));
+
+  const fs::path v9 = scratch("v9.db");
+  dem::events::LogWriter::create(v9.string(), false)->commit();
+  sqlite3* db = nullptr;
+  REQUIRE(sqlite3_open(v9.string().c_str(), &db) == SQLITE_OK);
+  sqlite3_exec(db, "UPDATE run SET value='9' WHERE key='schema_version'", nullptr, nullptr, nullptr);
+  sqlite3_close(db);
+  r = run_tool(v9.string() + " --out " + out.string());
+  CHECK(r.status == 2);
+  CHECK(r.err == "dem-analyze: " + v9.string() + ": schema version 9, this build reads version 1\n");
+  CHECK_FALSE(fs::exists(out));
+}
