@@ -21,3 +21,7 @@ dem_add_test(NAME dem_tests_log SOURCES test_log.cpp LIBS dem_events)
 dem_add_test(NAME dem_tests_analysis SOURCES test_analysis.cpp LIBS dem_analysis_lib)
 target_compile_definitions(dem_tests_analysis PRIVATE DEM_ANALYZE_EXE="$<TARGET_FILE:dem-analyze>")
 add_dependencies(dem_tests_analysis dem-analyze)
+
+dem_add_test(NAME dem_tests_replay SOURCES test_replay.cpp LIBS dem_replay_lib)
+target_compile_definitions(dem_tests_replay PRIVATE DEM_REPLAY_EXE="$<TARGET_FILE:dem-replay>")
+add_dependencies(dem_tests_replay dem-replay)

@@ -1,0 +1,48 @@
+// dem-replay's output: per frame, the rebuilt particles (ParaView .vtp with radius, status, id,
+// crushed flag and live bonds as lines) and the crush points; a .pvd time series of each; PNG
+// frames of band growth (x-y projection and x-z side view, the frame's new crushes highlighted
+// over the earlier ones) drawn by gnuplot, and an animated GIF of them.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "frames.h"
+#include "log_reader.h"
+#include "replay_state.h"
+
+namespace dem::replay {
+
+struct ReplayOutputOptions {
+  bool png = true, gif = true, vtk = true;
+  double box_x = 0, box_y = 0, H0 = 0;  // [m]; 0 = from the data
+  int gif_delay_cs = 40;                // GIF frame delay [1/100 s]
+};
+
+struct FrameSummary {
+  Frame frame;
+  std::size_t live = 0, intact = 0, fragments = 0, softened = 0, bonds = 0;
+  std::size_t crushed_total = 0, new_crushes = 0;
+};
+
+struct ReplayFiles {
+  std::vector<std::string> files;  // relative to the output directory
+  std::vector<std::string> notes;  // problems that did not stop the run (e.g. gnuplot missing)
+  std::vector<FrameSummary> frames;
+};
+
+// `dir` must exist.
+ReplayFiles write_replay(const events::LogReader& log, const std::vector<Frame>& frames,
+                         const std::string& dir, const ReplayOutputOptions& opt);
+
+// One frame's particles as VTK XML PolyData (points, radius/status/id/crushed, bonds as lines).
+std::string particles_vtp(const ReplayState& s);
+
+struct CrushMark {
+  double x = 0, y = 0, z = 0, radius = 0, strain = 0;
+  std::int64_t step = 0, particle = -1;
+  int frame = 0;  // the frame in which it first shows
+};
+// The crushes up to a frame as VTK XML PolyData; `is_new` = 1 for those of this frame.
+std::string crushes_vtp(const std::vector<CrushMark>& crushes, int frame);
+
+}  // namespace dem::replay
