@@ -22,6 +22,20 @@ std::string num(double v) {
   return b;
 }
 
+std::string lbl(double v) {  // figure text: 4 significant digits
+  if (!std::isfinite(v)) return "n/a";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4g", v);
+  return b;
+}
+
+std::string txt(double v) {  // summary.txt: 6 significant digits
+  if (!std::isfinite(v)) return "n/a";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+
 class Files {
  public:
   explicit Files(std::string dir) : dir_(std::move(dir)) {}
@@ -339,59 +353,59 @@ WrittenFiles write_report(const Report& r, const AnalyzeOptions& opt, const std:
   // ---- summary.txt ----
   {
     std::ostringstream t;
-    auto mpa = [](double pa) { return num(pa / 1e6) + " MPa"; };
+    auto mpa = [](double pa) { return txt(pa / 1e6) + " MPa"; };
     t << "dem-analyze summary of " << r.log_path << "\n";
     t << "status: " << (r.info.status.empty() ? "(none)" : r.info.status)
       << (r.info.incomplete ? "  (INCOMPLETE RUN)" : "") << "\n";
     if (!r.info.crushing_mode.empty()) t << "crushing mode: " << r.info.crushing_mode << "\n";
-    t << "H0 = " << num(r.info.H0) << " m, platen speed = " << num(r.info.v_platen)
-      << " m/s, mean diameter D = " << num(r.info.mean_diameter) << " m\n";
+    t << "H0 = " << txt(r.info.H0) << " m, platen speed = " << txt(r.info.v_platen)
+      << " m/s, mean diameter D = " << txt(r.info.mean_diameter) << " m\n";
     for (const auto& w : r.warnings) t << "warning: " << w << "\n";
     t << "\ncrushes: " << r.crushes.size() << ", bond breaks: " << r.bond_break_strains.size()
       << " (of " << r.bonds_initial << " bonds at the first snapshot)\n";
     if (r.first_crush.found)
-      t << "first crush: strain " << num(r.first_crush.strain) << ", stress " << mpa(r.first_crush.stress)
-        << ", z = " << num(r.first_crush.z) << " m\n";
+      t << "first crush: strain " << txt(r.first_crush.strain) << ", stress " << mpa(r.first_crush.stress)
+        << ", z = " << txt(r.first_crush.z) << " m\n";
     if (r.first_bond_break.found)
-      t << "first bond break: strain " << num(r.first_bond_break.strain) << ", stress "
+      t << "first bond break: strain " << txt(r.first_bond_break.strain) << ", stress "
         << mpa(r.first_bond_break.stress) << "\n";
     if (r.peak.ok)
-      t << "peak: " << mpa(r.peak.stress) << " at strain " << num(r.peak.strain) << "; before it "
+      t << "peak: " << mpa(r.peak.stress) << " at strain " << txt(r.peak.strain) << "; before it "
         << r.crushes_before_peak << " crushes and " << r.bond_breaks_before_peak << " bond breaks\n";
     t << "\nstress drops larger than " << mpa(r.drop_threshold) << ": " << r.drops.size() << "\n";
     for (std::size_t i = 0; i < r.drops.size(); ++i) {
       const auto& d = r.drops[i];
-      t << "  " << i + 1 << ": strain " << num(d.strain_start) << " -> " << num(d.strain_end) << ", "
+      t << "  " << i + 1 << ": strain " << txt(d.strain_start) << " -> " << txt(d.strain_end) << ", "
         << mpa(d.stress_start) << " -> " << mpa(d.stress_end) << " (drop " << mpa(d.size()) << "), "
         << d.crushes << " crushes during it\n";
     }
     t << "\nband (" << r.window_label << ", " << r.window_crushes.size() << " crushes):";
     if (r.band.found) {
-      t << " z = " << num(r.band.lo) << " .. " << num(r.band.hi) << " m, centre " << num(r.band.centre)
-        << " m (" << num(r.band.centre / D) << " D), width " << num(r.band.width) << " m ("
-        << num(r.band.width / D) << " D); " << r.band.inside << " crushes inside ("
-        << num(100 * r.band.share) << " %)\n";
+      t << " z = " << txt(r.band.lo) << " .. " << txt(r.band.hi) << " m, centre " << txt(r.band.centre)
+        << " m (" << txt(r.band.centre / D) << " D), width " << txt(r.band.width) << " m ("
+        << txt(r.band.width / D) << " D); " << r.band.inside << " crushes inside ("
+        << txt(100 * r.band.share) << " %)\n";
       if (r.band.onset_found)
-        t << "  onset at strain " << num(r.band.onset_strain) << ", after it "
-          << num(100 * r.band.share_after_onset) << " % inside; nucleus at (x, y, z) = ("
-          << num(r.band.nucleus_x) << ", " << num(r.band.nucleus_y) << ", " << num(r.band.nucleus_z) << ") m\n";
+        t << "  onset at strain " << txt(r.band.onset_strain) << ", after it "
+          << txt(100 * r.band.share_after_onset) << " % inside; nucleus at (x, y, z) = ("
+          << txt(r.band.nucleus_x) << ", " << txt(r.band.nucleus_y) << ", " << txt(r.band.nucleus_z) << ") m\n";
     } else t << " none\n";
-    t << "\ncrushing front (fit for strain >= " << num(opt.front.start) << "):";
+    t << "\ncrushing front (fit for strain >= " << txt(opt.front.start) << "):";
     if (r.front.ok) {
-      t << " dz/dstrain = " << num(r.front.dz_dstrain) << " m (+- " << num(r.front.fit.slope_stderr)
-        << "), r2 = " << num(r.front.fit.r2) << ", over strain " << num(r.front.strain_from) << " .. "
-        << num(r.front.strain_to) << " (" << r.front.fit.n << " crushes)\n";
-      t << "  front velocity " << num(r.front.dz_dt) << " m/s = " << num(r.front.ratio_to_platen)
+      t << " dz/dstrain = " << txt(r.front.dz_dstrain) << " m (+- " << txt(r.front.fit.slope_stderr)
+        << "), r2 = " << txt(r.front.fit.r2) << ", over strain " << txt(r.front.strain_from) << " .. "
+        << txt(r.front.strain_to) << " (" << r.front.fit.n << " crushes)\n";
+      t << "  front velocity " << txt(r.front.dz_dt) << " m/s = " << txt(r.front.ratio_to_platen)
         << " x platen speed\n";
-      t << "  Olsson Eq. 3: porosity " << num(r.front.porosity_before) << " -> " << num(r.front.porosity_after)
-        << " predicts " << num(r.front.olsson_ratio) << " x platen speed\n";
+      t << "  Olsson Eq. 3: porosity " << txt(r.front.porosity_before) << " -> " << txt(r.front.porosity_after)
+        << " predicts " << txt(r.front.olsson_ratio) << " x platen speed\n";
     } else t << " too few crushes\n";
     t << "\nK0 (elastic range, " << r.k0.rows << " rows, stress_zz " << mpa(r.k0.stress_from) << " .. "
-      << mpa(r.k0.stress_to) << "): " << num(r.k0.K0) << "\n";
+      << mpa(r.k0.stress_to) << "): " << txt(r.k0.K0) << "\n";
     for (const auto& s : r.snapshots)
-      t << "snapshot step " << s.step << ": strain " << num(s.strain) << ", " << mpa(s.stress_zz) << ", "
+      t << "snapshot step " << s.step << ": strain " << txt(s.strain) << ", " << mpa(s.stress_zz) << ", "
         << s.particles << " particles, " << s.fabric.contacts << " contacts, mean fmax "
-        << num(s.forces.mean_fmax) << " N over " << s.forces.grains << " grains outside the end zones\n";
+        << txt(s.forces.mean_fmax) << " N over " << s.forces.grains << " grains outside the end zones\n";
     f.write("summary.txt", t.str());
   }
 
@@ -440,9 +454,9 @@ WrittenFiles write_report(const Report& r, const AnalyzeOptions& opt, const std:
         << ",graph 1 nohead dt 2 lc rgb '#888888'\n"
         << "set arrow 2 from " << num(r.front.strain_to) << ",graph 0 to " << num(r.front.strain_to)
         << ",graph 1 nohead dt 2 lc rgb '#888888'\n"
-        << "set label 1 " << gp_str("front speed / platen speed: measured " + num(r.front.ratio_to_platen) +
-                                    ", Olsson Eq. 3 " + num(r.front.olsson_ratio) + " (phi " +
-                                    num(r.front.porosity_before) + " -> " + num(r.front.porosity_after) + ")")
+        << "set label 1 " << gp_str("front speed / platen speed: measured " + lbl(r.front.ratio_to_platen) +
+                                    ", Olsson Eq. 3 " + lbl(r.front.olsson_ratio) + " (phi " +
+                                    lbl(r.front.porosity_before) + " -> " + lbl(r.front.porosity_after) + ")")
         << " at graph 0.03,0.06\n";
     }
     p << "plot 'stress_strain.csv' skip 1 u 3:8 w l lw 2 lc rgb '#1f4e9c' t 'porosity'";
@@ -457,7 +471,7 @@ WrittenFiles write_report(const Report& r, const AnalyzeOptions& opt, const std:
         << "set arrow 1 from " << num(r.k0.strain_limit) << ",graph 0 to " << num(r.k0.strain_limit)
         << ",graph 1 nohead dt 2 lc rgb '#888888'\n"
         << "plot 'stress_strain.csv' skip 1 u 3:15 w l lw 2 lc rgb '#1f4e9c' t 'K = lateral / axial', "
-        << num(r.k0.K0) << " w l dt 2 lw 2 lc rgb '#c0392b' t " << gp_str("K0 = " + num(r.k0.K0));
+        << num(r.k0.K0) << " w l dt 2 lw 2 lc rgb '#c0392b' t " << gp_str("K0 = " + lbl(r.k0.K0));
       figs.emplace_back("k0", k.str());
     }
   }
@@ -469,12 +483,12 @@ WrittenFiles write_report(const Report& r, const AnalyzeOptions& opt, const std:
     if (r.info.H0 > 0) b << "set yrange [0:" << num(r.info.H0 * 1e3) << "]\n";
     b << "plot 'crushes.csv' skip 1 u 2:($6*1e3) w p pt 7 ps 0.35 lc rgb '#999999' t 'a crush'"
       << ", 'crush_mean_height.csv' skip 1 u 3:($4*1e3) w lp pt 5 ps 0.7 lw 2 lc rgb '#1f4e9c' t "
-      << gp_str("mean height per " + num(opt.front_bin) + " strain");
+      << gp_str("mean height per " + lbl(opt.front_bin) + " strain");
     if (r.front.ok) {
       b << ", (x >= " << num(r.front.strain_from) << " && x <= " << num(r.front.strain_to) << ") ? 1e3*("
         << num(r.front.fit.intercept) << " + " << num(r.front.fit.slope) << "*x) : 1/0 w l lw 3 lc rgb '#c0392b' t "
-        << gp_str("fit: dz/dstrain = " + num(r.front.dz_dstrain) + " m, " + num(r.front.dz_dt) + " m/s = " +
-                  num(r.front.ratio_to_platen) + " x platen speed");
+        << gp_str("fit: dz/dstrain = " + lbl(r.front.dz_dstrain) + " m, " + lbl(r.front.dz_dt) + " m/s = " +
+                  lbl(r.front.ratio_to_platen) + " x platen speed");
     }
     figs.emplace_back("crush_heights", b.str());
   }
@@ -483,8 +497,8 @@ WrittenFiles write_report(const Report& r, const AnalyzeOptions& opt, const std:
     b << "set title " << gp_str("Crushed grains against height (" + r.window_label + ")" + src) << "\nset grid\n"
       << "set xlabel 'height above the bottom platen / mean diameter D [-]'\nset ylabel 'crushes per bin of 1 D [-]'\n"
       << "set style fill solid 0.7 border -1\nset boxwidth 0.9 relative\nset key top right\n"
-      << "set label 1 " << gp_str("band: " + num(r.band.lo / D) + " .. " + num(r.band.hi / D) + " D, centre " +
-                                  num(r.band.centre / D) + " D, " + num(100 * r.band.share) + " % of crushes")
+      << "set label 1 " << gp_str("band: " + lbl(r.band.lo / D) + " .. " + lbl(r.band.hi / D) + " D, centre " +
+                                  lbl(r.band.centre / D) + " D, " + lbl(100 * r.band.share) + " % of crushes")
       << " at graph 0.02,0.95\n"
       << "plot 'band_histogram.csv' skip 1 u 3:($8 > 0.5 ? $7 : 1/0) w boxes lc rgb '#c0392b' t 'inside the band'"
       << ", '' skip 1 u 3:($8 > 0.5 ? 1/0 : $7) w boxes lc rgb '#aaaaaa' t 'outside'";
@@ -506,7 +520,7 @@ WrittenFiles write_report(const Report& r, const AnalyzeOptions& opt, const std:
     std::ostringstream fab, fp, fr;
     fab << "set multiplot layout 1,2 title " << gp_str("Contact-normal fabric" + src) << "\nset grid\nset key top right\n"
         << "set xlabel 'phi, angle of the normal from vertical [deg]'\nset ylabel 'probability density [1/deg]'\nset xrange [0:90]\nplot ";
-    fp << "set title " << gp_str("Maximal normal contact force per grain, outside " + num(opt.end_zone * 1e3) + " mm end zones" + src)
+    fp << "set title " << gp_str("Maximal normal contact force per grain, outside " + lbl(opt.end_zone * 1e3) + " mm end zones" + src)
        << "\nset grid\nset xlabel 'fmax / mean fmax [-]'\nset ylabel 'probability density [-]'\nplot ";
     fr << "set title " << gp_str("Mean maximal normal force per radius class" + src)
        << "\nset grid\nset key top left\nset xlabel 'grain radius [mm]'\nset ylabel 'mean fmax in the class / mean fmax of all [-]'\nplot ";
@@ -515,8 +529,8 @@ WrittenFiles write_report(const Report& r, const AnalyzeOptions& opt, const std:
     bool first = true;
     for (const auto& s : r.snapshots) {
       const std::string tag = "_step" + std::to_string(s.step);
-      const std::string title = gp_str("step " + std::to_string(s.step) + ", strain " + num(s.strain) + ", " +
-                                       num(s.stress_zz / 1e6) + " MPa");
+      const std::string title = gp_str("step " + std::to_string(s.step) + ", strain " + lbl(s.strain) + ", " +
+                                       lbl(s.stress_zz / 1e6) + " MPa");
       const std::string sep = first ? "" : ", ";
       fab << sep << "'fabric_phi" << tag << ".csv' skip 1 u 3:4 w lp pt 7 ps 0.5 t " << title;
       fab2 << sep << "'fabric_theta" << tag << ".csv' skip 1 u 3:4 w lp pt 7 ps 0.5 t " << title;
