@@ -113,6 +113,28 @@ void Simulation::add_effect(std::unique_ptr<Effect> e) {
 void Simulation::initialise() {
   world_.wall_force.assign(world_.walls.size(), Vec3::Zero());
   rebuild({});
+  evaluate_normal_forces();
+}
+
+void Simulation::evaluate_normal_forces() {
+  World& w = world_;
+  const Particles& p = w.particles;
+  ContactList& c = w.contacts;
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const Vec3 d = p.x[c.j[k]] - p.x[c.i[k]];
+    const double dist = d.norm(), overlap = p.radius[c.i[k]] + p.radius[c.j[k]] - dist;
+    c.fn[k] = overlap > 0 ? c.kn[k] * overlap : 0.0;
+    c.f[k] = overlap > 0 && dist > 0 ? Vec3(-c.fn[k] / dist * d) : Vec3::Zero();
+  }
+  WallContactList& wc = w.wall_contacts;
+  std::fill(w.wall_force.begin(), w.wall_force.end(), Vec3::Zero());
+  for (std::size_t k = 0; k < wc.size(); ++k) {
+    const Wall& wall = w.walls[wc.wall[k]];
+    const double overlap = p.radius[wc.particle[k]] - wall.distance(p.x[wc.particle[k]]);
+    wc.fn[k] = overlap > 0 ? wc.kn[k] * overlap : 0.0;
+    wc.f[k] = wc.fn[k] * wall.normal();
+    w.wall_force[wc.wall[k]] -= wc.f[k];
+  }
 }
 
 void Simulation::rebuild(const std::vector<std::int64_t>& remap) {

@@ -62,6 +62,8 @@ class Simulation {
 
  private:
   void rebuild(const std::vector<std::int64_t>& remap);
+  // Normal forces of the current overlaps, without stepping: what step 0 measures.
+  void evaluate_normal_forces();
   void update_time_step();
   void contact_forces();
   void wall_forces();
