@@ -14,7 +14,8 @@ add_library(dem_sim STATIC
 )
 target_include_directories(dem_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dem_sim PUBLIC dem_events Eigen3::Eigen OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus)
-target_compile_options(dem_sim PUBLIC -march=x86-64-v2)
+set(DEM_MARCH "x86-64-v2" CACHE STRING "Target CPU for the solver (-march); x86-64-v2 runs on any x86-64 machine of the last 15 years")
+target_compile_options(dem_sim PUBLIC -march=${DEM_MARCH})
 
 add_executable(dem-sim main.cpp)
 target_link_libraries(dem-sim PRIVATE dem_sim CLI11::CLI11)

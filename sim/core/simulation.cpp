@@ -23,11 +23,13 @@ void sweep_pairs(const Particles& p, ContactList& c, double dt) {
     const double rsum = p.radius[a] + p.radius[b];
     const double dist2 = d.squaredNorm();
     if (dist2 >= rsum * rsum) {  // apart: the contact and its history are gone
-      c.fs[k].setZero();
-      c.fn[k] = 0;
-      c.f[k].setZero();
-      c.ti[k].setZero();
-      c.tj[k].setZero();
+      if (c.fn[k] != 0) {        // (a pair only near is left untouched: it stays zero)
+        c.fs[k].setZero();
+        c.fn[k] = 0;
+        c.f[k].setZero();
+        c.ti[k].setZero();
+        c.tj[k].setZero();
+      }
       continue;
     }
     const double dist = std::sqrt(dist2);
