@@ -29,3 +29,7 @@ add_dependencies(dem_tests_analysis dem-analyze)
 dem_add_test(NAME dem_tests_replay SOURCES test_replay.cpp LIBS dem_replay_lib)
 target_compile_definitions(dem_tests_replay PRIVATE DEM_REPLAY_EXE="$<TARGET_FILE:dem-replay>")
 add_dependencies(dem_tests_replay dem-replay)
+dem_add_test(NAME dem_tests_bad_scenes SOURCES test_bad_scenes.cpp LIBS dem_sim)
+target_compile_definitions(dem_tests_bad_scenes PRIVATE DEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           DEM_SIM_EXE="$<TARGET_FILE:dem-sim>")
+add_dependencies(dem_tests_bad_scenes dem-sim)

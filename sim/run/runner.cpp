@@ -50,7 +50,11 @@ PreparedRun prepare_run(const Scene& scene) {
   run.scene = scene;
   Packing pk;
   if (scene.sample.generator == "file") {
-    pk = read_packing_file(scene.sample.file, scene.sample.box_x, scene.sample.box_y);
+    try {
+      pk = read_packing_file(scene.sample.file, scene.sample.box_x, scene.sample.box_y);
+    } catch (const SceneError& e) {
+      throw SceneError(scene.path + ": sample.file: " + e.what());
+    }
     run.sample_origin = "packing file " + scene.sample.file;
   } else {
     pk = grow_packing(scene);
