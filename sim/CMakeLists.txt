@@ -4,6 +4,7 @@ add_library(dem_sim STATIC
   core/simulation.cpp
   neighbour/verlet_builder.cpp
   walls/walls.cpp
+  bonds/parallel_bonds.cpp
   integrate/time_step.cpp
   measure/measurements.cpp
   sample/packing_file.cpp

@@ -12,6 +12,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "bonds/parallel_bonds.h"
 #include "effects/gravity.h"
 #include "log_writer.h"
 #include "sample/packing.h"
@@ -82,6 +83,18 @@ PreparedRun prepare_run(const Scene& scene) {
   solver.dt_fixed = scene.timestep.fixed;
   run.sim = std::make_unique<Simulation>(std::move(w), solver);
   if (scene.gravity) run.sim->add_effect(std::make_unique<Gravity>(*scene.gravity));
+  if (scene.bonds) {
+    // Installed before initialise(), so that the first time step counts the bonds' stiffness.
+    auto bonds = std::make_unique<ParallelBonds>(*scene.bonds);
+    const World& w0 = run.sim->world();
+    const BondInstallReport rep = bonds->install(w0.particles, w0.walls[BoxWalls::bottom].position,
+                                                 w0.walls[BoxWalls::top].position);
+    run.facts.emplace_back("bonds_installed", std::to_string(rep.bonds));
+    run.facts.emplace_back("bonds_per_grain", num(rep.per_grain()));
+    run.facts.emplace_back("bonded_zone_grains", std::to_string(rep.bonded_zone_grains));
+    run.facts.emplace_back("bonds_per_bonded_zone_grain", num(rep.per_bonded_zone_grain()));
+    run.sim->add_effect(std::move(bonds));
+  }
   run.sim->initialise();
 
   const TimeStepEstimate& est = run.sim->time_step_estimate();
@@ -113,6 +126,19 @@ void describe_run(const PreparedRun& run, std::ostream& out) {
       << sc.walls.friction << "\n"
       << "damping          local alpha " << sim.settings().local_damping << "\n"
       << "verlet skin      " << sim.settings().skin << " m\n";
+  if (sc.bonds) {
+    const BondSettings& b = *sc.bonds;
+    out << "bonds            radius " << b.radius_ratio << " x min(R1, R2), kn " << b.normal_stiffness
+        << " N/m^3, ks " << b.shear_stiffness << " N/m^3, strength tensile " << b.tensile_strength
+        << " Pa, shear " << b.shear_strength << " Pa, compressive "
+        << (b.compressive_strength ? num(*b.compressive_strength) + " Pa" : std::string("off"))
+        << "\n                 installed at gaps <= " << b.install_gap << " m, none within "
+        << b.unbonded_end_zone << " m of a platen\n";
+  }
+  for (const auto& [key, value] : run.facts) {
+    const std::string label = key.size() < 16 ? key + std::string(17 - key.size(), ' ') : key + " ";
+    out << label << value << "\n";
+  }
   if (sc.loading)
     out << "loading          platen " << sc.loading->platen_velocity << " m/s (strain rate "
         << sc.loading->platen_velocity / run.box.h0 << " 1/s) to strain " << sc.loading->end_strain << "\n";
@@ -156,6 +182,7 @@ RunOutcome execute_run(PreparedRun& run, const RunOptions& opt) {
   writer->set_run("mean_diameter", num(mean_diameter(w.particles)));
   writer->set_run("particles_initial", std::to_string(w.particles.size()));
   writer->set_run("sample", run.sample_origin);
+  for (const auto& [key, value] : run.facts) writer->set_run(key, value);
 
   events::SnapshotInfo info;
   std::vector<events::SnapshotParticle> sp;

@@ -5,6 +5,8 @@
 #include <iosfwd>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "core/simulation.h"
 #include "measure/measurements.h"
@@ -17,6 +19,9 @@ struct PreparedRun {
   BoxGeometry box;
   std::string sample_origin;       // how the sample was made
   std::unique_ptr<Simulation> sim;
+  // Facts the effects found while the run was prepared (e.g. bonds_installed), as run-table
+  // key/value pairs: `dem-sim check` prints them and the log's run table records them.
+  std::vector<std::pair<std::string, std::string>> facts;
 };
 
 // Throws SceneError for a bad sample (file, packing).

@@ -43,6 +43,19 @@ struct LoadingSettings {    // uniaxial strain control: the top platen moves dow
   double end_strain = 0;
 };
 
+// [bonds]: Potyondy-Cundall parallel bonds installed at the contacts of the initial sample.
+// The first five are required (no silent default for a material property).
+struct BondSettings {
+  double radius_ratio = 0;              // lambda: bond radius = lambda * min(R1, R2)
+  double normal_stiffness = 0;          // [N/m^3] kn per unit area (paper: kappa)
+  double shear_stiffness = 0;           // [N/m^3] ks per unit area
+  double tensile_strength = 0;          // [Pa] sigma_c
+  double shear_strength = 0;            // [Pa] tau_c
+  std::optional<double> compressive_strength;  // [Pa] off (never breaks in compression) unless given
+  double install_gap = 0;               // [m] bond pairs whose surfaces are at most this far apart
+  double unbonded_end_zone = 0;         // [m] grains with centres this close to a platen get none
+};
+
 struct TimeStepSettings {
   double safety_factor = 0.8;      // dt = safety * estimated critical step
   std::optional<double> fixed;     // [s] forces dt; refused if above the estimate
@@ -62,6 +75,7 @@ struct Scene {
   MaterialSettings material;
   WallSettings walls;
   std::optional<LoadingSettings> loading;
+  std::optional<BondSettings> bonds;     // [bonds]
   std::optional<double> local_damping;  // [damping] alpha, 0 < alpha < 1
   std::optional<Vec3> gravity;          // [gravity] [m/s^2]
   std::optional<double> duration;       // [run] duration_s: end time when there is no loading

@@ -9,6 +9,7 @@ namespace dem {
 
 std::string Scene::effects() const {
   std::string e = "contacts";
+  if (bonds) e += ",bonds";
   if (local_damping) e += ",damping";
   if (gravity) e += ",gravity";
   if (loading) e += ",loading";
@@ -92,6 +93,21 @@ Scene parse_scene(const std::string& text, const std::string& path) {
     l.end_strain = load->in_range("end_strain", load->required_number("end_strain"), 1e-9, 0.9);
     load->reject_unknown();
     sc.loading = l;
+  }
+  if (auto bs = top.section("bonds")) {
+    BondSettings b;
+    b.radius_ratio = bs->required_number("radius_ratio");
+    if (!(b.radius_ratio > 0 && b.radius_ratio <= 1)) bs->fail("radius_ratio", "must be in (0, 1]");
+    b.normal_stiffness = bs->positive("normal_stiffness_N_m3", bs->required_number("normal_stiffness_N_m3"));
+    b.shear_stiffness = bs->positive("shear_stiffness_N_m3", bs->required_number("shear_stiffness_N_m3"));
+    b.tensile_strength = bs->positive("tensile_strength_Pa", bs->required_number("tensile_strength_Pa"));
+    b.shear_strength = bs->positive("shear_strength_Pa", bs->required_number("shear_strength_Pa"));
+    if (auto c = bs->number("compressive_strength_Pa"))
+      b.compressive_strength = bs->positive("compressive_strength_Pa", *c);
+    b.install_gap = bs->non_negative("install_gap_m", bs->number("install_gap_m", 0.0));
+    b.unbonded_end_zone = bs->non_negative("unbonded_end_zone_m", bs->number("unbonded_end_zone_m", 0.0));
+    bs->reject_unknown();
+    sc.bonds = b;
   }
   if (auto damp = top.section("damping")) {
     const double a = damp->required_number("local");

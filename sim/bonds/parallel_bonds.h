@@ -1,0 +1,105 @@
+// Parallel bonds as an effect (cemented sandstone): its own list of bonds, installed once at the
+// contacts of the unstressed sample, updated and broken in the "forces" stage. A scene without
+// [bonds] never builds it, so the contact loop knows nothing of bonds and pays nothing.
+//
+// Step (add_forces, after contact and wall forces are in):
+//   1. every bond's force and moment are updated from this step's positions and velocities
+//      (parallel, each bond writes only its own entry);
+//   2. every bond whose stress reached its strength is marked broken; a broken bond applies no
+//      force this step, to either grain, so a break is symmetric whatever the order
+//      (VERIFICATION.md hazard 5);
+//   3. the surviving bonds' forces are added to the grains serially in bond order, and the broken
+//      ones are logged (bond_break) and dropped, in bond order: results and event order do not
+//      depend on the thread count.
+// A broken bond is gone for good; the contact it sat on, if any, carries on as a plain contact.
+//
+// Bonds that vanish with a grain: when a grain leaves the simulation (crush in remove or
+// fragments mode), on_particles_changed() drops its bonds silently. They are not logged as
+// bond_break: the crush and particle_remove events already say what happened, and replay drops
+// a removed grain's bonds with it. release_particle() (soften mode) is different: the grain
+// stays, its bonds are deleted, and each is logged as bond_break with mode "soften".
+#pragma once
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "bonds/parallel_bond.h"
+#include "core/effect.h"
+#include "scene/scene.h"
+
+namespace dem {
+
+// The bonds, sorted by (a, b), a < b particle indices (slots; ids for the log come from the
+// particles). Index order is id order, and compact() keeps it, so the list stays sorted.
+struct BondList {
+  std::vector<std::uint32_t> a, b;
+  std::vector<double> radius;    // [m] bond radius, lambda * min(Ra, Rb)
+  std::vector<BondState> state;  // history
+  // Results of this step.
+  std::vector<Vec3> f;           // [N] force on b (on a: -f)
+  std::vector<Vec3> ta, tb;      // [N m] total moments on a and on b (bond moment + lever of f)
+  std::vector<Vec3> centre;      // [m] bond centre (on the line of centres, like a contact point)
+  std::vector<std::uint8_t> failure;  // 0 intact, else the mode that broke it (BondFailure)
+  std::vector<double> failure_stress; // [Pa] the stress that broke it
+
+  std::size_t size() const { return a.size(); }
+};
+
+enum class BondFailure : std::uint8_t { none = 0, tension = 1, shear = 2, compression = 3 };
+const char* failure_name(BondFailure f);
+
+// What installation found, for `dem-sim check` and the run table.
+struct BondInstallReport {
+  std::size_t bonds = 0;
+  std::size_t grains = 0;              // all grains
+  std::size_t bonded_zone_grains = 0;  // grains outside the unbonded end zones
+  // Bonds per grain, counted as the paper does (19,742 bonds / 6707 bonded-zone grains = 2.9):
+  double per_grain() const { return grains ? double(bonds) / double(grains) : 0; }
+  double per_bonded_zone_grain() const {
+    return bonded_zone_grains ? double(bonds) / double(bonded_zone_grains) : 0;
+  }
+};
+
+class ParallelBonds final : public Effect {
+ public:
+  explicit ParallelBonds(const BondSettings& settings);
+
+  // Bonds every pair whose surfaces are at most install_gap apart (touching, within rounding, for
+  // gap 0), except pairs with a grain whose centre lies within unbonded_end_zone of the plane
+  // z_bottom or z_top (the platens). Bonds start unloaded. Call before Simulation::initialise()
+  // so that the first time step already counts the bonds' stiffness.
+  BondInstallReport install(const Particles& p,
+                            double z_bottom = -std::numeric_limits<double>::infinity(),
+                            double z_top = std::numeric_limits<double>::infinity());
+  // One bond between particles a != b, unloaded at their present distance (tests, tools).
+  void add_bond(const Particles& p, std::size_t a, std::size_t b);
+
+  const BondList& bonds() const { return list_; }
+  const BondSettings& settings() const { return settings_; }
+  BondSection section(std::size_t k) const { return BondSection::of(list_.radius[k]); }
+  BondStiffness stiffness() const { return {settings_.normal_stiffness, settings_.shear_stiffness}; }
+  double stored_energy() const;  // [J] in all live bonds
+  // Breaks found since the last call (after_step hands them to the simulation).
+  void take_events(std::vector<events::Event>& out);
+
+  std::string name() const override { return "bonds"; }
+  void add_forces(World& w) override;
+  void after_step(Simulation&, std::vector<events::Event>& out) override { take_events(out); }
+  void add_stiffness(const World& w, std::vector<double>& k_trans,
+                     std::vector<double>& k_rot) const override;
+  void on_particles_changed(World& w, const std::vector<std::int64_t>& remap) override;
+  void release_particle(World& w, std::size_t p, std::vector<events::Event>& out) override;
+  void fill_macro(const World&, events::MacroRow& m) const override;
+  void fill_snapshot(const World& w, std::vector<events::SnapshotBond>& out) const override;
+
+ private:
+  // Keeps the bonds whose keep[k] is true, in order.
+  void compact(const std::vector<bool>& keep);
+  events::Event break_event(const Particles& p, std::size_t k, BondFailure mode, double stress) const;
+
+  BondSettings settings_;
+  BondList list_;
+  std::vector<events::Event> pending_;
+};
+
+}  // namespace dem

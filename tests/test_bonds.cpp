@@ -1,0 +1,620 @@
+// Parallel bonds (Potyondy & Cundall 2004) against the closed forms of VERIFICATION.md: a bonded
+// pair driven kinematically in tension, shear, bending and twist carries kappa*A*u (kappa*I*theta,
+// kappa*J*theta) and breaks where the strength says; a rigid rotation loads nothing; a free
+// bonded pair oscillates with its piecewise period and keeps its energy; installation counts.
+#include <omp.h>
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <numbers>
+
+#include "bonds/parallel_bonds.h"
+#include "core/simulation.h"
+#include "integrate/time_step.h"
+#include "log_reader.h"
+#include "run/runner.h"
+#include "scene/scene.h"
+
+using namespace dem;
+using Catch::Matchers::WithinRel;
+using Catch::Matchers::WithinAbs;
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// VERIFICATION.md's table: bond radius R = 1 mm, sigma_c = tau_c = 10 MPa, kn_b = ks_b = 1e12.
+BondSettings table_settings() {
+  BondSettings s;
+  s.radius_ratio = 1.0;  // grains of 1 mm: the bond radius is 1 mm
+  s.normal_stiffness = 1e12;
+  s.shear_stiffness = 1e12;
+  s.tensile_strength = 1e7;
+  s.shear_strength = 1e7;
+  return s;
+}
+
+ParticleSpec grain(const Vec3& x, double r) {
+  ParticleSpec s;
+  s.position = x;
+  s.radius = r;
+  s.density = 2650;
+  s.kn = s.ks = 4e6;
+  s.friction = 0.5;
+  return s;
+}
+
+// Two grains bonded along x, moved kinematically: each step sets both grains' velocities and
+// spins (the half-step values PFC's scheme uses), moves them by v dt, and lets the bond update.
+// Only the bond acts: no contact forces are computed, so p.f is the bond's force.
+struct DrivenPair {
+  World w;
+  ParallelBonds bonds;
+  std::vector<events::Event> events;
+  static constexpr double R = 1e-3;
+
+  explicit DrivenPair(const BondSettings& s, double dt = 1e-6) : bonds(s) {
+    w.particles.add(grain(Vec3(0, 0, 0), R));
+    w.particles.add(grain(Vec3(2 * R, 0, 0), R));
+    w.dt = dt;
+    bonds.add_bond(w.particles, 0, 1);
+  }
+  void step(const Vec3& va, const Vec3& vb, const Vec3& wa = Vec3::Zero(), const Vec3& wb = Vec3::Zero()) {
+    Particles& p = w.particles;
+    p.v[0] = va, p.v[1] = vb, p.w[0] = wa, p.w[1] = wb;
+    for (int q = 0; q < 2; ++q) {
+      p.x[q] += p.v[q] * w.dt;
+      p.f[q].setZero();
+      p.torque[q].setZero();
+    }
+    bonds.add_forces(w);
+    bonds.take_events(events);
+    ++w.step;
+  }
+  bool intact() const { return bonds.bonds().size() == 1; }
+  const BondState& state() const { return bonds.bonds().state[0]; }
+};
+
+const BondSection kSection = BondSection::of(1e-3);
+const double kA = kPi * 1e-6;                 // 3.14159e-6 m^2
+const double kBreakForce = 1e7 * kA;          // 31.4159 N
+
+}  // namespace
+
+TEST_CASE("bonded pair pulled apart carries kappa A extension and breaks in tension at sigma_c A", "[bonds]") {
+  DrivenPair pair(table_settings());
+  const double du = 1e-8;  // extension per step: 1/1000 of the break extension 1e-5 m
+  const double v = du / pair.w.dt;
+  REQUIRE_THAT(kSection.A, WithinRel(kA, 1e-12));
+  REQUIRE_THAT(kBreakForce, WithinRel(31.4159, 1e-5));
+  int steps = 0;
+  while (pair.intact() && steps < 2000) {
+    pair.step(Vec3(-v / 2, 0, 0), Vec3(v / 2, 0, 0));
+    ++steps;
+    if (!pair.intact()) break;
+    const double ext = pair.w.particles.x[1][0] - pair.w.particles.x[0][0] - 2e-3;
+    // The bond pulls b back towards a with kappa A u, and a towards b.
+    REQUIRE_THAT(pair.w.particles.f[1][0], WithinRel(-1e12 * kA * ext, 0.01));
+    REQUIRE_THAT(pair.w.particles.f[0][0], WithinRel(1e12 * kA * ext, 0.01));
+    REQUIRE_THAT(pair.state().fn, WithinRel(-1e12 * kA * ext, 1e-6));
+    REQUIRE(pair.w.particles.torque[1].norm() < 1e-12);
+  }
+  REQUIRE(pair.events.size() == 1);
+  const events::Event& e = pair.events[0];
+  CHECK(e.kind == events::EventKind::bond_break);
+  CHECK(e.mode == "tension");
+  CHECK(e.particle == 0);
+  CHECK(e.other == 1);
+  // It breaks at the first step whose extension reaches 1e-5 m: within one step's increment.
+  const double ext = pair.w.particles.x[1][0] - pair.w.particles.x[0][0] - 2e-3;
+  CHECK(ext >= 1e-5 * (1 - 1e-9));
+  CHECK(ext < 1e-5 + du);
+  CHECK(-e.force >= kBreakForce * (1 - 1e-9));
+  CHECK(-e.force < kBreakForce + 1e12 * kA * du);
+  CHECK(e.value >= 1e7 * (1 - 1e-9));
+  CHECK(e.value < 1e7 * (1 + 1.01e-3));
+  CHECK_THAT(e.x, WithinAbs(1e-3, 1e-8));  // the bond centre, midway
+  CHECK_THAT(e.radius, WithinRel(1e-3, 1e-12));
+  // The breaking step applies no bond force to either grain.
+  CHECK(pair.w.particles.f[0].norm() == 0);
+  CHECK(pair.w.particles.f[1].norm() == 0);
+}
+
+TEST_CASE("bonded pair in pure shear carries ks A us and breaks at tau_c A", "[bonds]") {
+  DrivenPair pair(table_settings());
+  const double dus = 1e-8;
+  const double v = dus / pair.w.dt;
+  double us = 0;
+  while (pair.intact()) {
+    pair.step(Vec3::Zero(), Vec3(0, v, 0));
+    us += dus;
+    if (!pair.intact()) break;
+    // Force on b resists its motion (-y), of size ks A us; on a the opposite.
+    REQUIRE_THAT(pair.w.particles.f[1][1], WithinRel(-1e12 * kA * us, 0.01));
+    REQUIRE_THAT(pair.w.particles.f[0][1], WithinRel(1e12 * kA * us, 0.01));
+    REQUIRE(us < 2e-5);
+  }
+  REQUIRE(pair.events.size() == 1);
+  const events::Event& e = pair.events[0];
+  CHECK(e.mode == "shear");
+  CHECK(us >= 1e-5 * (1 - 1e-3));
+  CHECK(us < 1e-5 * (1 + 1e-3) + dus);
+  CHECK_THAT(e.value, WithinRel(1e7, 2e-3));
+  // The normal tilts by us/d only: hardly any normal force.
+  CHECK(std::abs(e.force) < 0.01 * kBreakForce);
+}
+
+TEST_CASE("bonded pair in pure bending carries kn I theta and breaks when the bending stress reaches sigma_c", "[bonds]") {
+  DrivenPair pair(table_settings());
+  const double dth = 1e-5;  // relative rotation per step; break at 0.01 rad
+  const double w = dth / pair.w.dt;
+  double theta = 0;
+  // Counter-rotation about y: the two bond-side points move together, so no shear (la = lb).
+  while (pair.intact()) {
+    pair.step(Vec3::Zero(), Vec3::Zero(), Vec3(0, -w / 2, 0), Vec3(0, w / 2, 0));
+    theta += dth;
+    if (!pair.intact()) break;
+    const double M = 1e12 * kSection.I * theta;
+    REQUIRE_THAT(pair.w.particles.torque[1][1], WithinRel(-M, 0.01));
+    REQUIRE_THAT(pair.w.particles.torque[0][1], WithinRel(M, 0.01));
+    REQUIRE(pair.w.particles.f[1].norm() < 1e-9 * kBreakForce);
+    REQUIRE(theta < 0.02);
+  }
+  const events::Event& e = pair.events.at(0);
+  CHECK(e.mode == "tension");  // the bending stress is a tensile stress at the rim
+  CHECK(theta >= 0.01 * (1 - 1e-9));
+  CHECK(theta < 0.01 + dth * 1.001);
+  CHECK_THAT(1e12 * kSection.I * 0.01, WithinRel(7.854e-3, 1e-4));
+  CHECK_THAT(e.value, WithinRel(1e7, 1.01e-3));
+}
+
+TEST_CASE("bonded pair in pure twist carries ks J theta and breaks at theta = tau_c / (ks R)", "[bonds]") {
+  DrivenPair pair(table_settings());
+  const double dth = 1e-5;
+  const double w = dth / pair.w.dt;
+  double theta = 0;
+  while (pair.intact()) {
+    pair.step(Vec3::Zero(), Vec3::Zero(), Vec3(-w / 2, 0, 0), Vec3(w / 2, 0, 0));
+    theta += dth;
+    if (!pair.intact()) break;
+    const double M = 1e12 * kSection.J * theta;
+    REQUIRE_THAT(pair.w.particles.torque[1][0], WithinRel(-M, 0.01));
+    REQUIRE_THAT(pair.w.particles.torque[0][0], WithinRel(M, 0.01));
+    REQUIRE(theta < 0.02);
+  }
+  const events::Event& e = pair.events.at(0);
+  CHECK(e.mode == "shear");
+  CHECK(theta >= 0.01 * (1 - 1e-9));
+  CHECK(theta < 0.01 + dth * 1.001);
+  CHECK_THAT(1e12 * kSection.J * 0.01, WithinRel(1.5708e-2, 1e-4));
+}
+
+TEST_CASE("bonded pair under tension and bending breaks when F/A + M R/I reaches sigma_c", "[bonds]") {
+  DrivenPair pair(table_settings());
+  const double du = 3e-9, dth = 7e-6;  // per step
+  // Closed form: sigma(n) = n (kn du + kn R dth); the first n with sigma >= sigma_c.
+  const double per_step = 1e12 * du + 1e12 * 1e-3 * dth;
+  const int expected = static_cast<int>(std::ceil(1e7 / per_step - 1e-9));
+  const double v = du / pair.w.dt, w = dth / pair.w.dt;
+  int n = 0;
+  while (pair.intact() && n < 10 * expected) {
+    pair.step(Vec3(-v / 2, 0, 0), Vec3(v / 2, 0, 0), Vec3(0, -w / 2, 0), Vec3(0, w / 2, 0));
+    ++n;
+  }
+  CHECK(std::abs(n - expected) <= 1);
+  const events::Event& e = pair.events.at(0);
+  CHECK(e.mode == "tension");
+  CHECK_THAT(e.value, WithinRel(n * per_step, 1e-3));
+  // Neither part alone would have broken it.
+  CHECK(-e.force / kA < 0.5 * 1e7);
+}
+
+TEST_CASE("bonded pair in compression breaks only when a compressive strength is given", "[bonds]") {
+  const double du = 1e-8;
+  SECTION("no compressive strength: never breaks") {
+    DrivenPair pair(table_settings());
+    const double v = du / pair.w.dt;
+    for (int n = 0; n < 10000; ++n) pair.step(Vec3(v / 2, 0, 0), Vec3(-v / 2, 0, 0));  // 1e-4 m
+    CHECK(pair.intact());
+    CHECK_THAT(pair.state().fn, WithinRel(1e12 * kA * 1e-4, 1e-6));  // 10 x sigma_c A
+    CHECK(pair.events.empty());
+  }
+  SECTION("compressive strength sigma_c: breaks at sigma_c A in compression") {
+    BondSettings s = table_settings();
+    s.compressive_strength = 1e7;
+    DrivenPair pair(s);
+    const double v = du / pair.w.dt;
+    int n = 0;
+    while (pair.intact() && n < 5000) pair.step(Vec3(v / 2, 0, 0), Vec3(-v / 2, 0, 0)), ++n;
+    REQUIRE(pair.events.size() == 1);
+    CHECK(pair.events[0].mode == "compression");
+    CHECK(pair.events[0].force >= kBreakForce * (1 - 1e-9));
+    CHECK(pair.events[0].force < kBreakForce + 1e12 * kA * du);
+  }
+}
+
+TEST_CASE("a rigid 90-degree rotation of a bonded pair loads the bond by less than 1e-6 of its break force", "[bonds]") {
+  const double dth = 5e-5;  // rotation per step [rad]
+  const int steps = static_cast<int>(std::round(kPi / 2 / dth));
+  // Rotates the pair (centre fixed at the origin) about z to angle th, with the chord velocities
+  // the integrator would have and the spin of the rigid rotation.
+  auto rotate_to = [&](DrivenPair& pair, double th, double half) {
+    const Vec3 u(std::cos(th), std::sin(th), 0);
+    const Particles& p = pair.w.particles;
+    const Vec3 va = (-half * u - p.x[0]) / pair.w.dt, vb = (half * u - p.x[1]) / pair.w.dt;
+    const Vec3 spin(0, 0, dth / pair.w.dt);
+    pair.step(va, vb, spin, spin);
+  };
+  SECTION("unloaded: stays unloaded") {
+    DrivenPair pair(table_settings());
+    for (int q = 0; q < 2; ++q) pair.w.particles.x[q][0] -= 1e-3;  // centre at the origin
+    for (int n = 1; n <= steps; ++n) rotate_to(pair, n * dth, 1e-3);
+    REQUIRE(pair.intact());
+    const BondState& s = pair.state();
+    CHECK(std::abs(s.fn) < 1e-6 * kBreakForce);
+    CHECK(s.fs.norm() < 1e-6 * kBreakForce);
+    const double break_moment = 1e7 * kSection.I / 1e-3;  // bending moment at sigma_c
+    CHECK(std::abs(s.mn) < 1e-6 * break_moment);
+    CHECK(s.ms.norm() < 1e-6 * break_moment);
+    CHECK(pair.w.particles.f[1].norm() < 1e-6 * kBreakForce);
+  }
+  SECTION("preloaded: forces keep their size and turn with the pair") {
+    DrivenPair pair(table_settings());
+    for (int q = 0; q < 2; ++q) pair.w.particles.x[q][0] -= 1e-3;
+    // Stretch by 4e-6 and shear b by 3e-6 along +y, in 100 steps each.
+    for (int n = 0; n < 100; ++n) pair.step(Vec3(-2e-8, 0, 0) / pair.w.dt, Vec3(2e-8, 0, 0) / pair.w.dt);
+    for (int n = 0; n < 100; ++n) pair.step(Vec3::Zero(), Vec3(0, 3e-8, 0) / pair.w.dt);
+    const BondState before = pair.state();
+    REQUIRE_THAT(before.fn, WithinRel(-1e12 * kA * 4e-6, 1e-3));
+    REQUIRE_THAT(before.fs.norm(), WithinRel(1e12 * kA * 3e-6, 1e-3));
+    // Re-centre on the line of centres' midpoint and rotate the (now slightly tilted) pair.
+    const Particles& p = pair.w.particles;
+    const Vec3 d = p.x[1] - p.x[0];
+    const double th0 = std::atan2(d[1], d[0]), half = 0.5 * d.norm();
+    const Vec3 mid = 0.5 * (p.x[0] + p.x[1]);
+    for (int q = 0; q < 2; ++q) pair.w.particles.x[q] -= mid;
+    for (int n = 1; n <= steps; ++n) rotate_to(pair, th0 + n * dth, half);
+    const BondState& after = pair.state();
+    CHECK_THAT(after.fn, WithinRel(before.fn, 1e-6));
+    CHECK_THAT(after.fs.norm(), WithinRel(before.fs.norm(), 1e-6));
+    // The shear force on b pointed along -y; turned by 90 degrees about z it points along +x.
+    CHECK(after.fs.normalized().dot(Vec3(1, 0, 0)) > 1 - 1e-4);
+  }
+}
+
+TEST_CASE("bonded pair touching at rest oscillates with the piecewise period and keeps its energy", "[bonds]") {
+  omp_set_num_threads(1);  // two grains: threads would only add barrier waits on a busy machine
+  const double R = 1e-3, rho = 2650;
+  BondSettings s;
+  s.radius_ratio = 0.4;
+  s.normal_stiffness = s.shear_stiffness = 5e12;  // the paper's kappa
+  s.tensile_strength = s.shear_strength = 1e15;   // never breaks here
+  World w;
+  w.particles.add(grain(Vec3(0, 0, 0), R));
+  w.particles.add(grain(Vec3(2 * R, 0, 0), R));
+  const double m = rho * 4.0 / 3.0 * kPi * R * R * R, m_star = m / 2;
+  const double kc = 2e6;                                // two 4e6 balls in series
+  const double kb = 5e12 * kPi * (0.4 * R) * (0.4 * R);  // kappa A = 2.513e6 N/m
+  const double T = kPi * std::sqrt(m_star / (kc + kb)) + kPi * std::sqrt(m_star / kb);
+  const double v0 = 0.01;  // [m/s] separation speed at the start
+  w.particles.v[0] = Vec3(-v0 / 2, 0, 0);
+  w.particles.v[1] = Vec3(v0 / 2, 0, 0);
+  auto bonds = std::make_unique<ParallelBonds>(s);
+  bonds->add_bond(w.particles, 0, 1);
+  ParallelBonds* b = bonds.get();
+  SolverSettings ss;
+  ss.skin = 0.05 * R;
+  ss.local_damping = 0;
+  ss.dt_fixed = T / 2000;
+  Simulation sim(std::move(w), ss);
+  sim.add_effect(std::move(bonds));
+  sim.initialise();
+  const Particles& p = sim.world().particles;
+  auto potential = [&](double d) {
+    const double ov = std::max(0.0, 2 * R - d);
+    return 0.5 * kb * (d - 2 * R) * (d - 2 * R) + 0.5 * kc * ov * ov;
+  };
+  const double e0 = 0.5 * m * v0 * v0 / 2;  // both grains at v0/2
+  double max_drift = 0;
+  std::vector<double> crossings;  // times the pair passes d = 2R going apart
+  double prev_gap = 0;
+  for (int n = 0; n < 2000 * 5 + 10; ++n) {
+    const double d = (p.x[1] - p.x[0]).norm();
+    const Vec3 va = p.v[0], vb = p.v[1];
+    const double t = sim.world().time;
+    sim.step();
+    // Energy at the whole step: the potential there and the mean of the two half-step velocities.
+    const Vec3 ua = 0.5 * (va + p.v[0]), ub = 0.5 * (vb + p.v[1]);
+    const double e = 0.5 * m * (ua.squaredNorm() + ub.squaredNorm()) + potential(d);
+    max_drift = std::max(max_drift, std::abs(e - e0) / e0);
+    const double gap = d - 2 * R;
+    if (n > 0 && prev_gap < 0 && gap >= 0) crossings.push_back(t - sim.world().dt * gap / (gap - prev_gap));
+    prev_gap = gap;
+  }
+  REQUIRE(b->bonds().size() == 1);
+  REQUIRE(crossings.size() >= 4);
+  const double period = (crossings.back() - crossings.front()) / double(crossings.size() - 1);
+  CHECK_THAT(period, WithinRel(T, 0.01));
+  CHECK(max_drift < 1e-4);
+  // And it is not the period of either spring alone.
+  CHECK(std::abs(period - 2 * kPi * std::sqrt(m_star / kb)) > 0.05 * T);
+}
+
+TEST_CASE("bonds add their stiffness to the time step", "[bonds]") {
+  const double R = 1e-3;
+  World w;
+  w.particles.add(grain(Vec3(0, 0, 0), R));
+  w.particles.add(grain(Vec3(2 * R, 0, 0), R));
+  BondSettings s = table_settings();
+  s.radius_ratio = 0.4;
+  s.normal_stiffness = s.shear_stiffness = 5e12;
+  ParallelBonds bonds(s);
+  bonds.add_bond(w.particles, 0, 1);
+  SolverSettings ss;
+  ss.skin = 0.05 * R;
+  Simulation sim(w, ss);
+  sim.initialise();
+  const double dt_plain = sim.time_step_estimate().critical;
+  std::vector<Effect*> effects{&bonds};
+  const TimeStepEstimate with = estimate_time_step(sim.world(), effects);
+  // Closed form: Kt = kc + kappa A, Krot = ks_c R^2 + kappa A R^2 + kappa J (J > I here).
+  const BondSection sec = BondSection::of(0.4 * R);
+  const double m = w.particles.mass[0], I = 0.4 * m * R * R;
+  const double kt = 2e6 + 5e12 * sec.A, kr = 2e6 * R * R + 5e12 * sec.A * R * R + 5e12 * sec.J;
+  CHECK_THAT(with.critical, WithinRel(std::sqrt(2.0) / std::sqrt(kt / m + kr / I), 1e-12));
+  CHECK(with.critical < dt_plain);
+}
+
+TEST_CASE("a break mid-step is symmetric: momentum is conserved and simultaneous breaks log in bond order", "[bonds]") {
+  omp_set_num_threads(1);  // three grains: threads would only add barrier waits
+  const double R = 1e-3;
+  // Three grains in a row; the outer ones fly apart, so both bonds stretch and break.
+  auto run = [&](double vy) {
+    World w;
+    for (int q = 0; q < 3; ++q) w.particles.add(grain(Vec3(2 * R * (q - 1), 0, 0), R));
+    w.particles.v[0] = Vec3(-0.5, vy, 0);
+    w.particles.v[2] = Vec3(0.5, vy, 0);
+    w.particles.v[1] = Vec3(0, -2 * vy, 0);
+    BondSettings s = table_settings();
+    s.radius_ratio = 0.4;
+    s.tensile_strength = s.shear_strength = 2e6;
+    auto bonds = std::make_unique<ParallelBonds>(s);
+    bonds->add_bond(w.particles, 0, 1);
+    bonds->add_bond(w.particles, 1, 2);
+    ParallelBonds* b = bonds.get();
+    SolverSettings ss;
+    ss.skin = 0.05 * R;
+    Simulation sim(std::move(w), ss);
+    sim.add_effect(std::move(bonds));
+    sim.initialise();
+    const Particles& p = sim.world().particles;
+    const double scale = p.mass[0] * 0.5;
+    std::vector<events::Event> events;
+    for (int n = 1; n <= 20000 && b->bonds().size() > 0; ++n) {
+      sim.step();
+      for (auto& e : sim.take_events()) {
+        e.step = n;
+        events.push_back(e);
+      }
+      Vec3 P = Vec3::Zero();
+      for (std::size_t q = 0; q < p.size(); ++q) P += p.mass[q] * p.v[q];
+      REQUIRE(P.norm() < 1e-13 * scale);
+    }
+    CHECK(b->bonds().size() == 0);
+    return events;
+  };
+  SECTION("mirror-symmetric pull: both break in the same step, logged in bond order") {
+    const auto events = run(0.0);
+    REQUIRE(events.size() == 2);
+    CHECK(events[0].step == events[1].step);
+    CHECK(events[0].particle == 0);
+    CHECK(events[0].other == 1);
+    CHECK(events[1].particle == 1);
+    CHECK(events[1].other == 2);
+  }
+  SECTION("with shear as well: momentum stays zero through both breaks") {
+    const auto events = run(0.05);
+    REQUIRE(events.size() == 2);
+  }
+}
+
+namespace {
+// A simple cubic lattice of touching 1 mm grains, nx x ny x nz, first layer at z = R.
+Particles lattice(int nx, int ny, int nz, double spacing) {
+  Particles p;
+  const double R = 1e-3;
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) p.add(grain(Vec3(R + i * spacing, R + j * spacing, R + k * spacing), R));
+  return p;
+}
+std::size_t lattice_pairs(int nx, int ny, int nz) {
+  return std::size_t((nx - 1) * ny * nz + nx * (ny - 1) * nz + nx * ny * (nz - 1));
+}
+}  // namespace
+
+TEST_CASE("bonds are installed at every contact of a lattice and at none in the unbonded end zones", "[bonds]") {
+  BondSettings s = table_settings();
+  s.radius_ratio = 0.4;
+  SECTION("touching lattice: one bond per touching pair") {
+    const Particles p = lattice(4, 4, 6, 2e-3);
+    ParallelBonds b(s);
+    const BondInstallReport r = b.install(p);
+    CHECK(r.bonds == lattice_pairs(4, 4, 6));  // 224
+    CHECK(r.bonds == 224);
+    CHECK(r.grains == 96);
+    CHECK(r.bonded_zone_grains == 96);
+    CHECK_THAT(b.bonds().radius[0], WithinRel(0.4e-3, 1e-12));
+    for (std::size_t k = 1; k < b.bonds().size(); ++k)  // sorted by (a, b)
+      CHECK((b.bonds().a[k - 1] < b.bonds().a[k] ||
+             (b.bonds().a[k - 1] == b.bonds().a[k] && b.bonds().b[k - 1] < b.bonds().b[k])));
+  }
+  SECTION("end zones: grains within 2.5 mm of the platens at z = 0 and 12 mm get none") {
+    const Particles p = lattice(4, 4, 6, 2e-3);  // layers at z = 1, 3, ..., 11 mm
+    s.unbonded_end_zone = 2.5e-3;
+    ParallelBonds b(s);
+    const BondInstallReport r = b.install(p, 0.0, 12e-3);
+    CHECK(r.bonds == lattice_pairs(4, 4, 4));  // the four middle layers: 144
+    CHECK(r.bonded_zone_grains == 64);
+    CHECK_THAT(r.per_grain(), WithinRel(144.0 / 96.0, 1e-12));
+    CHECK_THAT(r.per_bonded_zone_grain(), WithinRel(144.0 / 64.0, 1e-12));
+    for (std::size_t k = 0; k < b.bonds().size(); ++k)
+      for (std::uint32_t q : {b.bonds().a[k], b.bonds().b[k]}) {
+        CHECK(p.x[q][2] > 2.5e-3);
+        CHECK(p.x[q][2] < 9.5e-3);
+      }
+  }
+  SECTION("install gap: pairs 10 um apart are bonded only when the gap allows it") {
+    const Particles p = lattice(3, 3, 3, 2e-3 + 1e-5);
+    CHECK(ParallelBonds(s).install(p).bonds == 0);
+    s.install_gap = 2e-5;
+    CHECK(ParallelBonds(s).install(p).bonds == lattice_pairs(3, 3, 3));  // 54
+  }
+}
+
+TEST_CASE("releasing a grain deletes its bonds as soften breaks, removing a grain drops its bonds silently", "[bonds]") {
+  World w;
+  for (int q = 0; q < 4; ++q) w.particles.add(grain(Vec3(2e-3 * q, 0, 0), 1e-3));
+  BondSettings s = table_settings();
+  ParallelBonds b(s);
+  b.add_bond(w.particles, 0, 1);
+  b.add_bond(w.particles, 1, 2);
+  b.add_bond(w.particles, 2, 3);
+  std::vector<events::Event> ev;
+  b.release_particle(w, 1, ev);
+  REQUIRE(ev.size() == 2);
+  CHECK(ev[0].mode == "soften");
+  CHECK(ev[0].kind == events::EventKind::bond_break);
+  CHECK(ev[0].particle == 0);
+  CHECK(ev[1].particle == 1);
+  CHECK(ev[1].other == 2);
+  REQUIRE(b.bonds().size() == 1);
+  // Grain 2 leaves: 0 -> 0, 1 -> 1, 2 -> gone, 3 -> 2. Its bond vanishes without an event.
+  ParallelBonds c(s);
+  c.add_bond(w.particles, 0, 1);
+  c.add_bond(w.particles, 2, 3);
+  c.add_bond(w.particles, 1, 3);
+  c.on_particles_changed(w, {0, 1, -1, 2});
+  REQUIRE(c.bonds().size() == 2);
+  CHECK(c.bonds().a[0] == 0);
+  CHECK(c.bonds().b[0] == 1);
+  CHECK(c.bonds().a[1] == 1);
+  CHECK(c.bonds().b[1] == 2);
+  std::vector<events::Event> none;
+  c.take_events(none);
+  CHECK(none.empty());
+}
+
+namespace {
+std::string scratch(const std::string& name) {
+  namespace fs = std::filesystem;
+  fs::path dir = fs::path(DEM_TEST_SCRATCH);
+  fs::create_directories(dir);
+  fs::path p = dir / name;
+  for (const char* s : {"", "-wal", "-shm"}) fs::remove(p.string() + s);
+  return p.string();
+}
+
+const char* kBondedScene = R"(
+[sample]
+generator = "file"
+file = "lattice.txt"
+box_x_m = 0.008
+box_y_m = 0.008
+[material]
+density_kg_m3 = 2650.0
+kn_N_m = 4.0e6
+ks_N_m = 4.0e6
+friction = 0.5
+[walls]
+kn_N_m = 4.0e6
+ks_N_m = 4.0e6
+friction = 0.0
+[bonds]
+radius_ratio = 0.4
+normal_stiffness_N_m3 = 5e12
+shear_stiffness_N_m3 = 5e12
+tensile_strength_Pa = 4e8
+shear_strength_Pa = 4e8
+unbonded_end_zone_m = 0.0025
+[damping]
+local = 0.7
+[loading]
+platen_velocity_m_s = 0.1
+end_strain = 0.0002
+[output]
+macro_every_steps = 50
+)";
+}  // namespace
+
+TEST_CASE("the [bonds] section is validated and switches the effect on", "[bonds][scene]") {
+  const Scene sc = parse_scene(kBondedScene, "/tmp/x.toml");
+  REQUIRE(sc.bonds);
+  CHECK(sc.bonds->radius_ratio == 0.4);
+  CHECK(sc.bonds->unbonded_end_zone == 0.0025);
+  CHECK(sc.bonds->install_gap == 0);
+  CHECK(!sc.bonds->compressive_strength);
+  CHECK(sc.effects().find("bonds") != std::string::npos);
+  auto error_of = [](const std::string& text) {
+    try {
+      parse_scene(text, "s.toml");
+    } catch (const SceneError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  auto with = [](const std::string& from, const std::string& to) {
+    std::string t = kBondedScene;
+    t.replace(t.find(from), from.size(), to);
+    return t;
+  };
+  CHECK_THAT(error_of(with("radius_ratio = 0.4", "radius_ratio = 1.5")),
+             Catch::Matchers::Contains("bonds.radius_ratio"));
+  CHECK_THAT(error_of(with("tensile_strength_Pa = 4e8", "tensile_strength_Pa = -4e8")),
+             Catch::Matchers::Contains("bonds.tensile_strength_Pa"));
+  CHECK_THAT(error_of(with("unbonded_end_zone_m = 0.0025", "unbonded_end_zone = 0.0025")),
+             Catch::Matchers::Contains("bonds.unbonded_end_zone"));
+  CHECK_THAT(error_of(with("shear_strength_Pa = 4e8\n", "")),
+             Catch::Matchers::Contains("bonds.shear_strength_Pa"));
+  CHECK_THAT(error_of(with("[damping]", "compressive_strength_Pa = 0\n[damping]")),
+             Catch::Matchers::Contains("bonds.compressive_strength_Pa"));
+}
+
+TEST_CASE("a bonded run reports its bonds in check and in the log", "[bonds][run]") {
+  const std::string dir = std::filesystem::path(scratch("x")).parent_path().string();
+  {
+    std::ofstream f(dir + "/lattice.txt");
+    const Particles p = lattice(3, 3, 5, 2e-3 - 1e-8);  // slightly overlapping: touching
+    f << "# H0 0.010\n# x y z r  (m)\n";
+    f.precision(17);
+    for (std::size_t q = 0; q < p.size(); ++q)
+      f << p.x[q][0] << " " << p.x[q][1] << " " << p.x[q][2] << " " << p.radius[q] << "\n";
+  }
+  const Scene sc = parse_scene(kBondedScene, dir + "/scene.toml");
+  PreparedRun run = prepare_run(sc);
+  // Layers at z = 1, 3, 5, 7, 9 mm in a 10 mm box; 2.5 mm zones leave the middle three.
+  std::map<std::string, std::string> facts(run.facts.begin(), run.facts.end());
+  CHECK(facts["bonds_installed"] == std::to_string(lattice_pairs(3, 3, 3)));
+  CHECK(facts["bonded_zone_grains"] == "27");
+  std::ostringstream check;
+  describe_run(run, check);
+  CHECK_THAT(check.str(), Catch::Matchers::Contains("bonds_installed  54"));
+  const std::string log = scratch("bonded.db");
+  RunOptions opt;
+  opt.out = log;
+  const RunOutcome out = execute_run(run, opt);
+  REQUIRE(out.ok());
+  events::LogReader r(log);
+  CHECK(r.run_value("bonds_installed") == "54");
+  CHECK(r.run_value("effects")->find("bonds") != std::string::npos);
+  const auto macro = r.macro();
+  REQUIRE(!macro.empty());
+  CHECK(macro.front().bonds == 54);
+  const auto snaps = r.snapshots();
+  REQUIRE(!snaps.empty());
+  CHECK(r.snapshot_bonds(snaps.front().step).size() == 54);
+}
