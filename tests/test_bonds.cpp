@@ -602,7 +602,7 @@ TEST_CASE("a bonded run reports its bonds in check and in the log", "[bonds][run
   CHECK(facts["bonded_zone_grains"] == "27");
   std::ostringstream check;
   describe_run(run, check);
-  CHECK_THAT(check.str(), Catch::Matchers::Contains("bonds_installed  54"));
+  CHECK_THAT(check.str(), Catch::Matchers::Contains("bonds_installed = 54"));
   const std::string log = scratch("bonded.db");
   RunOptions opt;
   opt.out = log;

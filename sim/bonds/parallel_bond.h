@@ -90,6 +90,14 @@ struct ParallelBond {
     b.ms -= (kb.kn * s.I) * dth_s;
   }
 
+  // Upper bounds of the tensile and shear stresses, without square roots (|v| <= |x|+|y|+|z|):
+  // nearly every bond of a sample is far from its strength, and this settles it cheaply.
+  static void stress_bounds(const BondState& b, const BondSection& s, double& tensile, double& shear) {
+    const double bend = b.ms.cwiseAbs().sum() * s.R / s.I;
+    tensile = std::abs(b.fn) / s.A + bend;
+    shear = b.fs.cwiseAbs().sum() / s.A + std::abs(b.mn) * s.R / s.J;
+  }
+
   static BondStresses stresses(const BondState& b, const BondSection& s) {
     const double bend = b.ms.norm() * s.R / s.I;
     return {-b.fn / s.A + bend, b.fs.norm() / s.A + std::abs(b.mn) * s.R / s.J, b.fn / s.A + bend};

@@ -37,7 +37,6 @@ void ParallelBonds::add_bond(const Particles& p, std::size_t a, std::size_t b) {
   l.f.insert(at(l.f), Vec3::Zero());
   l.ta.insert(at(l.ta), Vec3::Zero());
   l.tb.insert(at(l.tb), Vec3::Zero());
-  l.centre.insert(at(l.centre), 0.5 * (p.x[a] + p.x[b]));
   l.failure.insert(at(l.failure), 0);
   l.failure_stress.insert(at(l.failure_stress), 0.0);
 }
@@ -90,9 +89,16 @@ events::Event ParallelBonds::break_event(const Particles& p, std::size_t k, Bond
   e.kind = events::EventKind::bond_break;
   e.particle = p.id[list_.a[k]];
   e.other = p.id[list_.b[k]];
-  e.x = list_.centre[k][0];
-  e.y = list_.centre[k][1];
-  e.z = list_.centre[k][2];
+  // The bond centre, where the contact point would be: on the line of centres, splitting the
+  // overlap (or the gap) evenly.
+  const std::uint32_t a = list_.a[k], b = list_.b[k];
+  const Vec3 d = p.x[b] - p.x[a];
+  const double dist = d.norm();
+  const double la = p.radius[a] - 0.5 * (p.radius[a] + p.radius[b] - dist);
+  const Vec3 c = dist > 0 ? Vec3(p.x[a] + (la / dist) * d) : p.x[a];
+  e.x = c[0];
+  e.y = c[1];
+  e.z = c[2];
   e.radius = list_.radius[k];
   e.value = stress;
   e.force = list_.state[k].fn;
@@ -105,8 +111,8 @@ void ParallelBonds::add_forces(World& w) {
   BondList& l = list_;
   const double dt = w.dt;
   const BondStiffness kb = stiffness();
-  const double sigma_t = settings_.tensile_strength, tau_c = settings_.shear_strength;
-  const double sigma_c = settings_.compressive_strength.value_or(std::numeric_limits<double>::infinity());
+  const double inv_sigma_t = 1.0 / settings_.tensile_strength, inv_tau_c = 1.0 / settings_.shear_strength;
+  const double inv_sigma_c = settings_.compressive_strength ? 1.0 / *settings_.compressive_strength : 0.0;
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(l.size());
   int broken = 0;
 
@@ -136,19 +142,24 @@ void ParallelBonds::add_forces(World& w) {
     l.f[k] = f_b;
     l.ta[k] = -la * nxfs - m_b;
     l.tb[k] = -lb * nxfs + m_b;
-    l.centre[k] = p.x[a] + la * kin.n;
 
+    // Nearly all bonds are far from breaking: a bound without square roots settles them.
+    double bound_t, bound_s;
+    ParallelBond::stress_bounds(st, s, bound_t, bound_s);
+    if (bound_t * inv_sigma_t < 1.0 && bound_s * inv_tau_c < 1.0 && bound_t * inv_sigma_c < 1.0) {
+      l.failure[k] = 0;
+      continue;
+    }
     // The mode that exceeds its strength by the largest ratio breaks it (ties: tension first).
     const BondStresses sg = ParallelBond::stresses(st, s);
-    const double ratio[3] = {sg.tensile / sigma_t, sg.shear / tau_c, sg.compressive / sigma_c};
+    const double ratio[3] = {sg.tensile * inv_sigma_t, sg.shear * inv_tau_c, sg.compressive * inv_sigma_c};
     const double value[3] = {sg.tensile, sg.shear, sg.compressive};
     int worst = 0;
     for (int m = 1; m < 3; ++m)
       if (ratio[m] > ratio[worst]) worst = m;
     const BondFailure mode = ratio[worst] >= 1.0 ? static_cast<BondFailure>(worst + 1) : BondFailure::none;
-    const double stress = value[worst];
     l.failure[k] = static_cast<std::uint8_t>(mode);
-    l.failure_stress[k] = stress;
+    l.failure_stress[k] = value[worst];
     broken += mode != BondFailure::none;
   }
 
@@ -201,7 +212,6 @@ void ParallelBonds::compact(const std::vector<bool>& keep) {
     l.f[out] = l.f[k];
     l.ta[out] = l.ta[k];
     l.tb[out] = l.tb[k];
-    l.centre[out] = l.centre[k];
     l.failure[out] = l.failure[k];
     l.failure_stress[out] = l.failure_stress[k];
     ++out;
@@ -213,7 +223,6 @@ void ParallelBonds::compact(const std::vector<bool>& keep) {
   l.f.resize(out);
   l.ta.resize(out);
   l.tb.resize(out);
-  l.centre.resize(out);
   l.failure.resize(out);
   l.failure_stress.resize(out);
 }

@@ -38,7 +38,6 @@ struct BondList {
   // Results of this step.
   std::vector<Vec3> f;           // [N] force on b (on a: -f)
   std::vector<Vec3> ta, tb;      // [N m] total moments on a and on b (bond moment + lever of f)
-  std::vector<Vec3> centre;      // [m] bond centre (on the line of centres, like a contact point)
   std::vector<std::uint8_t> failure;  // 0 intact, else the mode that broke it (BondFailure)
   std::vector<double> failure_stress; // [Pa] the stress that broke it
 

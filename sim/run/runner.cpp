@@ -135,10 +135,9 @@ void describe_run(const PreparedRun& run, std::ostream& out) {
         << "\n                 installed at gaps <= " << b.install_gap << " m, none within "
         << b.unbonded_end_zone << " m of a platen\n";
   }
-  for (const auto& [key, value] : run.facts) {
-    const std::string label = key.size() < 16 ? key + std::string(17 - key.size(), ' ') : key + " ";
-    out << label << value << "\n";
-  }
+  for (std::size_t k = 0; k < run.facts.size(); ++k)  // as the run table will record them
+    out << (k == 0 ? "run facts        " : "                 ") << run.facts[k].first << " = "
+        << run.facts[k].second << "\n";
   if (sc.loading)
     out << "loading          platen " << sc.loading->platen_velocity << " m/s (strain rate "
         << sc.loading->platen_velocity / run.box.h0 << " 1/s) to strain " << sc.loading->end_strain << "\n";
