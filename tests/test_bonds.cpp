@@ -17,6 +17,7 @@
 #include "integrate/time_step.h"
 #include "log_reader.h"
 #include "run/runner.h"
+#include "sample/packing.h"
 #include "scene/scene.h"
 
 using namespace dem;
@@ -617,4 +618,47 @@ TEST_CASE("a bonded run reports its bonds in check and in the log", "[bonds][run
   const auto snaps = r.snapshots();
   REQUIRE(!snaps.empty());
   CHECK(r.snapshot_bonds(snaps.front().step).size() == 54);
+}
+
+TEST_CASE("a bonded sample gives bit-identical results and break events on 1 and 2 threads", "[bonds]") {
+  // 1000 grains, 2700 bonds (enough for the bond loop to run in parallel), shaken so that some
+  // bonds break.
+  auto run = [](int threads) {
+    omp_set_num_threads(threads);
+    World w;
+    w.particles = lattice(10, 10, 10, 2e-3 - 1e-8);
+    Random rng(7);
+    for (auto& v : w.particles.v) v = Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)) * 0.3;
+    BondSettings s = table_settings();
+    s.radius_ratio = 0.4;
+    s.tensile_strength = s.shear_strength = 4e5;
+    auto bonds = std::make_unique<ParallelBonds>(s);
+    bonds->install(w.particles);
+    SolverSettings ss;
+    ss.skin = 5e-5;
+    ss.local_damping = 0.7;
+    Simulation sim(std::move(w), ss);
+    sim.add_effect(std::move(bonds));
+    sim.initialise();
+    std::vector<events::Event> ev;
+    for (int n = 0; n < 150; ++n) {
+      sim.step();
+      for (auto& e : sim.take_events()) ev.push_back(e);
+    }
+    return std::make_pair(sim.world().particles.x, ev);
+  };
+  const auto one = run(1), two = run(2);
+  omp_set_num_threads(1);
+  INFO("breaks: " << one.second.size());
+  REQUIRE(one.second.size() > 10);
+  REQUIRE(one.second.size() < 2700);
+  REQUIRE(one.second.size() == two.second.size());
+  for (std::size_t k = 0; k < one.second.size(); ++k) {
+    CHECK(one.second[k].particle == two.second[k].particle);
+    CHECK(one.second[k].other == two.second[k].other);
+    CHECK(one.second[k].value == two.second[k].value);
+  }
+  bool same = true;
+  for (std::size_t q = 0; q < one.first.size(); ++q) same = same && one.first[q] == two.first[q];
+  CHECK(same);
 }
