@@ -33,3 +33,4 @@ dem_add_test(NAME dem_tests_bad_scenes SOURCES test_bad_scenes.cpp LIBS dem_sim)
 target_compile_definitions(dem_tests_bad_scenes PRIVATE DEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            DEM_SIM_EXE="$<TARGET_FILE:dem-sim>")
 add_dependencies(dem_tests_bad_scenes dem-sim)
+dem_add_test(NAME dem_tests_bonds SOURCES test_bonds.cpp LIBS dem_sim)
