@@ -6,6 +6,8 @@ add_library(dem_sim STATIC
   walls/walls.cpp
   integrate/time_step.cpp
   measure/measurements.cpp
+  crushing/crushing.cpp
+  crushing/fragments.cpp
   sample/packing_file.cpp
   sample/radius_growth.cpp
   scene/toml_reader.cpp

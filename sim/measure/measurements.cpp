@@ -22,7 +22,13 @@ double kinetic_energy(const Particles& p) {
 }
 
 std::vector<double> max_normal_force(const World& w) {
-  std::vector<double> fmax(w.particles.size(), 0.0);
+  std::vector<double> fmax;
+  max_normal_force(w, fmax);
+  return fmax;
+}
+
+void max_normal_force(const World& w, std::vector<double>& fmax) {
+  fmax.assign(w.particles.size(), 0.0);
   const ContactList& c = w.contacts;
   for (std::size_t k = 0; k < c.size(); ++k) {
     fmax[c.i[k]] = std::max(fmax[c.i[k]], c.fn[k]);
@@ -31,7 +37,6 @@ std::vector<double> max_normal_force(const World& w) {
   const WallContactList& wc = w.wall_contacts;
   for (std::size_t k = 0; k < wc.size(); ++k)
     fmax[wc.particle[k]] = std::max(fmax[wc.particle[k]], wc.fn[k]);
-  return fmax;
 }
 
 events::MacroRow measure_macro(const World& w, const BoxGeometry& box,

@@ -19,6 +19,8 @@ double axial_strain(const World& w, const BoxGeometry& box);
 double kinetic_energy(const Particles& p);  // [J] translational + rotational
 // Largest normal contact force on each particle, walls included [N].
 std::vector<double> max_normal_force(const World& w);
+// The same into `fmax` (resized), for callers that measure it every step without allocating.
+void max_normal_force(const World& w, std::vector<double>& fmax);
 
 events::MacroRow measure_macro(const World& w, const BoxGeometry& box,
                                const std::vector<Effect*>& effects);

@@ -12,6 +12,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "crushing/crushing.h"
 #include "effects/gravity.h"
 #include "log_writer.h"
 #include "sample/packing.h"
@@ -82,6 +83,11 @@ PreparedRun prepare_run(const Scene& scene) {
   solver.dt_fixed = scene.timestep.fixed;
   run.sim = std::make_unique<Simulation>(std::move(w), solver);
   if (scene.gravity) run.sim->add_effect(std::make_unique<Gravity>(*scene.gravity));
+  if (scene.crushing) {
+    auto crushing = std::make_unique<Crushing>(*scene.crushing, scene.seed, run.sim->world());
+    run.crushing = crushing.get();
+    run.sim->add_effect(std::move(crushing));
+  }
   run.sim->initialise();
 
   const TimeStepEstimate& est = run.sim->time_step_estimate();
@@ -116,6 +122,17 @@ void describe_run(const PreparedRun& run, std::ostream& out) {
   if (sc.loading)
     out << "loading          platen " << sc.loading->platen_velocity << " m/s (strain rate "
         << sc.loading->platen_velocity / run.box.h0 << " 1/s) to strain " << sc.loading->end_strain << "\n";
+  if (sc.crushing) {
+    const CrushingSettings& c = *sc.crushing;
+    out << "crushing         mode " << crush_mode_name(c.mode) << ", strength " << c.strength << " Pa";
+    if (c.weibull_modulus)
+      out << " (Weibull sigma0, modulus " << *c.weibull_modulus << ", D0 " << c.weibull_reference_diameter << " m)";
+    else
+      out << " (uniform)";
+    if (c.mode == CrushMode::soften) out << ", soften factor " << c.soften_factor;
+    out << ", comminution radius " << c.comminution_radius << " m, end zones " << c.no_crush_end_zone
+        << " m (" << run.crushing->totals().end_zone_grains << " grains never break)\n";
+  }
   const TimeStepEstimate& est = sim.time_step_estimate();
   out << "time step        " << w.dt << " s = "
       << (sc.timestep.fixed ? std::string("fixed by timestep.fixed_s")
@@ -156,6 +173,20 @@ RunOutcome execute_run(PreparedRun& run, const RunOptions& opt) {
   writer->set_run("mean_diameter", num(mean_diameter(w.particles)));
   writer->set_run("particles_initial", std::to_string(w.particles.size()));
   writer->set_run("sample", run.sample_origin);
+  if (sc.crushing) {
+    const CrushingSettings& c = *sc.crushing;
+    writer->set_run("crushing_mode", crush_mode_name(c.mode));
+    writer->set_run("crushing_strength_Pa", num(c.strength));
+    writer->set_run("crushing_strength_law", c.weibull_modulus ? "weibull" : "uniform");
+    if (c.weibull_modulus) {
+      writer->set_run("crushing_weibull_modulus", num(*c.weibull_modulus));
+      writer->set_run("crushing_weibull_reference_diameter_m", num(c.weibull_reference_diameter));
+    }
+    if (c.mode == CrushMode::soften) writer->set_run("crushing_soften_factor", num(c.soften_factor));
+    writer->set_run("crushing_comminution_radius_m", num(c.comminution_radius));
+    writer->set_run("crushing_no_crush_end_zone_m", num(c.no_crush_end_zone));
+    writer->set_run("crushing_end_zone_grains", std::to_string(run.crushing->totals().end_zone_grains));
+  }
 
   events::SnapshotInfo info;
   std::vector<events::SnapshotParticle> sp;
@@ -228,6 +259,13 @@ RunOutcome execute_run(PreparedRun& run, const RunOptions& opt) {
   outcome.steps = w.step - first_step;
   outcome.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   writer->set_run("steps", std::to_string(w.step));
+  if (run.crushing) {
+    const Crushing::Totals& t = run.crushing->totals();
+    writer->set_run("crushing_crushes", std::to_string(t.crushes));
+    writer->set_run("crushing_fragments_inserted", std::to_string(t.fragments_inserted));
+    writer->set_run("crushing_dust_mass_kg", num(t.dust_mass));
+    writer->set_run("crushing_dust_volume_m3", num(t.dust_volume));
+  }
   writer->set_run("wall_seconds", num(outcome.wall_seconds));
   writer->set_run("ended_at", now_utc());
   writer->set_run("status", outcome.status);

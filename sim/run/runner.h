@@ -12,11 +12,14 @@
 
 namespace dem {
 
+class Crushing;
+
 struct PreparedRun {
   Scene scene;
   BoxGeometry box;
   std::string sample_origin;       // how the sample was made
   std::unique_ptr<Simulation> sim;
+  const Crushing* crushing = nullptr;  // the crushing effect (owned by sim) when on: run facts
 };
 
 // Throws SceneError for a bad sample (file, packing).

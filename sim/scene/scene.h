@@ -43,6 +43,21 @@ struct LoadingSettings {    // uniaxial strain control: the top platen moves dow
   double end_strain = 0;
 };
 
+// [crushing]: grain crushing by the paper's Eq. 1 (F_max / D^2 >= sigma_crush) and what
+// becomes of a broken grain. See docs/CRUSHING.md and scenes/crushing-small.toml.
+enum class CrushMode { remove, fragments, soften };
+const char* crush_mode_name(CrushMode m);
+
+struct CrushingSettings {
+  CrushMode mode = CrushMode::remove;
+  double strength = 0;                     // [Pa] sigma_crush (uniform), or the Weibull scale sigma0
+  std::optional<double> weibull_modulus;   // m > 0; absent: every grain has `strength`
+  double weibull_reference_diameter = 0;   // [m] D0 of the Weibull size effect (with the modulus)
+  double soften_factor = 2;                // soften: kn and ks are divided by this (> 1)
+  double comminution_radius = 0;           // [m] particles with a smaller radius never break
+  double no_crush_end_zone = 0;            // [m] grains starting this close to a platen never break
+};
+
 struct TimeStepSettings {
   double safety_factor = 0.8;      // dt = safety * estimated critical step
   std::optional<double> fixed;     // [s] forces dt; refused if above the estimate
@@ -64,6 +79,7 @@ struct Scene {
   std::optional<LoadingSettings> loading;
   std::optional<double> local_damping;  // [damping] alpha, 0 < alpha < 1
   std::optional<Vec3> gravity;          // [gravity] [m/s^2]
+  std::optional<CrushingSettings> crushing;  // [crushing]
   std::optional<double> duration;       // [run] duration_s: end time when there is no loading
   std::optional<double> skin;           // [m] Verlet skin; default 0.05 * the smallest initial radius
   TimeStepSettings timestep;

@@ -7,13 +7,63 @@
 
 namespace dem {
 
+const char* crush_mode_name(CrushMode m) {
+  switch (m) {
+    case CrushMode::remove: return "remove";
+    case CrushMode::fragments: return "fragments";
+    case CrushMode::soften: return "soften";
+  }
+  return "unknown";
+}
+
 std::string Scene::effects() const {
   std::string e = "contacts";
   if (local_damping) e += ",damping";
   if (gravity) e += ",gravity";
   if (loading) e += ",loading";
+  if (crushing) e += std::string(",crushing(") + crush_mode_name(crushing->mode) + ")";
   return e;
 }
+
+namespace {
+
+CrushingSettings parse_crushing(TomlReader& t) {
+  CrushingSettings c;
+  const auto mode = t.string("mode");
+  if (!mode) t.fail("mode", "missing (\"remove\", \"fragments\" or \"soften\")");
+  if (*mode == "remove") c.mode = CrushMode::remove;
+  else if (*mode == "fragments") c.mode = CrushMode::fragments;
+  else if (*mode == "soften") c.mode = CrushMode::soften;
+  else t.fail("mode", "expected \"remove\", \"fragments\" or \"soften\", got \"" + *mode + "\"");
+  c.strength = t.positive("strength_Pa", t.required_number("strength_Pa"));
+  if (auto m = t.number("weibull_modulus")) {
+    c.weibull_modulus = t.positive("weibull_modulus", *m);
+    if (!t.has("weibull_reference_diameter_m"))
+      t.fail("weibull_reference_diameter_m", "missing (the Weibull size effect needs D0 with weibull_modulus)");
+    c.weibull_reference_diameter =
+        t.positive("weibull_reference_diameter_m", t.required_number("weibull_reference_diameter_m"));
+  } else if (t.has("weibull_reference_diameter_m")) {
+    t.fail("weibull_reference_diameter_m", "given without weibull_modulus (uniform strength has no size effect)");
+  }
+  if (t.has("soften_factor")) {
+    if (c.mode != CrushMode::soften) t.fail("soften_factor", "only for mode = \"soften\"");
+    c.soften_factor = t.required_number("soften_factor");
+    if (!(c.soften_factor > 1)) t.fail("soften_factor", "must be > 1 (kn and ks are divided by it)");
+  } else if (c.mode == CrushMode::soften) {
+    t.fail("soften_factor", "missing (the paper divides kn and ks by 2)");
+  }
+  if (t.has("comminution_radius_m"))
+    c.comminution_radius = t.non_negative("comminution_radius_m", t.required_number("comminution_radius_m"));
+  else if (c.mode == CrushMode::fragments)
+    t.fail("comminution_radius_m", "missing (fragments mode needs a comminution limit; the paper's is 0.25e-3)");
+  if (c.mode == CrushMode::fragments && !(c.comminution_radius > 0))
+    t.fail("comminution_radius_m", "must be > 0 in fragments mode, or fragments would break without end");
+  c.no_crush_end_zone = t.non_negative("no_crush_end_zone_m", t.number("no_crush_end_zone_m", 0.0));
+  t.reject_unknown();
+  return c;
+}
+
+}  // namespace
 
 Scene load_scene(const std::string& path) {
   std::ifstream in(path);
@@ -105,6 +155,7 @@ Scene parse_scene(const std::string& text, const std::string& path) {
     sc.gravity = *g;
     grav->reject_unknown();
   }
+  if (auto crush = top.section("crushing")) sc.crushing = parse_crushing(*crush);
   if (auto run = top.section("run")) {
     if (auto d = run->number("duration_s")) sc.duration = run->positive("duration_s", *d);
     run->reject_unknown();

@@ -1,0 +1,78 @@
+// Grain crushing as an effect (paper §3.2): after each step, every grain whose characteristic
+// stress sigma_ch = F_max / D^2 (F_max its largest normal contact force, walls included, D its
+// diameter) has reached its strength breaks, and becomes what the scene's mode says:
+//   remove    - deleted (crushed to dust that leaves the simulation);
+//   fragments - replaced by the 8 fragments of crushing/fragments.h (47.2 % of its volume; the
+//               rest is dust that leaves), which can break again down to the comminution limit;
+//   soften    - its kn and ks are divided by a factor, its bonds are released (every effect's
+//               release_particle), and it never breaks again.
+// Several grains may reach their strength in one step: all of them break in that step, in
+// decreasing order of sigma_ch / sigma_crush (ties by id). The criterion is evaluated on this
+// step's forces for all grains before any of them breaks, so the order decides only the order
+// of the events and of the random draws, not which grains break. Why all, not only the most
+// critical: a one-crush-per-step rule would tie the crush rate to the time step (halving dt
+// would double the possible crush rate), which no physical reading supports; PFC-style codes
+// check every ball each cycle.
+// Never breaking: grains whose centre starts within no_crush_end_zone_m of the bottom or top
+// platen, softened grains, and any particle with radius below comminution_radius_m (it does
+// not break at all, however high its load: the paper's reading, "so strong that they no
+// longer fracture"). All three are a strength of +infinity. See docs/CRUSHING.md.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "core/effect.h"
+#include "crushing/strength.h"
+#include "sample/packing.h"
+#include "scene/scene.h"
+
+namespace dem {
+
+class Crushing final : public Effect {
+ public:
+  // A grain that met the criterion this step.
+  struct Candidate {
+    std::size_t slot;  // particle index
+    double sigma_ch;   // [Pa] F_max / D^2
+    double fmax;       // [N]
+    double ratio;      // sigma_ch / its strength (>= 1)
+  };
+  // What the run table records at the end (docs/CRUSHING.md).
+  struct Totals {
+    std::int64_t crushes = 0;
+    std::int64_t fragments_inserted = 0;
+    std::int64_t end_zone_grains = 0;  // initial grains that can never break (end zones)
+    double dust_mass = 0;    // [kg] mass that left the simulation: removed grains, fragments' dust
+    double dust_volume = 0;  // [m^3] the same as solid volume
+  };
+
+  // Draws every grain's strength (in index order) from a stream seeded by `seed`; the end
+  // zones are measured from the walls named "bottom" and "top" as they are now.
+  Crushing(const CrushingSettings& settings, std::uint64_t seed, const World& world);
+
+  std::string name() const override;
+  void after_step(Simulation& sim, std::vector<events::Event>& out) override;
+  void on_particles_changed(World& world, const std::vector<std::int64_t>& remap) override;
+
+  // Breaks these grains now, in this order, as after_step does for the grains that met the
+  // criterion. Public so that tests can break a chosen grain.
+  void break_grains(Simulation& sim, const std::vector<Candidate>& grains, std::vector<events::Event>& out);
+
+  double strength(std::size_t slot) const { return strength_[slot]; }  // [Pa]; +inf: never breaks
+  const CrushingSettings& settings() const { return settings_; }
+  const Totals& totals() const { return totals_; }
+
+ private:
+  double new_strength(double radius);  // draws the strength of a new particle
+
+  CrushingSettings settings_;
+  StrengthLaw law_;
+  Random strength_rng_;              // strengths, one draw per particle in creation order
+  Random rotation_rng_;              // fragments' orientations, three draws per crush
+  std::vector<double> strength_;     // [Pa] per particle index; +inf never breaks
+  std::vector<double> fmax_;         // [N] scratch: largest normal force per particle
+  std::vector<Candidate> candidates_;
+  Totals totals_;
+};
+
+}  // namespace dem
