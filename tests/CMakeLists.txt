@@ -17,3 +17,4 @@ function(dem_add_test)
 endfunction()
 
 dem_add_test(NAME dem_tests_log SOURCES test_log.cpp LIBS dem_events)
+dem_add_test(NAME dem_tests_crushing SOURCES test_crushing.cpp LIBS dem_sim)

@@ -1,0 +1,555 @@
+// Grain crushing (paper §3.2, docs/CRUSHING.md): the criterion F_max / D^2 >= sigma_crush, the
+// three post-breakage modes, the end zones, the comminution limit, the log's event stream as a
+// complete record of the particle set, and the stability of a dense sample when fragments go in.
+// Expected numbers come from closed forms (series springs, the fragment geometry, Weibull
+// quantiles, energy conservation), never from the code's own output.
+#include <omp.h>
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <numbers>
+#include <set>
+
+#include "contact/contact_list.h"
+#include "core/simulation.h"
+#include "crushing/crushing.h"
+#include "crushing/fragments.h"
+#include "crushing/strength.h"
+#include "measure/measurements.h"
+#include "sample/packing.h"
+#include "scene/scene.h"
+#include "walls/walls.h"
+
+using namespace dem;
+using events::Event;
+using events::EventKind;
+
+namespace {
+
+// These systems have 1 to a few hundred particles: OpenMP's fork/join would cost more than the
+// physics (20x on a busy 2-core machine). Results do not depend on the thread count.
+const bool kOneThread = (omp_set_num_threads(1), true);
+
+constexpr double kRho = 2650, kBall = 4e6, kWall = 4e6;  // the paper's Table 1
+constexpr double kSkin = 5e-5;
+
+double sphere_mass(double r) { return kRho * 4.0 / 3.0 * std::numbers::pi * r * r * r; }
+
+ParticleSpec grain(const Vec3& x, double r) {
+  ParticleSpec s;
+  s.position = x;
+  s.radius = r;
+  s.density = kRho;
+  s.kn = s.ks = kBall;
+  s.friction = 0.5;
+  return s;
+}
+
+World box(double lx, double ly, double h, double v_platen) {
+  World w;
+  w.walls = BoxWalls::make(lx, ly, h, kWall, kWall, 0.0, v_platen);
+  return w;
+}
+
+CrushingSettings crushing(CrushMode mode, double strength) {
+  CrushingSettings c;
+  c.mode = mode;
+  c.strength = strength;
+  c.soften_factor = 2;
+  c.comminution_radius = 0.25e-3;
+  return c;
+}
+
+struct Rig {
+  std::unique_ptr<Simulation> sim;
+  Crushing* crush = nullptr;
+};
+
+// A simulation of `w` with the crushing effect (and any extra effects before it).
+Rig make_rig(World w, const CrushingSettings& c, double damping = 0.7,
+             std::vector<std::unique_ptr<Effect>> extra = {}, std::uint64_t seed = 11) {
+  SolverSettings s;
+  s.skin = kSkin;
+  s.local_damping = damping;
+  Rig r;
+  r.sim = std::make_unique<Simulation>(std::move(w), s);
+  for (auto& e : extra) r.sim->add_effect(std::move(e));
+  auto e = std::make_unique<Crushing>(c, seed, r.sim->world());
+  r.crush = e.get();
+  r.sim->add_effect(std::move(e));
+  r.sim->initialise();
+  return r;
+}
+
+std::vector<Event> of_kind(const std::vector<Event>& ev, EventKind k) {
+  std::vector<Event> out;
+  for (const Event& e : ev)
+    if (e.kind == k) out.push_back(e);
+  return out;
+}
+
+[[maybe_unused]] std::size_t slot_of(const Particles& p, std::int64_t id) {
+  for (std::size_t q = 0; q < p.size(); ++q)
+    if (p.id[q] == id) return q;
+  FAIL("no live particle with id " << id);
+  return 0;
+}
+
+// Stands in for the parallel-bond effect: records every release_particle call and logs a
+// bond_break for it, as the agreed contract says the bonds effect does.
+class FakeBonds final : public Effect {
+ public:
+  std::string name() const override { return "fake_bonds"; }
+  void release_particle(World& w, std::size_t p, std::vector<Event>& out) override {
+    released.push_back(w.particles.id[p]);
+    Event e;
+    e.kind = EventKind::bond_break;
+    e.particle = w.particles.id[p];
+    e.mode = "soften";
+    out.push_back(e);
+  }
+  std::vector<std::int64_t> released;
+};
+
+// Elastic energy stored in every touching contact, from positions (valid even right after the
+// lists were rebuilt): normal 1/2 kn overlap^2 plus shear 1/2 |fs|^2 / ks [J].
+[[maybe_unused]] double elastic_energy(const World& w) {
+  const Particles& p = w.particles;
+  double e = 0;
+  const ContactList& c = w.contacts;
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const double ov = p.radius[c.i[k]] + p.radius[c.j[k]] - (p.x[c.j[k]] - p.x[c.i[k]]).norm();
+    if (ov > 0) e += 0.5 * c.kn[k] * ov * ov + 0.5 * c.fs[k].squaredNorm() / c.ks[k];
+  }
+  const WallContactList& wc = w.wall_contacts;
+  for (std::size_t k = 0; k < wc.size(); ++k) {
+    const std::uint32_t q = wc.particle[k];
+    const double ov = p.radius[q] - w.walls[wc.wall[k]].distance(p.x[q]);
+    if (ov > 0) e += 0.5 * wc.kn[k] * ov * ov + 0.5 * wc.fs[k].squaredNorm() / wc.ks[k];
+  }
+  return e;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// The criterion
+
+TEST_CASE("one grain between two platens crushes when F reaches sigma D^2, within one step", "[crushing]") {
+  // R = 1 mm between platens 2R apart; the top one moves down at v. Quasi-statically both wall
+  // contacts (each kb kw / (kb + kw) = 2e6 N/m) carry the same force F = k_eff v t with
+  // k_eff = 1e6 N/m, so F = sigma D^2 is reached at t* = sigma D^2 / (k_eff v).
+  const double r = 1e-3, d = 2 * r, v = 0.05;
+  const double k_wall_contact = in_series(kBall, kWall), k_eff = 0.5 * k_wall_contact;
+  for (const bool weibull : {false, true}) {
+    DYNAMIC_SECTION((weibull ? "Weibull strength" : "uniform 40 MPa")) {
+      World w = box(0.01, 0.01, 2 * r, v);
+      w.particles.add(grain({0.005, 0.005, r}, r));
+      CrushingSettings c = crushing(CrushMode::remove, 40e6);
+      if (weibull) {
+        c.weibull_modulus = 3;
+        c.weibull_reference_diameter = 3e-3;
+      }
+      Rig rig = make_rig(std::move(w), c);
+      const double sigma = rig.crush->strength(0);
+      if (!weibull) REQUIRE(sigma == 40e6);
+      const double f_crush = sigma * d * d;  // 160 N for 40 MPa
+      Simulation& sim = *rig.sim;
+      double f_prev = 0;
+      std::vector<Event> ev;
+      for (int n = 0; n < 200000 && ev.empty(); ++n) {
+        sim.step();
+        ev = sim.take_events();
+        if (ev.empty()) {
+          const double f = max_normal_force(sim.world())[0];
+          REQUIRE(f < f_crush);  // never late: below sigma D^2 at every step without a crush
+          f_prev = f;
+        }
+      }
+      REQUIRE(ev.size() == 2);
+      const Event& e = ev[0];
+      CHECK(e.kind == EventKind::crush);
+      CHECK(e.mode == "remove");
+      CHECK(e.particle == 0);
+      CHECK(e.force >= f_crush);
+      // Within one step: the force at the crush step exceeds sigma D^2 by less than one step's
+      // increase, k v dt, and the step before was below it.
+      CHECK(f_prev < f_crush);
+      CHECK(e.force - f_crush <= k_wall_contact * v * sim.world().dt);
+      CHECK(e.value == Approx(e.force / (d * d)).epsilon(1e-12));
+      CHECK(e.radius == r);
+      CHECK(e.mass == Approx(sphere_mass(r)).epsilon(1e-12));
+      CHECK(sim.world().time == Approx(f_crush / (k_eff * v)).epsilon(0.01));
+      CHECK(ev[1].kind == EventKind::particle_remove);
+      CHECK(ev[1].particle == 0);
+      CHECK(sim.world().particles.size() == 0);
+      CHECK(rig.crush->totals().dust_mass == Approx(sphere_mass(r)).epsilon(1e-12));
+    }
+  }
+}
+
+TEST_CASE("Weibull strengths follow the survival law exp(-(D/D0)^3 (s/sigma0)^m), reproducibly", "[crushing]") {
+  const double sigma0 = 40e6, m = 3, d0 = 3e-3;
+  const StrengthLaw law{sigma0, m, d0};
+  constexpr int kN = 20000;
+  for (const double d : {d0, 2 * d0, 0.5 * d0}) {
+    Random rng(5);
+    const double scale = sigma0 * std::pow(d / d0, -3.0 / m);  // 37 % survival stress at size d
+    int below = 0;
+    double mean = 0;
+    for (int k = 0; k < kN; ++k) {
+      const double s = law.draw(d, rng);
+      below += s < scale;
+      mean += s / kN;
+    }
+    const double p = 1 - std::exp(-1.0);  // P(strength < scale)
+    CHECK(std::abs(below / double(kN) - p) < 4 * std::sqrt(p * (1 - p) / kN));
+    // Mean scale * Gamma(1 + 1/m); the coefficient of variation of Weibull(3) is 0.363.
+    CHECK(mean == Approx(scale * std::tgamma(1 + 1 / m)).epsilon(4 * 0.363 / std::sqrt(double(kN))));
+  }
+  // Per-grain strengths are drawn from the seed: the same seed gives the same sample's strengths.
+  World w = box(0.02, 0.02, 0.02, 0);
+  for (int k = 0; k < 20; ++k) w.particles.add(grain({0.002 + 0.0008 * k, 0.01, 0.01}, 0.3e-3 + 1e-5 * k));
+  CrushingSettings c = crushing(CrushMode::remove, sigma0);
+  c.weibull_modulus = m;
+  c.weibull_reference_diameter = d0;
+  const Crushing a(c, 3, w), b(c, 3, w), other(c, 4, w);
+  int differ = 0;
+  for (std::size_t q = 0; q < 20; ++q) {
+    CHECK(a.strength(q) == b.strength(q));
+    differ += a.strength(q) != other.strength(q);
+  }
+  CHECK(differ == 20);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Fragments
+
+TEST_CASE("the 8 fragments lie inside the parent, touch without overlap, fill 47.2 %, centred on it", "[crushing]") {
+  const double r = 1.7e-3;
+  Random rng(99);
+  for (int trial = 0; trial < 50; ++trial) {
+    const Eigen::Matrix3d rot = random_rotation(rng);
+    REQUIRE((rot * rot.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-12);
+    REQUIRE(rot.determinant() == Approx(1.0).epsilon(1e-12));
+    const auto f = fragment_layout(r, rot);
+    double vol = 0;
+    Vec3 moment = Vec3::Zero();
+    for (int i = 0; i < kFragments; ++i) {
+      CHECK(f[i].offset.norm() + f[i].radius <= r * (1 + 1e-12));  // inside the parent
+      vol += std::pow(f[i].radius / r, 3);
+      moment += std::pow(f[i].radius, 3) * f[i].offset;
+      for (int j = i + 1; j < kFragments; ++j)
+        CHECK((f[i].offset - f[j].offset).norm() >= (f[i].radius + f[j].radius) * (1 - 1e-12));
+    }
+    CHECK(vol == Approx(0.4722222222222222).epsilon(1e-12));  // 2 (1/2)^3 + 6 (1/3)^3
+    CHECK(moment.norm() / std::pow(r, 4) < 1e-14);           // centre of mass at the parent's
+  }
+}
+
+TEST_CASE("random fragment orientations are uniform over the sphere", "[crushing]") {
+  // The fragment axis R e_z of a uniform rotation is uniform on the sphere: mean 0,
+  // E[z^2] = 1/3, Var[z^2] = 1/5 - 1/9 = 4/45.
+  Random rng(2024);
+  constexpr int kN = 4000;
+  Vec3 mean = Vec3::Zero();
+  double z2 = 0;
+  for (int k = 0; k < kN; ++k) {
+    const Vec3 a = random_rotation(rng) * Vec3::UnitZ();
+    mean += a / kN;
+    z2 += a.z() * a.z() / kN;
+  }
+  CHECK(mean.norm() < 4 * std::sqrt(1.0 / 3.0 / kN) * std::sqrt(3.0));
+  CHECK(std::abs(z2 - 1.0 / 3.0) < 4 * std::sqrt(4.0 / 45.0 / kN));
+}
+
+TEST_CASE("fragments carry the parent's rigid-body motion, material and mass balance; dust is 52.8 %", "[crushing]") {
+  const double r = 1.5e-3;
+  const Vec3 x0(0.01, 0.01, 0.01), v0(0.3, -0.2, 0.7), w0(150, -40, 90);
+  World w = box(0.02, 0.02, 0.02, 0);
+  ParticleSpec s = grain(x0, r);
+  s.velocity = v0;
+  s.spin = w0;
+  s.material = 3;
+  s.friction = 0.4;
+  w.particles.add(s);
+  w.particles.add(grain({0.003, 0.003, 0.003}, 1e-3));  // a bystander, never touched
+  Rig rig = make_rig(std::move(w), crushing(CrushMode::fragments, 40e6), 0.0);
+  Simulation& sim = *rig.sim;
+  const double m_parent = sphere_mass(r);
+  const double dt_before = sim.world().dt;
+  std::vector<Event> ev;
+  rig.crush->break_grains(sim, {{0, 50e6, 450.0, 1.25}}, ev);
+
+  const Particles& p = sim.world().particles;
+  REQUIRE(p.size() == 1 + kFragments);
+  CHECK(p.id[0] == 1);  // the bystander keeps its id
+  REQUIRE(ev.size() == 2 + kFragments);
+  CHECK(ev[0].kind == EventKind::crush);
+  CHECK(ev[0].mode == "fragments");
+  CHECK(ev[0].value == 50e6);
+  CHECK(ev[0].force == 450.0);
+  CHECK(ev[0].mass == Approx(m_parent).epsilon(1e-12));
+  CHECK(ev[1].kind == EventKind::particle_remove);
+  CHECK(ev[1].particle == 0);
+  double m_frag = 0;
+  Vec3 momentum = Vec3::Zero(), com = Vec3::Zero();
+  for (int k = 0; k < kFragments; ++k) {
+    const std::size_t q = 1 + static_cast<std::size_t>(k);
+    const Event& e = ev[2 + k];
+    CHECK(e.kind == EventKind::fragment_insert);
+    CHECK(e.particle == p.id[q]);
+    CHECK(e.particle >= 2);  // new ids, never reused
+    CHECK(e.other == 0);
+    CHECK(e.x == p.x[q][0]);
+    CHECK(e.radius == p.radius[q]);
+    CHECK(e.mass == Approx(sphere_mass(p.radius[q])).epsilon(1e-12));  // the parent's density
+    const Vec3 arm = p.x[q] - x0;
+    CHECK((p.v[q] - (v0 + w0.cross(arm))).norm() < 1e-12);  // v + w x r
+    CHECK((p.w[q] - w0).norm() == 0);
+    CHECK(p.status[q] == ParticleStatus::fragment);
+    CHECK(p.material[q] == 3);
+    CHECK(p.friction[q] == 0.4);
+    CHECK(p.kn[q] == kBall);
+    CHECK(p.ks[q] == kBall);
+    m_frag += p.mass[q];
+    momentum += p.mass[q] * p.v[q];
+    com += p.mass[q] * p.x[q];
+  }
+  com /= m_frag;
+  CHECK(m_frag == Approx(17.0 / 36.0 * m_parent).epsilon(1e-12));
+  CHECK((com - x0).norm() < 1e-12 * r);
+  CHECK((momentum - m_frag * v0).norm() < 1e-12 * m_frag * v0.norm());  // the COM moves as the parent did
+  CHECK(rig.crush->totals().dust_mass == Approx(19.0 / 36.0 * m_parent).epsilon(1e-12));
+  CHECK(rig.crush->totals().dust_volume == Approx(19.0 / 36.0 * m_parent / kRho).epsilon(1e-12));
+  CHECK(rig.crush->totals().fragments_inserted == kFragments);
+  // The time step followed at once: it is set by an R/3 fragment, the lightest particle.
+  CHECK(sim.world().dt < dt_before);
+  CHECK(sim.time_step_estimate().limiting_mass == Approx(sphere_mass(r / 3)).epsilon(1e-12));
+  // The fragments' own strengths were drawn at once (uniform law: the same 40 MPa).
+  for (std::size_t q = 1; q < p.size(); ++q) CHECK(rig.crush->strength(q) == 40e6);
+}
+
+TEST_CASE("inserted fragments overlap a neighbour no more than the parent did", "[crushing]") {
+  // Bound: a fragment of radius r_f centred at c_f inside the parent (|c_f - c| + r_f <= R) and
+  // a neighbour at distance d from c overlap by r_f + r_n - |c_f - c_n| <= r_f + r_n - (d - |c_f - c|)
+  // <= R + r_n - d, the parent's overlap. Same ball stiffness: no contact force above the
+  // parent's. Here 8 to 10 neighbours press on the parent with overlaps up to 150 um, and a wall.
+  const double r = 1.5e-3;
+  const Vec3 c(0.01, 0.01, r - 40e-6);  // 40 um into the bottom wall
+  int touching = 0;  // fragment-neighbour pairs that do overlap, over all trials
+  for (std::uint64_t seed : {1u, 2u, 3u, 4u, 5u, 6u}) {
+    World w = box(0.02, 0.02, 0.02, 0);
+    w.particles.add(grain(c, r));
+    Random rng(seed);
+    for (int attempt = 0; attempt < 20000 && w.particles.size() < 11; ++attempt) {
+      // Neighbours that press on the parent but not on each other.
+      Vec3 n(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(0.2, 1));
+      n.normalize();
+      const double rn = rng.uniform(0.5e-3, 1.5e-3), ov = rng.uniform(20e-6, 150e-6);
+      const Vec3 xn = c + (r + rn - ov) * n;
+      bool free = true;
+      for (std::size_t q = 1; q < w.particles.size(); ++q)
+        free = free && (w.particles.x[q] - xn).norm() > w.particles.radius[q] + rn;
+      if (free) w.particles.add(grain(xn, rn));
+    }
+    REQUIRE(w.particles.size() >= 9);
+    Rig rig = make_rig(std::move(w), crushing(CrushMode::fragments, 40e6), 0.0, {}, seed);
+    Simulation& sim = *rig.sim;
+    std::map<std::int64_t, double> before;  // neighbour id -> its overlap with the parent
+    const Particles& p = sim.world().particles;
+    for (std::size_t q = 1; q < p.size(); ++q)
+      before[p.id[q]] = r + p.radius[q] - (p.x[q] - c).norm();
+    const double wall_before = r - c.z();
+    std::vector<Event> ev;
+    rig.crush->break_grains(sim, {{0, 1e8, 900, 2}}, ev);
+    for (std::size_t f = 0; f < p.size(); ++f) {
+      if (p.status[f] != ParticleStatus::fragment) continue;
+      CHECK(p.radius[f] - p.x[f].z() <= wall_before * (1 + 1e-9));
+      for (std::size_t q = 0; q < p.size(); ++q) {
+        if (p.status[q] == ParticleStatus::fragment) continue;
+        const double ov = p.radius[f] + p.radius[q] - (p.x[q] - p.x[f]).norm();
+        if (ov > 0) ++touching;
+        CHECK(ov <= before[p.id[q]] + 1e-12 * r);
+      }
+    }
+    // One step later, no contact force exceeds what that neighbour's contact with the parent had.
+    sim.step();
+    const ContactList& cl = sim.world().contacts;
+    const double k_pair = in_series(kBall, kBall);
+    for (std::size_t k = 0; k < cl.size(); ++k) {
+      const bool fi = p.status[cl.i[k]] == ParticleStatus::fragment, fj = p.status[cl.j[k]] == ParticleStatus::fragment;
+      if (fi == fj) continue;  // sibling-sibling (zero overlap) or bystander pairs
+      const std::int64_t neighbour = fi ? p.id[cl.j[k]] : p.id[cl.i[k]];
+      CHECK(cl.fn[k] <= k_pair * before[neighbour] * (1 + 1e-9) + 1e-9);
+    }
+  }
+  CHECK(touching >= 3);  // the bound was exercised, not vacuous
+}
+
+TEST_CASE("no particle below the comminution limit is ever broken", "[crushing]") {
+  // A confined grain of R = 0.3 mm (above the 0.25 mm limit) in a cube of its own size crushes
+  // into fragments of 0.15 and 0.1 mm, all below the limit; the platen then squeezes them to
+  // many times their own sigma D^2 and none breaks. A lone 0.2 mm grain never breaks either.
+  const double r = 0.3e-3, sigma = 40e6;
+  World w = box(2 * r, 2 * r, 2 * r, 0.5);
+  w.particles.add(grain({r, r, r}, r));
+  Rig rig = make_rig(std::move(w), crushing(CrushMode::fragments, sigma));
+  Simulation& sim = *rig.sim;
+  std::vector<Event> all;
+  double worst_ratio = 0;  // largest sigma_ch / sigma over the fragments
+  for (int n = 0; n < 400000 && worst_ratio < 5; ++n) {
+    sim.step();
+    for (const Event& e : sim.take_events()) all.push_back(e);
+    if (all.empty() || n % 50) continue;
+    const Particles& p = sim.world().particles;
+    const std::vector<double> f = max_normal_force(sim.world());
+    for (std::size_t q = 0; q < p.size(); ++q)
+      worst_ratio = std::max(worst_ratio, f[q] / (4 * p.radius[q] * p.radius[q]) / sigma);
+  }
+  const auto crushes = of_kind(all, EventKind::crush);
+  REQUIRE(crushes.size() == 1);
+  CHECK(crushes[0].radius == r);
+  CHECK(worst_ratio >= 5);  // fragments loaded far beyond their strength, unbroken
+  CHECK(sim.world().particles.size() == kFragments);
+
+  World w2 = box(0.4e-3, 0.4e-3, 0.4e-3, 0.5);
+  w2.particles.add(grain({0.2e-3, 0.2e-3, 0.2e-3}, 0.2e-3));
+  Rig rig2 = make_rig(std::move(w2), crushing(CrushMode::fragments, sigma));
+  double ratio = 0;
+  for (int n = 0; n < 200000 && ratio < 20; ++n) {
+    rig2.sim->step();
+    REQUIRE(rig2.sim->take_events().empty());
+    ratio = max_normal_force(rig2.sim->world())[0] / (4 * 0.2e-3 * 0.2e-3) / sigma;
+  }
+  CHECK(ratio >= 20);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Soften
+
+TEST_CASE("soften divides the grain's kn, ks by the factor: its contacts follow the series law", "[crushing]") {
+  // PFC: a contact's stiffness is its two balls' in series. Dividing one ball's kn by 2 turns a
+  // contact with an intact grain from k/2 into (k/2 k)/(k/2 + k) = k/3, one between two
+  // softened grains into k/4 (exactly half), and one with a wall into (k/2 kw)/(k/2 + kw).
+  const double r = 1e-3, ov = 20e-6;
+  World w = box(0.01, 0.01, 0.01, 0);
+  w.particles.add(grain({0.004, 0.005, r - ov}, r));               // A, pressed into the bottom wall
+  w.particles.add(grain({0.004 + 2 * r - ov, 0.005, r - ov}, r));  // B beside it, overlap ov
+  std::vector<std::unique_ptr<Effect>> extra;
+  extra.push_back(std::make_unique<FakeBonds>());
+  FakeBonds* bonds = static_cast<FakeBonds*>(extra.back().get());
+  Rig rig = make_rig(std::move(w), crushing(CrushMode::soften, 40e6), 0.0, std::move(extra));
+  Simulation& sim = *rig.sim;
+  World& wd = sim.world();
+
+  const std::vector<Vec3> x_start = wd.particles.x;
+  auto pair_force = [&] {  // force of the A-B contact in one step from the starting state at rest
+    wd.particles.x = x_start;
+    for (std::size_t q = 0; q < 2; ++q) wd.particles.v[q] = wd.particles.w[q] = Vec3::Zero();
+    const double overlap = 2 * r - (wd.particles.x[1] - wd.particles.x[0]).norm();
+    sim.step();
+    REQUIRE(wd.contacts.size() == 1);
+    return std::pair{wd.contacts.fn[0], overlap};
+  };
+  auto wall_force = [&](std::size_t q) {  // force of particle q on the bottom wall, this step
+    for (std::size_t k = 0; k < wd.wall_contacts.size(); ++k)
+      if (wd.wall_contacts.particle[k] == q && wd.walls[wd.wall_contacts.wall[k]].name == "bottom")
+        return wd.wall_contacts.fn[k];
+    return 0.0;
+  };
+  auto [f0, o0] = pair_force();
+  CHECK(f0 == Approx(kBall / 2 * o0).epsilon(1e-12));
+
+  std::vector<Event> ev;
+  rig.crush->break_grains(sim, {{0, 45e6, 180, 1.1}}, ev);
+  CHECK(wd.particles.kn[0] == kBall / 2);
+  CHECK(wd.particles.ks[0] == kBall / 2);
+  CHECK(wd.particles.status[0] == ParticleStatus::softened);
+  REQUIRE(ev.size() == 3);
+  CHECK(ev[0].kind == EventKind::crush);
+  CHECK(ev[0].mode == "soften");
+  CHECK(ev[1].kind == EventKind::stiffness_reduce);
+  CHECK(ev[1].particle == 0);
+  CHECK(ev[1].value == 2.0);
+  CHECK(ev[2].kind == EventKind::bond_break);
+  CHECK(ev[2].mode == "soften");
+  CHECK(bonds->released == std::vector<std::int64_t>{0});  // release_particle for this grain only
+
+  auto [f1, o1] = pair_force();
+  CHECK(f1 == Approx(kBall / 3 * o1).epsilon(1e-12));
+  CHECK(wall_force(0) == Approx(in_series(kBall / 2, kWall) * ov).epsilon(1e-12));
+  CHECK(wall_force(1) == Approx(in_series(kBall, kWall) * ov).epsilon(1e-12));
+
+  ev.clear();
+  rig.crush->break_grains(sim, {{1, 45e6, 180, 1.1}}, ev);
+  auto [f2, o2] = pair_force();
+  CHECK(f2 == Approx(kBall / 4 * o2).epsilon(1e-12));  // both softened: half the intact k/2
+  CHECK(bonds->released == std::vector<std::int64_t>{0, 1});
+}
+
+TEST_CASE("a softened grain never crushes again", "[crushing]") {
+  const double r = 1e-3, sigma = 40e6;
+  World w = box(0.01, 0.01, 2 * r, 0.1);
+  w.particles.add(grain({0.005, 0.005, r}, r));
+  Rig rig = make_rig(std::move(w), crushing(CrushMode::soften, sigma));
+  Simulation& sim = *rig.sim;
+  std::vector<Event> all;
+  double ratio = 0;
+  for (int n = 0; n < 400000 && ratio < 3; ++n) {
+    sim.step();
+    for (const Event& e : sim.take_events()) all.push_back(e);
+    ratio = max_normal_force(sim.world())[0] / (4 * r * r) / sigma;
+  }
+  CHECK(ratio >= 3);
+  CHECK(of_kind(all, EventKind::crush).size() == 1);
+  CHECK(of_kind(all, EventKind::stiffness_reduce).size() == 1);
+  CHECK(sim.world().particles.status[0] == ParticleStatus::softened);
+}
+
+// ---------------------------------------------------------------------------------------------
+// End zones
+
+TEST_CASE("grains starting in the no-crush end zones never crush, however high the load", "[crushing]") {
+  // A column of three grains between the platens, 1.5 mm end zones: the bottom grain (centre
+  // 1 mm above the bottom platen) and the top one (1 mm below the top) are in them, the middle
+  // one (3 mm from each) is not. All three carry the same force; soften keeps them loaded.
+  // Strength 1 MPa (sigma D^2 = 4 N) and a load 100 times that.
+  const double r = 1e-3, sigma = 1e6;
+  World w = box(0.01, 0.01, 6 * r, 0.2);
+  for (int k = 0; k < 3; ++k) w.particles.add(grain({0.005, 0.005, (1 + 2 * k) * r}, r));
+  CrushingSettings c = crushing(CrushMode::soften, sigma);
+  c.no_crush_end_zone = 1.5e-3;
+  Rig rig = make_rig(std::move(w), c);
+  CHECK(rig.crush->totals().end_zone_grains == 2);
+  Simulation& sim = *rig.sim;
+  std::vector<Event> all;
+  double f_ends = 0;
+  for (int n = 0; n < 400000 && f_ends < 100 * sigma * 4 * r * r; ++n) {
+    sim.step();
+    for (const Event& e : sim.take_events()) all.push_back(e);
+    const std::vector<double> f = max_normal_force(sim.world());
+    f_ends = std::min(f[0], f[2]);
+  }
+  CHECK(f_ends >= 400);
+  const auto crushes = of_kind(all, EventKind::crush);
+  REQUIRE(crushes.size() == 1);
+  CHECK(crushes[0].particle == 1);
+
+  // The paper's 9 mm zones cover the whole 6 mm column: nothing crushes at all.
+  World w2 = box(0.01, 0.01, 6 * r, 0.2);
+  for (int k = 0; k < 3; ++k) w2.particles.add(grain({0.005, 0.005, (1 + 2 * k) * r}, r));
+  c.no_crush_end_zone = 9e-3;
+  c.mode = CrushMode::remove;
+  Rig rig2 = make_rig(std::move(w2), c);
+  double f_min = 0;
+  for (int n = 0; n < 400000 && f_min < 400; ++n) {
+    rig2.sim->step();
+    REQUIRE(rig2.sim->take_events().empty());
+    const std::vector<double> f = max_normal_force(rig2.sim->world());
+    f_min = std::min({f[0], f[1], f[2]});
+  }
+  CHECK(f_min >= 400);
+}
