@@ -7,6 +7,7 @@
 
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <numbers>
@@ -17,7 +18,9 @@
 #include "crushing/crushing.h"
 #include "crushing/fragments.h"
 #include "crushing/strength.h"
+#include "log_reader.h"
 #include "measure/measurements.h"
+#include "run/runner.h"
 #include "sample/packing.h"
 #include "scene/scene.h"
 #include "walls/walls.h"
@@ -731,4 +734,146 @@ TEST_CASE("a dense sample under load stays bounded when fragments go in", "[crus
   CHECK(v_max <= v_bound);
   CHECK(t_back >= 0);
   CHECK(t_back <= 0.2e-3);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The scene section and the log, end to end
+
+namespace {
+
+const char* kSceneHead = R"(
+seed = 5
+[sample]
+count = 200
+radius_min_m = 1.0e-3
+radius_max_m = 2.0e-3
+box_x_m = 0.015
+box_y_m = 0.015
+porosity = 0.40
+[material]
+density_kg_m3 = 2650.0
+kn_N_m = 4.0e6
+ks_N_m = 4.0e6
+friction = 0.5
+[walls]
+kn_N_m = 4.0e6
+ks_N_m = 4.0e6
+friction = 0.0
+[damping]
+local = 0.7
+[loading]
+platen_velocity_m_s = 0.5
+end_strain = 0.012
+[output]
+macro_every_steps = 500
+snapshot_every_steps = 1500
+)";
+
+std::string scene_error(const std::string& crushing_section) {
+  try {
+    parse_scene(std::string(kSceneHead) + crushing_section, "test.toml");
+  } catch (const SceneError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+}  // namespace
+
+TEST_CASE("the [crushing] section is validated, unknown keys are errors", "[crushing]") {
+  const Scene sc = parse_scene(std::string(kSceneHead) + R"(
+[crushing]
+mode = "soften"
+strength_Pa = 4e7
+weibull_modulus = 3.0
+weibull_reference_diameter_m = 3e-3
+soften_factor = 2.0
+no_crush_end_zone_m = 0.009
+)", "test.toml");
+  REQUIRE(sc.crushing);
+  CHECK(sc.crushing->mode == CrushMode::soften);
+  CHECK(sc.crushing->strength == 4e7);
+  CHECK(*sc.crushing->weibull_modulus == 3.0);
+  CHECK(sc.crushing->weibull_reference_diameter == 3e-3);
+  CHECK(sc.crushing->soften_factor == 2.0);
+  CHECK(sc.crushing->comminution_radius == 0);
+  CHECK(sc.crushing->no_crush_end_zone == 0.009);
+  CHECK(sc.effects() == "contacts,damping,loading,crushing(soften)");
+  CHECK(!parse_scene(kSceneHead, "test.toml").crushing);  // absent: off
+
+  using Catch::Matchers::Contains;
+  CHECK_THAT(scene_error("[crushing]\nmode = \"remove\"\nstrength_Pa = 4e7\nstrenght = 1\n"),
+             Contains("test.toml") && Contains("crushing.strenght") && Contains("unknown key"));
+  CHECK_THAT(scene_error("[crushing]\nmode = \"dust\"\nstrength_Pa = 4e7\n"), Contains("crushing.mode"));
+  CHECK_THAT(scene_error("[crushing]\nmode = \"remove\"\nstrength_Pa = -1\n"), Contains("crushing.strength_Pa"));
+  CHECK_THAT(scene_error("[crushing]\nmode = \"remove\"\n"), Contains("crushing.strength_Pa"));
+  CHECK_THAT(scene_error("[crushing]\nmode = \"soften\"\nstrength_Pa = 4e7\n"), Contains("crushing.soften_factor"));
+  CHECK_THAT(scene_error("[crushing]\nmode = \"soften\"\nstrength_Pa = 4e7\nsoften_factor = 0.5\n"),
+             Contains("crushing.soften_factor"));
+  CHECK_THAT(scene_error("[crushing]\nmode = \"remove\"\nstrength_Pa = 4e7\nsoften_factor = 2\n"),
+             Contains("crushing.soften_factor"));
+  CHECK_THAT(scene_error("[crushing]\nmode = \"fragments\"\nstrength_Pa = 4e7\n"),
+             Contains("crushing.comminution_radius_m"));
+  CHECK_THAT(scene_error("[crushing]\nmode = \"remove\"\nstrength_Pa = 4e7\nweibull_modulus = 3\n"),
+             Contains("crushing.weibull_reference_diameter_m"));
+  CHECK_THAT(scene_error("[crushing]\nmode = \"remove\"\nstrength_Pa = 4e7\nweibull_reference_diameter_m = 3e-3\n"),
+             Contains("crushing.weibull_reference_diameter_m"));
+  CHECK_THAT(scene_error("[crushing]\nmode = \"remove\"\nstrength_Pa = 4e7\nno_crush_end_zone_m = -1\n"),
+             Contains("crushing.no_crush_end_zone_m"));
+}
+
+TEST_CASE("a crushing run's log: its snapshots are rebuilt from the first one plus the events", "[crushing]") {
+  const Scene sc = parse_scene(std::string(kSceneHead) + R"(
+[crushing]
+mode = "fragments"
+strength_Pa = 4e7
+weibull_modulus = 3.0
+weibull_reference_diameter_m = 3e-3
+comminution_radius_m = 0.25e-3
+no_crush_end_zone_m = 0.003
+)", "test.toml");
+  const std::filesystem::path dir(DEM_TEST_SCRATCH);
+  std::filesystem::create_directories(dir);
+  const std::string db = (dir / "crushing_run.db").string();
+  PreparedRun run = prepare_run(sc);
+  RunOptions opt;
+  opt.out = db;
+  opt.overwrite = true;
+  const RunOutcome out = execute_run(run, opt);
+  REQUIRE(out.ok());
+
+  const events::LogReader log(db);
+  CHECK(log.run_value("crushing_mode") == "fragments");
+  CHECK(log.run_value("crushing_strength_law") == "weibull");
+  CHECK(log.run_value("effects") == "contacts,damping,loading,crushing(fragments)");
+  const std::vector<Event> ev = log.events();
+  double removed = 0, inserted = 0;
+  int crushes = 0;
+  for (const Event& e : ev) {
+    removed += e.kind == EventKind::particle_remove ? e.mass : 0;
+    inserted += e.kind == EventKind::fragment_insert ? e.mass : 0;
+    crushes += e.kind == EventKind::crush;
+  }
+  REQUIRE(crushes >= 3);
+  CHECK(log.run_value("crushing_crushes") == std::to_string(crushes));
+  // Dust: what left minus what came back, 19/36 of each crushed grain.
+  CHECK(std::stod(*log.run_value("crushing_dust_mass_kg")) == Approx(removed - inserted).epsilon(1e-9));
+  CHECK(removed - inserted == Approx(19.0 / 36.0 * removed).epsilon(1e-9));
+
+  const auto snaps = log.snapshots();
+  REQUIRE(snaps.size() >= 3);
+  std::map<std::int64_t, std::pair<ParticleStatus, double>> live;
+  for (const auto& p : log.snapshot_particles(snaps.front().step)) live[p.id] = {p.status, p.radius};
+  std::size_t next = 0;
+  for (const auto& s : snaps) {
+    for (; next < ev.size() && ev[next].step <= s.step; ++next) {
+      const Event& e = ev[next];
+      if (e.kind == EventKind::particle_remove) REQUIRE(live.erase(e.particle) == 1);
+      if (e.kind == EventKind::fragment_insert) live[e.particle] = {ParticleStatus::fragment, e.radius};
+    }
+    std::map<std::int64_t, std::pair<ParticleStatus, double>> solver;
+    for (const auto& p : log.snapshot_particles(s.step)) solver[p.id] = {p.status, p.radius};
+    INFO("snapshot at step " << s.step);
+    CHECK(live == solver);
+  }
 }
