@@ -694,11 +694,12 @@ TEST_CASE("a dense sample under load stays bounded when fragments go in", "[crus
   double t_first = -1, ke_pre = 0, t_back = -1, v_bound = 0, v_max = 0;
   int crushes = 0, fragments = 0, refragmented = 0;
   std::set<std::int64_t> fragment_ids;
+  double ke = kinetic_energy(w.particles);
   for (int n = 1; n <= 100000; ++n) {
-    const double ke_prev = kinetic_energy(w.particles);
+    const double ke_prev = ke;
     REQUIRE_NOTHROW(sim.step());  // throws on a non-finite state or a jump past half the skin
     const std::vector<Event> ev = sim.take_events();
-    const double ke = kinetic_energy(w.particles);
+    ke = kinetic_energy(w.particles);
     for (const Event& e : ev) {
       if (e.kind == EventKind::fragment_insert) ++fragments, fragment_ids.insert(e.particle);
       if (e.kind != EventKind::crush) continue;
