@@ -31,6 +31,8 @@ struct EnergyBudget {
 EnergyBudget energy_budget(const World& w);
 // Largest normal contact force on each particle, walls included [N].
 std::vector<double> max_normal_force(const World& w);
+// The same into `fmax` (resized), for callers that measure it every step without allocating.
+void max_normal_force(const World& w, std::vector<double>& fmax);
 
 events::MacroRow measure_macro(const World& w, const BoxGeometry& box,
                                const std::vector<Effect*>& effects);

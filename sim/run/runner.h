@@ -14,6 +14,8 @@
 
 namespace dem {
 
+class Crushing;
+
 struct PreparedRun {
   Scene scene;
   BoxGeometry box;
@@ -22,6 +24,7 @@ struct PreparedRun {
   // Facts the effects found while the run was prepared (e.g. bonds_installed), as run-table
   // key/value pairs: `dem-sim check` prints them and the log's run table records them.
   std::vector<std::pair<std::string, std::string>> facts;
+  const Crushing* crushing = nullptr;  // the crushing effect (owned by sim) when on: run facts
 };
 
 // Throws SceneError for a bad sample (file, packing).
