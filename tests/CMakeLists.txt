@@ -35,3 +35,4 @@ target_compile_definitions(dem_tests_bad_scenes PRIVATE DEM_SOURCE_DIR="${PROJEC
 add_dependencies(dem_tests_bad_scenes dem-sim)
 dem_add_test(NAME dem_tests_bonds SOURCES test_bonds.cpp LIBS dem_sim)
 dem_add_test(NAME dem_tests_crushing SOURCES test_crushing.cpp LIBS dem_sim)
+dem_add_test(NAME dem_tests_event_sourcing SOURCES test_event_sourcing.cpp LIBS dem_sim dem_replay_lib)

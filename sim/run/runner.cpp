@@ -257,6 +257,7 @@ RunOutcome execute_run(PreparedRun& run, const RunOptions& opt) {
         crushes += e.kind == events::EventKind::crush;
         writer->add_event(e);
       }
+      if (opt.on_step) opt.on_step(sim);
       if (w.step % sc.output.macro_every_steps == 0) {
         macro();
         writer->commit();

@@ -2,6 +2,7 @@
 // (prepare_run), steps it to the end while writing the log (execute_run), or describes what
 // it would do (describe_run, for `dem-sim check`).
 #pragma once
+#include <functional>
 #include <iosfwd>
 #include <memory>
 #include <string>
@@ -35,6 +36,9 @@ struct RunOptions {
   bool overwrite = false;  // --force
   int threads = 1;
   bool progress = false;   // a progress line on stderr
+  // Called after every step once its events are logged: lets tests compare the solver's own
+  // state with what the log says.
+  std::function<void(const Simulation&)> on_step;
 };
 
 struct RunOutcome {
