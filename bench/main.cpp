@@ -26,7 +26,7 @@ double solver_bytes(const dem::World& w) {
                   bytes(p.friction) + bytes(p.id) + bytes(p.material) + bytes(p.status);
   const dem::ContactList& c = w.contacts;
   b += bytes(c.i) + bytes(c.j) + bytes(c.kn) + bytes(c.ks) + bytes(c.mu) + bytes(c.fs) + bytes(c.slip_work) +
-       bytes(c.fn) + bytes(c.f) + bytes(c.ti) + bytes(c.tj) + bytes(c.first) + bytes(c.entry);
+       bytes(c.fn) + bytes(c.f) + bytes(c.nxfs) + bytes(c.half_overlap) + bytes(c.first) + bytes(c.entry);
   const dem::WallContactList& wc = w.wall_contacts;
   b += bytes(wc.particle) + bytes(wc.wall) + bytes(wc.kn) + bytes(wc.ks) + bytes(wc.mu) + bytes(wc.fs) +
        bytes(wc.slip_work) + bytes(wc.fn) + bytes(wc.f) + bytes(wc.t);

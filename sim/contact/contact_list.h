@@ -19,7 +19,8 @@ struct ContactList {
   // Results of this step.
   std::vector<double> fn;          // [N] normal force, > 0 touching, 0 apart
   std::vector<Vec3> f;             // [N] total force on i (on j: -f)
-  std::vector<Vec3> ti, tj;        // [N m] moments on i and on j
+  std::vector<Vec3> nxfs;          // [N] n x fs: the moment on i is (R_i - h) nxfs, on j (R_j - h) nxfs
+  std::vector<double> half_overlap; // [m] h, half the overlap
   // Per particle p: its pairs are entry[first[p] .. first[p+1]), each (pair << 1) | (p is j).
   // Summing forces through this, in this fixed order, makes results independent of threads.
   std::vector<std::uint32_t> first, entry;

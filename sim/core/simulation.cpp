@@ -13,57 +13,77 @@ namespace dem {
 namespace {
 
 // Sweep over all Verlet pairs: each writes only its own entry, so the loop is parallel.
+// Per pair it stores the force on i and n x Fs with the half overlap, not the two moments: the
+// moment on each side is (R - overlap/2) n x Fs, which the gather forms from the particle's own
+// radius (56 bytes written per pair instead of 72). The relative velocity at the contact point
+// takes one cross product: v_b - v_a - (la w_a + lb w_b) x n.
 template <class Law>
 void sweep_pairs(const Particles& p, ContactList& c, double dt) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(c.size());
+  const Vec3* __restrict x = p.x.data();
+  const Vec3* __restrict v = p.v.data();
+  const Vec3* __restrict w = p.w.data();
+  const double* __restrict radius = p.radius.data();
 #pragma omp parallel for schedule(static) if (n > kParallelMinItems)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     const std::uint32_t a = c.i[k], b = c.j[k];
-    const Vec3 d = p.x[b] - p.x[a];
-    const double rsum = p.radius[a] + p.radius[b];
+    const Vec3 d = x[b] - x[a];
+    const double ra = radius[a], rb = radius[b];
+    const double rsum = ra + rb;
     const double dist2 = d.squaredNorm();
     if (dist2 >= rsum * rsum) {  // apart: the contact and its history are gone
       if (c.fn[k] != 0) {        // (a pair only near is left untouched: it stays zero)
         c.fs[k].setZero();
         c.fn[k] = 0;
         c.f[k].setZero();
-        c.ti[k].setZero();
-        c.tj[k].setZero();
+        c.nxfs[k].setZero();
+        c.half_overlap[k] = 0;
       }
       continue;
     }
-    const double dist = std::sqrt(dist2);
     ContactKinematics kin;
-    // Coincident centres (a fragment at its sibling's centre): push apart along z.
-    kin.n = dist > 0 ? Vec3(d / dist) : Vec3::UnitZ();
+    double dist;
+    if (dist2 > 0) {
+      const double inv = 1.0 / std::sqrt(dist2);
+      kin.n = d * inv;
+      dist = dist2 * inv;
+    } else {  // coincident centres (a fragment at its sibling's centre): push apart along z
+      kin.n = Vec3::UnitZ();
+      dist = 0;
+    }
     kin.overlap = rsum - dist;
-    const double la = p.radius[a] - 0.5 * kin.overlap, lb = p.radius[b] - 0.5 * kin.overlap;
-    kin.v_rel = (p.v[b] - lb * p.w[b].cross(kin.n)) - (p.v[a] + la * p.w[a].cross(kin.n));
-    kin.spin_n = 0.5 * (p.w[a] + p.w[b]).dot(kin.n);
-    const double fn = Law::force(kin, ContactSprings{c.kn[k], c.ks[k], c.mu[k]}, dt, c.fs[k], c.slip_work[k]);
+    const double h = 0.5 * kin.overlap;
+    const double la = ra - h, lb = rb - h;
+    const Vec3 wa = w[a], wb = w[b];
+    kin.v_rel = (v[b] - v[a]) - (la * wa + lb * wb).cross(kin.n);
+    kin.spin_n = 0.5 * (wa + wb).dot(kin.n);
+    Vec3 fs = c.fs[k];
+    const double fn = Law::force(kin, ContactSprings{c.kn[k], c.ks[k], c.mu[k]}, dt, fs, c.slip_work[k]);
+    c.fs[k] = fs;
     c.fn[k] = fn;
-    c.f[k] = -fn * kin.n + c.fs[k];
-    const Vec3 nxfs = kin.n.cross(c.fs[k]);
-    c.ti[k] = la * nxfs;
-    c.tj[k] = lb * nxfs;
+    c.f[k] = fs - fn * kin.n;
+    c.nxfs[k] = kin.n.cross(fs);
+    c.half_overlap[k] = h;
   }
 }
 
 // Each particle sums its pairs' forces in the fixed order of the per-particle index.
 void gather_pairs(Particles& p, const ContactList& c) {
   const std::ptrdiff_t np = static_cast<std::ptrdiff_t>(p.size());
+  const Vec3* __restrict cf = c.f.data();
+  const Vec3* __restrict cm = c.nxfs.data();
+  const double* __restrict ch = c.half_overlap.data();
+  const std::uint32_t* __restrict first = c.first.data();
+  const std::uint32_t* __restrict entry = c.entry.data();
 #pragma omp parallel for schedule(static) if (np > kParallelMinItems)
   for (std::ptrdiff_t q = 0; q < np; ++q) {
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-    for (std::uint32_t e = c.first[q]; e < c.first[q + 1]; ++e) {
-      const std::uint32_t k = c.entry[e] >> 1;
-      if (c.entry[e] & 1u) {
-        f -= c.f[k];
-        t += c.tj[k];
-      } else {
-        f += c.f[k];
-        t += c.ti[k];
-      }
+    const double r = p.radius[q];
+    for (std::uint32_t e = first[q]; e < first[q + 1]; ++e) {
+      const std::uint32_t k = entry[e] >> 1;
+      const double sign = (entry[e] & 1u) ? -1.0 : 1.0;  // j receives -f
+      f += sign * cf[k];
+      t += (r - ch[k]) * cm[k];
     }
     p.f[q] = f;
     p.torque[q] = t;

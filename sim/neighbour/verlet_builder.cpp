@@ -179,8 +179,8 @@ void VerletBuilder::rebuild(const Particles& p, const std::vector<Wall>& walls, 
   c.slip_work.assign(n, 0.0);
   c.fn.assign(n, 0.0);
   c.f.assign(n, Vec3::Zero());
-  c.ti.assign(n, Vec3::Zero());
-  c.tj.assign(n, Vec3::Zero());
+  c.nxfs.assign(n, Vec3::Zero());
+  c.half_overlap.assign(n, 0.0);
   std::size_t o = 0;
   for (std::size_t k = 0; k < n; ++k) {
     c.i[k] = static_cast<std::uint32_t>(pairs[k] >> 32);
