@@ -17,6 +17,9 @@ target_include_directories(dem_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dem_sim PUBLIC dem_events Eigen3::Eigen OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus)
 set(DEM_MARCH "x86-64-v2" CACHE STRING "Target CPU for the solver (-march); x86-64-v2 runs on any x86-64 machine of the last 15 years")
 target_compile_options(dem_sim PUBLIC -march=${DEM_MARCH})
+# sqrt without errno and no trap semantics: lets the pair sweep run in SIMD lanes (omp simd).
+# Neither changes a computed value (IEEE results are the same; only errno and FP flags differ).
+target_compile_options(dem_sim PRIVATE -fno-math-errno -fno-trapping-math)
 
 add_executable(dem-sim main.cpp)
 target_link_libraries(dem-sim PRIVATE dem_sim CLI11::CLI11)

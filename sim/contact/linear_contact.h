@@ -28,26 +28,45 @@ struct LinearContact {
   // sliding in this step (slip distance times the Coulomb force) is added to `slip_work`.
   static double force(const ContactKinematics& c, const ContactSprings& s, double dt, Vec3& fs,
                       double& slip_work) {
-    const double fn = s.kn * c.overlap;
+    return force(c.n[0], c.n[1], c.n[2], c.overlap, c.v_rel[0], c.v_rel[1], c.v_rel[2], c.spin_n, s.kn,
+                 s.ks, s.mu, dt, fs[0], fs[1], fs[2], slip_work);
+  }
+
+  // The same law on plain scalars and without branches (selects only), so that the sweep over
+  // pairs can run several contacts at once in SIMD lanes.
+  static inline double force(double nx, double ny, double nz, double overlap, double vx, double vy,
+                             double vz, double spin_n, double kn, double ks, double mu, double dt,
+                             double& fx, double& fy, double& fz, double& slip_work) {
+    const double fn = kn * overlap;
     // Carry the old shear force into the current tangent plane: drop its normal part keeping
     // its size (objectivity under a tilt of the plane), and turn it with the pair's twist.
-    const double old_size2 = fs.squaredNorm();
-    if (old_size2 > 0) {
-      fs -= fs.dot(c.n) * c.n;
-      const double new_size2 = fs.squaredNorm();
-      if (new_size2 > 0) fs *= std::sqrt(old_size2 / new_size2);
-      fs += (c.spin_n * dt) * c.n.cross(fs);
-    }
+    const double old2 = fx * fx + fy * fy + fz * fz;
+    const double fdn = fx * nx + fy * ny + fz * nz;
+    double px = fx - fdn * nx, py = fy - fdn * ny, pz = fz - fdn * nz;
+    const double new2 = px * px + py * py + pz * pz;
+    const double scale = new2 > 0 ? std::sqrt(old2 / new2) : 1.0;
+    px *= scale;
+    py *= scale;
+    pz *= scale;
+    const double tw = spin_n * dt;  // twist: fs += tw n x fs
+    double sx = px + tw * (ny * pz - nz * py);
+    double sy = py + tw * (nz * px - nx * pz);
+    double sz = pz + tw * (nx * py - ny * px);
     // j's surface moving by v_t relative to i drags i along +v_t.
-    const Vec3 v_t = c.v_rel - c.v_rel.dot(c.n) * c.n;
-    fs += (s.ks * dt) * v_t;
-    const double limit = s.mu * fn;
-    const double size2 = fs.squaredNorm();
-    if (size2 > limit * limit) {
-      const double trial = std::sqrt(size2);
-      slip_work += (trial - limit) * limit / s.ks;
-      fs *= limit / trial;
-    }
+    const double vdn = vx * nx + vy * ny + vz * nz;
+    const double ksdt = ks * dt;
+    sx += ksdt * (vx - vdn * nx);
+    sy += ksdt * (vy - vdn * ny);
+    sz += ksdt * (vz - vdn * nz);
+    const double limit = mu * fn;
+    const double size2 = sx * sx + sy * sy + sz * sz;
+    const bool slips = size2 > limit * limit;
+    const double trial = std::sqrt(size2);
+    const double cap = slips ? limit / trial : 1.0;
+    slip_work += slips ? (trial - limit) * limit / ks : 0.0;
+    fx = sx * cap;
+    fy = sy * cap;
+    fz = sz * cap;
     return fn;
   }
 };

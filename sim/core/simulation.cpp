@@ -12,58 +12,67 @@ namespace dem {
 
 namespace {
 
-// Sweep over all Verlet pairs: each writes only its own entry, so the loop is parallel.
-// Per pair it stores the force on i and n x Fs with the half overlap, not the two moments: the
-// moment on each side is (R - overlap/2) n x Fs, which the gather forms from the particle's own
-// radius (56 bytes written per pair instead of 72). The relative velocity at the contact point
-// takes one cross product: v_b - v_a - (la w_a + lb w_b) x n.
+// Sweep over all Verlet pairs: each writes only its own entry, so the loop is parallel, and it
+// is written on plain scalars without branches so that the compiler runs several pairs at once
+// in SIMD lanes (omp simd). Per pair it stores the force on i and n x Fs with the half overlap,
+// not the two moments: the moment on each side is (R - overlap/2) n x Fs, which the gather forms
+// from the particle's own radius. The relative velocity at the contact point takes one cross
+// product: v_b - v_a - (la w_a + lb w_b) x n. A pair that is apart gets zero force and history.
 template <class Law>
 void sweep_pairs(const Particles& p, ContactList& c, double dt) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(c.size());
-  const Vec3* __restrict x = p.x.data();
-  const Vec3* __restrict v = p.v.data();
-  const Vec3* __restrict w = p.w.data();
-  const double* __restrict radius = p.radius.data();
-#pragma omp parallel for schedule(static) if (n > kParallelMinItems)
+  const double* __restrict X = p.x.data()->data();
+  const double* __restrict V = p.v.data()->data();
+  const double* __restrict W = p.w.data()->data();
+  const double* __restrict R = p.radius.data();
+  const std::uint32_t* __restrict I = c.i.data();
+  const std::uint32_t* __restrict J = c.j.data();
+  const double* __restrict KN = c.kn.data();
+  const double* __restrict KS = c.ks.data();
+  const double* __restrict MU = c.mu.data();
+  double* __restrict FS = c.fs.data()->data();
+  double* __restrict SLIP = c.slip_work.data();
+  double* __restrict FN = c.fn.data();
+  double* __restrict F = c.f.data()->data();
+  double* __restrict M = c.nxfs.data()->data();
+  double* __restrict H = c.half_overlap.data();
+#pragma omp parallel for simd schedule(static) if (n > kParallelMinItems)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
-    const std::uint32_t a = c.i[k], b = c.j[k];
-    const Vec3 d = x[b] - x[a];
-    const double ra = radius[a], rb = radius[b];
+    const std::size_t a = 3 * std::size_t(I[k]), b = 3 * std::size_t(J[k]);
+    const double dx = X[b] - X[a], dy = X[b + 1] - X[a + 1], dz = X[b + 2] - X[a + 2];
+    const double ra = R[I[k]], rb = R[J[k]];
     const double rsum = ra + rb;
-    const double dist2 = d.squaredNorm();
-    if (dist2 >= rsum * rsum) {  // apart: the contact and its history are gone
-      if (c.fn[k] != 0) {        // (a pair only near is left untouched: it stays zero)
-        c.fs[k].setZero();
-        c.fn[k] = 0;
-        c.f[k].setZero();
-        c.nxfs[k].setZero();
-        c.half_overlap[k] = 0;
-      }
-      continue;
-    }
-    ContactKinematics kin;
-    double dist;
-    if (dist2 > 0) {
-      const double inv = 1.0 / std::sqrt(dist2);
-      kin.n = d * inv;
-      dist = dist2 * inv;
-    } else {  // coincident centres (a fragment at its sibling's centre): push apart along z
-      kin.n = Vec3::UnitZ();
-      dist = 0;
-    }
-    kin.overlap = rsum - dist;
-    const double h = 0.5 * kin.overlap;
+    const double dist2 = dx * dx + dy * dy + dz * dz;
+    const bool touching = dist2 < rsum * rsum;
+    // Coincident centres (a fragment at its sibling's centre): pushed apart along z.
+    const bool apart_centres = dist2 > 0;
+    const double inv = apart_centres ? 1.0 / std::sqrt(dist2) : 0.0;
+    const double nx = dx * inv, ny = dy * inv, nz = apart_centres ? dz * inv : 1.0;
+    const double overlap = rsum - dist2 * inv;
+    const double h = 0.5 * overlap;
     const double la = ra - h, lb = rb - h;
-    const Vec3 wa = w[a], wb = w[b];
-    kin.v_rel = (v[b] - v[a]) - (la * wa + lb * wb).cross(kin.n);
-    kin.spin_n = 0.5 * (wa + wb).dot(kin.n);
-    Vec3 fs = c.fs[k];
-    const double fn = Law::force(kin, ContactSprings{c.kn[k], c.ks[k], c.mu[k]}, dt, fs, c.slip_work[k]);
-    c.fs[k] = fs;
-    c.fn[k] = fn;
-    c.f[k] = fs - fn * kin.n;
-    c.nxfs[k] = kin.n.cross(fs);
-    c.half_overlap[k] = h;
+    const double ax = W[a], ay = W[a + 1], az = W[a + 2];
+    const double bx = W[b], by = W[b + 1], bz = W[b + 2];
+    const double sx = la * ax + lb * bx, sy = la * ay + lb * by, sz = la * az + lb * bz;
+    const double vx = (V[b] - V[a]) - (sy * nz - sz * ny);
+    const double vy = (V[b + 1] - V[a + 1]) - (sz * nx - sx * nz);
+    const double vz = (V[b + 2] - V[a + 2]) - (sx * ny - sy * nx);
+    const double spin = 0.5 * ((ax + bx) * nx + (ay + by) * ny + (az + bz) * nz);
+    double fx = FS[3 * k], fy = FS[3 * k + 1], fz = FS[3 * k + 2], slip = SLIP[k];
+    double fn = Law::force(nx, ny, nz, overlap, vx, vy, vz, spin, KN[k], KS[k], MU[k], dt, fx, fy, fz, slip);
+    if (!touching) fx = fy = fz = fn = 0;
+    SLIP[k] = touching ? slip : SLIP[k];
+    FS[3 * k] = fx;
+    FS[3 * k + 1] = fy;
+    FS[3 * k + 2] = fz;
+    FN[k] = fn;
+    F[3 * k] = fx - fn * nx;
+    F[3 * k + 1] = fy - fn * ny;
+    F[3 * k + 2] = fz - fn * nz;
+    M[3 * k] = ny * fz - nz * fy;
+    M[3 * k + 1] = nz * fx - nx * fz;
+    M[3 * k + 2] = nx * fy - ny * fx;
+    H[k] = touching ? h : 0.0;
   }
 }
 
