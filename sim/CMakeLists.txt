@@ -7,7 +7,10 @@ add_library(dem_sim STATIC
   integrate/time_step.cpp
   measure/measurements.cpp
   sample/packing_file.cpp
+  sample/placement.cpp
   sample/radius_growth.cpp
+  sample/pluviation.cpp
+  sample/packing_stats.cpp
   scene/toml_reader.cpp
   scene/scene_loader.cpp
   run/runner.cpp

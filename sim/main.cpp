@@ -1,16 +1,61 @@
 // dem-sim: run a scene into an SQLite log, or check a scene and print what it resolves to.
 //   dem-sim run SCENE.toml --out RUN.db [--threads N] [--seed S] [--force]
 //   dem-sim check SCENE.toml
+//   dem-sim make-sample SCENE.toml [--out PACKING.txt] [--threads N] [--seed S] [--force]
 // Exit status: 0 completed, 1 the run stopped early (unstable, interrupted), 2 bad input.
 #include <omp.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 
 #include "log_writer.h"
 #include "run/runner.h"
+#include "sample/packing.h"
+
+namespace {
+
+// `dem-sim make-sample`: the sample alone, as every later run will load it.
+int make_sample(const dem::Scene& scene, const std::string& out, bool force) {
+  if (!out.empty() && !force && std::filesystem::exists(out))
+    throw dem::SceneError(out + " already exists; pass --force to overwrite");
+  const dem::SampleSettings& s = scene.sample;
+  dem::Packing pk;
+  const auto t0 = std::chrono::steady_clock::now();
+  if (s.generator == "pluviation") {
+    dem::PluviationInfo info;
+    const bool tty = isatty(STDERR_FILENO);
+    pk = dem::pluviate_packing(scene, &info, [&](const dem::PluviationInfo& p) {
+      if (tty)
+        std::fprintf(stderr, "\rpluviation: t %.4f s (falls end by %.4f s)  rms speed %.2e m/s  dt %.2e s  %.0f s   ",
+                     p.time, p.min_time, p.rms_speed, p.dt, p.wall_seconds);
+    });
+    if (tty) std::fprintf(stderr, "\n");
+    std::cout << "generator        pluviation, seed " << scene.seed << ", column " << info.column_height
+              << " m, at rest after " << info.time << " s simulated, " << info.steps << " steps (last dt "
+              << info.dt << " s), rms speed " << info.rms_speed << " m/s\n";
+  } else if (s.generator == "radius_growth") {
+    pk = dem::grow_packing(scene);
+    std::cout << "generator        radius_growth, seed " << scene.seed << "\n";
+  } else {
+    pk = dem::read_packing_file(s.file, s.box_x, s.box_y);
+    std::cout << "generator        file " << s.file << "\n";
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::cout << "wall time        " << wall << " s\n"
+            << "box              " << s.box_x << " x " << s.box_y << " m\n"
+            << dem::describe(dem::packing_stats(pk, s.box_x, s.box_y));
+  if (!out.empty()) {
+    dem::write_packing_file(out, pk);
+    std::cout << "written          " << out << "\n";
+  }
+  return 0;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"dem-sim: discrete element simulation of grain crushing and compaction bands"};
@@ -32,11 +77,21 @@ int main(int argc, char** argv) {
   check->add_option("--threads", threads, "OpenMP threads")->check(CLI::PositiveNumber);
   check->add_option("--seed", seed, "overrides the scene's seed")->check(CLI::NonNegativeNumber);
 
+  std::string sample_out;
+  CLI::App* make = app.add_subcommand(
+      "make-sample", "build the scene's [sample] once, print its statistics, and save it as a packing file");
+  make->add_option("scene", scene_path, "scene file (TOML)")->required();
+  make->add_option("--out", sample_out, "packing file to write ('# H0' + 'x y z r', metres, 17 digits)");
+  make->add_option("--threads", threads, "OpenMP threads (default: all cores)")->check(CLI::PositiveNumber);
+  make->add_option("--seed", seed, "overrides the scene's seed")->check(CLI::NonNegativeNumber);
+  make->add_flag("--force", force, "overwrite an existing packing file");
+
   CLI11_PARSE(app, argc, argv);
   omp_set_num_threads(threads);
   try {
     dem::Scene scene = dem::load_scene(scene_path);
     if (seed >= 0) scene.seed = static_cast<std::uint64_t>(seed);
+    if (make->parsed()) return make_sample(scene, sample_out, force);
     if (run->parsed() && !force && std::filesystem::exists(out))
       throw dem::events::LogError(out + " already exists; pass --force to overwrite");
     dem::PreparedRun prepared = dem::prepare_run(scene);

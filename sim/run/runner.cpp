@@ -52,6 +52,12 @@ PreparedRun prepare_run(const Scene& scene) {
   if (scene.sample.generator == "file") {
     pk = read_packing_file(scene.sample.file, scene.sample.box_x, scene.sample.box_y);
     run.sample_origin = "packing file " + scene.sample.file;
+  } else if (scene.sample.generator == "pluviation") {
+    PluviationInfo info;
+    pk = pluviate_packing(scene, &info);
+    run.sample_origin = "pluviation of " + std::to_string(scene.sample.count) + " grains from a " +
+                        num(info.column_height) + " m column, at rest after " + num(info.time) +
+                        " s (seed " + std::to_string(scene.seed) + ")";
   } else {
     pk = grow_packing(scene);
     run.sample_origin = "radius growth of " + std::to_string(scene.sample.count) + " grains to porosity " +

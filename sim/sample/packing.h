@@ -2,10 +2,13 @@
 //  - radius growth: grains placed at random at a fraction of their size in the final box, then
 //    grown in stages while the solver relaxes them, until they reach their full size (and so
 //    the scene's porosity); quick, and needs no input files.
+//  - dry pluviation (pluviation.cpp): rained from a random cloud under gravity and settled;
+//    the top platen at the highest grain. The paper's preparation; minutes for its sample.
 //  - a packing file in the text format of shared/bench/peers/start.txt: "# H0 <m>", then
 //    "x y z r" per line, metres.
 #pragma once
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -26,6 +29,40 @@ void write_packing_file(const std::string& path, const Packing& packing);
 
 // Grows scene.sample.count grains to the scene's porosity in its box (seeded by scene.seed).
 Packing grow_packing(const Scene& scene);
+
+// Rains scene.sample.count grains into the box and lets them settle (seeded by scene.seed;
+// the same seed and thread count give the same packing bit for bit). `progress`, if given,
+// is called every few seconds of wall time while it runs. Throws SceneError.
+struct PluviationInfo {
+  double column_height = 0;  // [m] top of the cloud the grains were rained from
+  double min_time = 0;       // [s] fall time of the highest grain under damped gravity
+  double time = 0;           // [s] simulated time so far
+  std::int64_t steps = 0;
+  double dt = 0;             // [s] the step in force
+  double rms_speed = 0;      // [m/s] mass-weighted rms grain speed
+  double wall_seconds = 0;
+};
+Packing pluviate_packing(const Scene& scene, PluviationInfo* info = nullptr,
+                         const std::function<void(const PluviationInfo&)>& progress = {});
+
+// What a packing is: porosity in its box, its contacts (overlapping pairs) and how they are
+// shared among the grains.
+struct PackingStats {
+  std::size_t grains = 0;
+  double height = 0;              // [m] H0
+  double porosity = 0;            // 1 - solid volume / (box_x box_y H0)
+  std::size_t contacts = 0;       // grain-grain pairs with overlap > 0
+  std::size_t wall_contacts = 0;  // grains touching one of the six box faces (counted per face)
+  std::vector<std::size_t> coordination;  // [n] grains with n grain-grain contacts
+  double max_overlap_ratio = 0;   // largest overlap / smaller radius of the pair
+  double mean_overlap_ratio = 0;  // over the contacts
+  std::size_t outside = 0;        // grains not wholly inside the box
+  double mean_coordination() const { return grains ? 2.0 * static_cast<double>(contacts) / static_cast<double>(grains) : 0; }
+  // Share of grains with lo..hi contacts.
+  double share(std::size_t lo, std::size_t hi) const;
+};
+PackingStats packing_stats(const Packing& packing, double box_x, double box_y);
+std::string describe(const PackingStats& stats);
 
 // Deterministic uniform numbers in [0, 1) from a 64-bit generator (splitmix64), the same on
 // every platform and library, unlike std::uniform_real_distribution.

@@ -18,13 +18,18 @@ class SceneError : public std::runtime_error {
 };
 
 struct SampleSettings {
-  std::string generator = "radius_growth";  // "radius_growth" | "file"
+  std::string generator = "radius_growth";  // "radius_growth" | "pluviation" | "file"
   std::string file;                         // generator = "file": packing in the text format
-  int count = 0;                            // grains (radius_growth)
+  int count = 0;                            // grains (radius_growth, pluviation)
   double radius_min = 0, radius_max = 0;    // [m], radii uniform in [min, max]
   double box_x = 0, box_y = 0;              // [m] base of the box
   double porosity = 0;                      // radius_growth: porosity the grains grow to
   double growth_friction = 0;               // friction while growing (0 gives the densest)
+  // Pluviation (sample/pluviation.cpp): rained from a random cloud, settled under gravity.
+  double column_solid_fraction = 0.30;      // solid fraction of the cloud; sets the fall height
+  double pluviation_gravity = 9.81;         // [m/s^2] along -z, while raining only
+  double settle_speed = 1e-3;               // [m/s] at rest when the rms translational speed is below
+  double settle_max_time = 3.0;             // [s] simulated; not at rest by then is an error
 };
 
 struct MaterialSettings {

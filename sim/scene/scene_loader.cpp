@@ -48,7 +48,7 @@ Scene parse_scene(const std::string& text, const std::string& path) {
   s.generator = sample->string("generator").value_or("radius_growth");
   s.box_x = sample->positive("box_x_m", sample->required_number("box_x_m"));
   s.box_y = sample->positive("box_y_m", sample->required_number("box_y_m"));
-  if (s.generator == "radius_growth") {
+  if (s.generator == "radius_growth" || s.generator == "pluviation") {
     const auto count = sample->integer("count");
     if (!count) sample->fail("count", "missing (an integer is required)");
     if (*count < 1 || *count > 50'000'000) sample->fail("count", "must be between 1 and 5e7");
@@ -56,10 +56,19 @@ Scene parse_scene(const std::string& text, const std::string& path) {
     s.radius_min = sample->positive("radius_min_m", sample->required_number("radius_min_m"));
     s.radius_max = sample->positive("radius_max_m", sample->required_number("radius_max_m"));
     if (s.radius_max < s.radius_min) sample->fail("radius_max_m", "must be >= radius_min_m");
-    s.porosity = sample->in_range("porosity", sample->required_number("porosity"), 0.30, 0.95);
-    s.growth_friction = sample->non_negative("growth_friction", sample->number("growth_friction", 0.0));
     if (2 * s.radius_max >= std::min(s.box_x, s.box_y))
       sample->fail("radius_max_m", "a grain does not fit in the box (2 r > box_x_m or box_y_m)");
+  }
+  if (s.generator == "radius_growth") {
+    s.porosity = sample->in_range("porosity", sample->required_number("porosity"), 0.30, 0.95);
+    s.growth_friction = sample->non_negative("growth_friction", sample->number("growth_friction", 0.0));
+  } else if (s.generator == "pluviation") {
+    // Random sequential placement jams near 0.38; well below it placement is quick.
+    s.column_solid_fraction = sample->in_range(
+        "column_solid_fraction", sample->number("column_solid_fraction", s.column_solid_fraction), 0.01, 0.35);
+    s.pluviation_gravity = sample->positive("gravity_m_s2", sample->number("gravity_m_s2", s.pluviation_gravity));
+    s.settle_speed = sample->positive("settle_speed_m_s", sample->number("settle_speed_m_s", s.settle_speed));
+    s.settle_max_time = sample->positive("settle_max_time_s", sample->number("settle_max_time_s", s.settle_max_time));
   } else if (s.generator == "file") {
     auto file = sample->string("file");
     if (!file) sample->fail("file", "missing (generator = \"file\" needs a packing file)");
@@ -67,7 +76,7 @@ Scene parse_scene(const std::string& text, const std::string& path) {
     const auto slash = path.find_last_of('/');
     s.file = ((*file)[0] == '/' || slash == std::string::npos) ? *file : path.substr(0, slash + 1) + *file;
   } else {
-    sample->fail("generator", "expected \"radius_growth\" or \"file\", got \"" + s.generator + "\"");
+    sample->fail("generator", "expected \"radius_growth\", \"pluviation\" or \"file\", got \"" + s.generator + "\"");
   }
   sample->reject_unknown();
 
@@ -109,6 +118,8 @@ Scene parse_scene(const std::string& text, const std::string& path) {
     if (auto d = run->number("duration_s")) sc.duration = run->positive("duration_s", *d);
     run->reject_unknown();
   }
+  if (s.generator == "pluviation" && !sc.local_damping)
+    top.fail("damping", "generator = \"pluviation\" needs [damping] local: the grains settle under local damping");
   if (!sc.loading && !sc.duration)
     top.fail("run", "nothing ends the run: give [loading] end_strain or [run] duration_s");
   if (auto nb = top.section("neighbour")) {

@@ -1,0 +1,119 @@
+// Dry pluviation (paper §3.1): the grains are placed at random, without overlap, in a column
+// over the box floor (the cloud's solid fraction sets how far they fall), rained under gravity
+// with the scene's friction and local damping, and left until the bed is at rest. The top
+// platen is then put at the top of the highest grain: the sample is unstressed, carries no
+// load, and its porosity is that of the settled bed and its rough top, as the paper's
+// "45.7 % when completely unstressed". Gravity is not carried into the runs that load it.
+//
+// Workload: the fall dominates (a grain falls at (1 - alpha) g under local damping alpha), so
+// the cloud starts as dense as random placement allows quickly (solid fraction 0.3 by
+// default: a 130 mm column over a 70 mm bed for the paper's sample).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+
+#include "core/simulation.h"
+#include "effects/gravity.h"
+#include "sample/packing.h"
+#include "sample/placement.h"
+#include "walls/walls.h"
+
+namespace dem {
+
+Packing pluviate_packing(const Scene& scene, PluviationInfo* info,
+                         const std::function<void(const PluviationInfo&)>& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const SampleSettings& s = scene.sample;
+  Random rng(scene.seed);
+  std::vector<double> r(s.count);
+  double solid = 0;
+  for (double& rq : r) {
+    rq = rng.uniform(s.radius_min, s.radius_max);
+    solid += 4.0 / 3.0 * std::numbers::pi * rq * rq * rq;
+  }
+  const double column = std::max(solid / (s.column_solid_fraction * s.box_x * s.box_y), 2.5 * s.radius_max);
+  // Largest first: small grains fill the gaps left between large ones, so a dense cloud is
+  // placed quickly even in a narrow box. Grain q keeps its radius r[q] and its index.
+  std::vector<std::size_t> order(r.size());
+  for (std::size_t q = 0; q < order.size(); ++q) order[q] = q;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return r[a] > r[b]; });
+  std::vector<double> r_sorted(r.size());
+  for (std::size_t k = 0; k < order.size(); ++k) r_sorted[k] = r[order[k]];
+  const std::vector<Vec3> placed =
+      place_at_random(r_sorted, s.box_x, s.box_y, column, 2 * s.radius_max, rng, "pluviation");
+  std::vector<Vec3> x0(r.size());
+  for (std::size_t k = 0; k < order.size(); ++k) x0[order[k]] = placed[k];
+
+  World w;
+  // The column's lid is never reached: grains only fall.
+  w.walls = BoxWalls::make(s.box_x, s.box_y, column, scene.walls.kn, scene.walls.ks, scene.walls.friction, 0.0);
+  for (int q = 0; q < s.count; ++q) {
+    ParticleSpec spec;
+    spec.position = x0[q];
+    spec.radius = r[q];
+    spec.density = scene.material.density;
+    spec.kn = scene.material.kn;
+    spec.ks = scene.material.ks;
+    spec.friction = scene.material.friction;
+    w.particles.add(spec);
+  }
+  double r_min = r[0];
+  for (double rq : r) r_min = std::min(r_min, rq);
+  SolverSettings solver;
+  // A skin of a tenth of the smallest radius: falling grains cross it in a few hundred steps,
+  // and the lists stay short enough not to shrink the time-step estimate much.
+  solver.skin = scene.skin ? *scene.skin : 0.1 * r_min;
+  solver.local_damping = *scene.local_damping;  // the loader requires [damping] for pluviation
+  solver.dt_safety = scene.timestep.safety_factor;
+  solver.dt_fixed = scene.timestep.fixed;
+  Simulation sim(std::move(w), solver);
+  sim.add_effect(std::make_unique<Gravity>(Vec3(0, 0, -s.pluviation_gravity)));
+  sim.initialise();
+
+  // No grain can still be falling once the highest one has had time to fall the whole column
+  // at the damped acceleration (1 - alpha) g; only after that does "at rest" mean settled.
+  const double g_eff = (1.0 - solver.local_damping) * s.pluviation_gravity;
+  PluviationInfo pi;
+  pi.column_height = column;
+  pi.min_time = std::sqrt(2.0 * column / g_eff);
+  const Particles& p = sim.world().particles;
+  double mass = 0;
+  for (double m : p.mass) mass += m;
+  constexpr int kCheckEvery = 200;
+  auto last_report = t0;
+  for (;;) {
+    for (int k = 0; k < kCheckEvery; ++k) sim.step();
+    const World& wr = sim.world();
+    pi.time = wr.time;
+    pi.steps = wr.step;
+    // Translation only: a grain alone on the frictionless floor may keep spinning forever
+    // (nothing has a moment on it), yet it is at rest, and a loaded run starts from rest.
+    double e = 0;
+    for (std::size_t q = 0; q < p.size(); ++q) e += p.mass[q] * p.v[q].squaredNorm();
+    pi.rms_speed = std::sqrt(e / mass);
+    pi.dt = wr.dt;
+    if (wr.time >= pi.min_time && pi.rms_speed < s.settle_speed) break;
+    if (wr.time > s.settle_max_time)
+      throw SceneError(scene.path + ": sample: pluviation not at rest after " + std::to_string(wr.time) +
+                       " s (rms speed " + std::to_string(pi.rms_speed) +
+                       " m/s); raise settle_max_time_s or settle_speed_m_s");
+    const auto now = std::chrono::steady_clock::now();
+    if (progress && now - last_report > std::chrono::seconds(2)) {
+      last_report = now;
+      pi.wall_seconds = std::chrono::duration<double>(now - t0).count();
+      progress(pi);
+    }
+  }
+
+  Packing pk;
+  pk.centre = p.x;  // nothing was removed: index q is grain q
+  pk.radius = p.radius;
+  pk.height = 0;
+  for (std::size_t q = 0; q < p.size(); ++q) pk.height = std::max(pk.height, p.x[q][2] + p.radius[q]);
+  pi.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (info) *info = pi;
+  return pk;
+}
+
+}  // namespace dem
