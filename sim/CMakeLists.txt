@@ -10,7 +10,10 @@ add_library(dem_sim STATIC
   crushing/crushing.cpp
   crushing/fragments.cpp
   sample/packing_file.cpp
+  sample/placement.cpp
   sample/radius_growth.cpp
+  sample/pluviation.cpp
+  sample/packing_stats.cpp
   scene/toml_reader.cpp
   scene/scene_loader.cpp
   run/runner.cpp
