@@ -681,13 +681,13 @@ TEST_CASE("a dense sample under load stays bounded when fragments go in", "[crus
   //    (M/27) when it lets go: the most a fragment can take from the overlaps it inherits,
   //    with a factor 2 for a second contact pushing the same way. With 160 N on an R/3
   //    fragment of a 1 mm grain v_r = 177 m/s: spring release, not an explosion;
-  //  - after every crush the kinetic energy is back to its pre-crush level (the step before
-  //    that crush) within 0.5 ms, unless another crush comes first: about 30 periods
-  //    2 pi sqrt(m/k) of a 1 mm grain, each taking two local-damping factors
-  //    (1 - 0.7)/(1 + 0.7) = 0.18 of an oscillation's energy; the rest of the time is the
-  //    neighbours' slower, damped slide into the space the crush opened (measured: 0.13 to
-  //    0.22 ms). (Measured against the first crush's level alone, a run whose crushes keep
-  //    coming would never get back to it.)
+  //  - after every crush, the kinetic energy it released has decayed to 5 % of its peak
+  //    above the pre-crush level (the step before that crush) within 0.5 ms, unless another
+  //    crush comes first: about 30 periods 2 pi sqrt(m/k) of a 1 mm grain, each taking two
+  //    local-damping factors (1 - 0.7)/(1 + 0.7) = 0.18 of an oscillation's energy; what is
+  //    slower is the neighbours' damped slide into the space the crush opened. (The pre-crush
+  //    level of a quasi-static test is tiny, and a run whose crushes keep coming never gets
+  //    back to the first one's, so each crush is judged against its own.)
   std::vector<std::unique_ptr<Effect>> extra;
   extra.push_back(std::make_unique<EnergyProbe>());
   EnergyProbe* probe = static_cast<EnergyProbe*>(extra.back().get());
@@ -697,7 +697,7 @@ TEST_CASE("a dense sample under load stays bounded when fragments go in", "[crus
   const double k_pair = in_series(kBall, kBall);
   constexpr double kRecovery = 0.5e-3;  // [s]
   double t_first = -1, v_bound = 0, v_max = 0;
-  double t_crush = -1, ke_pre = 0, slowest_recovery = 0;  // the latest crush and its level
+  double t_crush = -1, ke_pre = 0, ke_peak = 0, slowest_recovery = 0;  // the latest crush
   bool recovering = false;
   int recoveries = 0, late = 0;
   int crushes = 0, fragments = 0, refragmented = 0;
@@ -716,6 +716,7 @@ TEST_CASE("a dense sample under load stays bounded when fragments go in", "[crus
       CHECK(e.radius >= 0.25e-3);
       v_bound = std::max(v_bound, 2 * e.force / std::sqrt(k_pair * e.mass / 27));
     }
+    if (recovering) ke_peak = std::max(ke_peak, ke);
     if (!ev.empty()) {
       CHECK(ke <= probe->kinetic);
       CHECK(elastic_energy(w) <= probe->elastic);
@@ -723,8 +724,9 @@ TEST_CASE("a dense sample under load stays bounded when fragments go in", "[crus
       if (recovering && w.time - t_crush > kRecovery) ++late;
       t_crush = w.time;
       ke_pre = ke_prev;
+      ke_peak = ke;
       recovering = true;
-    } else if (recovering && ke <= ke_pre) {
+    } else if (recovering && ke <= ke_pre + 0.05 * (ke_peak - ke_pre)) {
       recovering = false;
       ++recoveries;
       slowest_recovery = std::max(slowest_recovery, w.time - t_crush);
