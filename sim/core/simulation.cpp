@@ -99,33 +99,64 @@ void gather_pairs(Particles& p, const ContactList& c) {
   }
 }
 
+// Sweep over particle-wall pairs, in the same SIMD-friendly form as sweep_pairs. The walls are
+// axis-aligned planes: the normal from the particle towards wall w is -side e_axis.
 template <class Law>
 void sweep_walls(const Particles& p, const std::vector<Wall>& walls, WallContactList& c, double dt) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(c.size());
-#pragma omp parallel for schedule(static) if (n > kParallelMinItems)
+  constexpr int kMaxWalls = 16;
+  double wn[kMaxWalls][3] = {}, wpos[kMaxWalls] = {}, wvel[kMaxWalls][3] = {};
+  if (walls.size() > kMaxWalls) throw std::invalid_argument("more than 16 walls");
+  const std::size_t nw = walls.size();
+  for (std::size_t k = 0; k < nw; ++k) {
+    wn[k][walls[k].axis] = -walls[k].side;
+    wpos[k] = walls[k].position;
+    wvel[k][walls[k].axis] = walls[k].velocity;
+  }
+  const double* __restrict X = p.x.data()->data();
+  const double* __restrict V = p.v.data()->data();
+  const double* __restrict W = p.w.data()->data();
+  const double* __restrict R = p.radius.data();
+  const std::uint32_t* __restrict P = c.particle.data();
+  const std::uint8_t* __restrict WI = c.wall.data();
+  const double* __restrict KN = c.kn.data();
+  const double* __restrict KS = c.ks.data();
+  const double* __restrict MU = c.mu.data();
+  double* __restrict FS = c.fs.data()->data();
+  double* __restrict SLIP = c.slip_work.data();
+  double* __restrict FN = c.fn.data();
+  double* __restrict F = c.f.data()->data();
+  double* __restrict T = c.t.data()->data();
+#pragma omp parallel for simd schedule(static) if (n > kParallelMinItems)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
-    const std::uint32_t q = c.particle[k];
-    const Wall& w = walls[c.wall[k]];
-    const double overlap = p.radius[q] - w.distance(p.x[q]);
-    if (overlap <= 0) {
-      c.fs[k].setZero();
-      c.fn[k] = 0;
-      c.f[k].setZero();
-      c.t[k].setZero();
-      continue;
-    }
-    ContactKinematics kin;
-    kin.n = -w.normal();  // from the particle towards the wall
-    kin.overlap = overlap;
-    const double l = p.radius[q] - 0.5 * overlap;
-    Vec3 v_wall = Vec3::Zero();
-    v_wall[w.axis] = w.velocity;
-    kin.v_rel = v_wall - (p.v[q] + l * p.w[q].cross(kin.n));
-    kin.spin_n = 0.5 * p.w[q].dot(kin.n);
-    const double fn = Law::force(kin, ContactSprings{c.kn[k], c.ks[k], c.mu[k]}, dt, c.fs[k], c.slip_work[k]);
-    c.fn[k] = fn;
-    c.f[k] = -fn * kin.n + c.fs[k];
-    c.t[k] = l * kin.n.cross(c.fs[k]);
+    const std::size_t q = P[k], a = 3 * q;
+    const int wi = WI[k];
+    const double nx = wn[wi][0], ny = wn[wi][1], nz = wn[wi][2];
+    // distance inside the domain: side (x[axis] - position) = -n . x + side position
+    const double dist = -(nx * X[a] + ny * X[a + 1] + nz * X[a + 2]) + (nx + ny + nz) * wpos[wi];
+    const double overlap = R[q] - dist;
+    const bool touching = overlap > 0;
+    const double l = R[q] - 0.5 * overlap;
+    const double wx = W[a], wy = W[a + 1], wz = W[a + 2];
+    const double vx = wvel[wi][0] - (V[a] + l * (wy * nz - wz * ny));
+    const double vy = wvel[wi][1] - (V[a + 1] + l * (wz * nx - wx * nz));
+    const double vz = wvel[wi][2] - (V[a + 2] + l * (wx * ny - wy * nx));
+    const double spin = 0.5 * (wx * nx + wy * ny + wz * nz);
+    double fx = FS[3 * k], fy = FS[3 * k + 1], fz = FS[3 * k + 2], slip = SLIP[k];
+    double fn = Law::force(nx, ny, nz, overlap, vx, vy, vz, spin, KN[k], KS[k], MU[k], dt, fx, fy, fz, slip);
+    if (!touching) fx = fy = fz = fn = 0;
+    SLIP[k] = touching ? slip : SLIP[k];
+    FS[3 * k] = fx;
+    FS[3 * k + 1] = fy;
+    FS[3 * k + 2] = fz;
+    FN[k] = fn;
+    F[3 * k] = fx - fn * nx;
+    F[3 * k + 1] = fy - fn * ny;
+    F[3 * k + 2] = fz - fn * nz;
+    const double lt = touching ? l : 0.0;
+    T[3 * k] = lt * (ny * fz - nz * fy);
+    T[3 * k + 1] = lt * (nz * fx - nx * fz);
+    T[3 * k + 2] = lt * (nx * fy - ny * fx);
   }
 }
 

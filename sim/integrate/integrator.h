@@ -19,59 +19,74 @@ struct IntegrationResult {
   double damping_work = 0;  // [J] energy the local damping removed in this step
 };
 
-namespace detail {
-inline double sign(double v) { return (v > 0) - (v < 0); }
-}  // namespace detail
-
+// The loop runs on plain scalars with selects only, so the compiler runs several particles at
+// once in SIMD lanes. A non-finite position or spin is caught through one sum (NaN and inf
+// survive addition) instead of a test per particle.
 template <bool Damped>
 IntegrationResult integrate(Particles& p, const std::vector<Vec3>& x_ref, double alpha, double dt) {
   const std::ptrdiff_t np = static_cast<std::ptrdiff_t>(p.size());
   const int threads = omp_get_max_threads();
+  double* __restrict X = p.x.data()->data();
+  double* __restrict V = p.v.data()->data();
+  double* __restrict W = p.w.data()->data();
+  const double* __restrict F = p.f.data()->data();
+  const double* __restrict T = p.torque.data()->data();
+  const double* __restrict XR = x_ref.data()->data();
+  const double* __restrict IM = p.inv_mass.data();
+  const double* __restrict II = p.inv_inertia.data();
   // Per-thread partial results, combined in thread order: the same thread count gives the
   // same sums bit for bit.
   std::vector<IntegrationResult> part(threads);
-  std::vector<char> finite(threads, 1);
+  std::vector<double> check(threads, 0.0);
 #pragma omp parallel num_threads(threads) if (np > kParallelMinItems)
   {
-    IntegrationResult r;
-    bool ok = true;
-    const int t = omp_get_thread_num();
-#pragma omp for schedule(static) nowait
-    for (std::ptrdiff_t q = 0; q < np; ++q) {
-      Vec3 f = p.f[q], m = p.torque[q];
-      Vec3& v = p.v[q];
-      Vec3& w = p.w[q];
-      Vec3 v_old, w_old, f_damp, m_damp;
-      if constexpr (Damped) {
-        v_old = v;
-        w_old = w;
-        for (int a = 0; a < 3; ++a) {
-          f_damp[a] = -alpha * std::abs(f[a]) * detail::sign(v[a]);
-          m_damp[a] = -alpha * std::abs(m[a]) * detail::sign(w[a]);
+    double disp2 = 0, step2_max = 0, work = 0, finite_sum = 0;
+    // Each thread takes one contiguous range (chunked by the team actually running).
+    const int t = omp_get_thread_num(), team = omp_get_num_threads();
+    const std::ptrdiff_t begin = np * t / team, end = np * (t + 1) / team;
+#pragma omp simd reduction(max : disp2, step2_max) reduction(+ : work, finite_sum)
+    for (std::ptrdiff_t q = begin; q < end; ++q) {
+      const double mdt = IM[q] * dt, idt = II[q] * dt;
+      double step2 = 0, d2 = 0, w2 = 0, dw = 0;
+      for (int c = 0; c < 3; ++c) {
+        const std::size_t k = 3 * static_cast<std::size_t>(q) + c;
+        double f = F[k], m = T[k];
+        const double v0 = V[k], w0 = W[k];
+        double fd = 0, md = 0;
+        if constexpr (Damped) {
+          fd = -alpha * std::abs(f) * (v0 > 0 ? 1.0 : (v0 < 0 ? -1.0 : 0.0));
+          md = -alpha * std::abs(m) * (w0 > 0 ? 1.0 : (w0 < 0 ? -1.0 : 0.0));
+          f += fd;
+          m += md;
         }
-        f += f_damp;
-        m += m_damp;
+        const double v1 = v0 + f * mdt, w1 = w0 + m * idt;
+        // work of the damping force over the step, at the mid-step velocity
+        if constexpr (Damped) dw += fd * (v0 + v1) + md * (w0 + w1);
+        V[k] = v1;
+        W[k] = w1;
+        const double dx = v1 * dt;
+        const double x1 = X[k] + dx;
+        X[k] = x1;
+        step2 += dx * dx;
+        d2 += (x1 - XR[k]) * (x1 - XR[k]);
+        w2 += w1 * w1;
       }
-      v += f * (p.inv_mass[q] * dt);
-      w += m * (p.inv_inertia[q] * dt);
-      if constexpr (Damped)  // work of the damping force over the step, at the mid-step velocity
-        r.damping_work -= 0.5 * dt * (f_damp.dot(v_old + v) + m_damp.dot(w_old + w));
-      const Vec3 dx = v * dt;
-      p.x[q] += dx;
-      const double step2 = dx.squaredNorm();
-      ok = ok && std::isfinite(step2) && std::isfinite(w.squaredNorm());
-      r.max_step2 = std::max(r.max_step2, step2);
-      r.max_disp2 = std::max(r.max_disp2, (p.x[q] - x_ref[q]).squaredNorm());
+      work += dw;
+      finite_sum += step2 + w2;
+      step2_max = std::max(step2_max, step2);
+      disp2 = std::max(disp2, d2);
     }
-    part[t] = r;
-    finite[t] = ok;
+    part[t].max_disp2 = disp2;
+    part[t].max_step2 = step2_max;
+    part[t].damping_work = -0.5 * dt * work;
+    check[t] = finite_sum;
   }
   IntegrationResult out;
   for (int t = 0; t < threads; ++t) {
     out.max_disp2 = std::max(out.max_disp2, part[t].max_disp2);
     out.max_step2 = std::max(out.max_step2, part[t].max_step2);
     out.damping_work += part[t].damping_work;
-    if (!finite[t]) out.max_step2 = std::nan("");
+    if (!std::isfinite(check[t])) out.max_step2 = std::nan("");
   }
   return out;
 }
