@@ -2,6 +2,7 @@
 // (prepare_run), steps it to the end while writing the log (execute_run), or describes what
 // it would do (describe_run, for `dem-sim check`).
 #pragma once
+#include <functional>
 #include <iosfwd>
 #include <memory>
 #include <string>
@@ -14,6 +15,8 @@
 
 namespace dem {
 
+class Crushing;
+
 struct PreparedRun {
   Scene scene;
   BoxGeometry box;
@@ -22,6 +25,7 @@ struct PreparedRun {
   // Facts the effects found while the run was prepared (e.g. bonds_installed), as run-table
   // key/value pairs: `dem-sim check` prints them and the log's run table records them.
   std::vector<std::pair<std::string, std::string>> facts;
+  const Crushing* crushing = nullptr;  // the crushing effect (owned by sim) when on: run facts
 };
 
 // Throws SceneError for a bad sample (file, packing).
@@ -32,6 +36,9 @@ struct RunOptions {
   bool overwrite = false;  // --force
   int threads = 1;
   bool progress = false;   // a progress line on stderr
+  // Called after every step once its events are logged: lets tests compare the solver's own
+  // state with what the log says.
+  std::function<void(const Simulation&)> on_step;
 };
 
 struct RunOutcome {
