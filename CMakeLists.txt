@@ -12,6 +12,8 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
 option(DEM_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(DEM_BUILD_BENCH "Build dem-bench" ON)
+option(DEM_WITH_BONDS "Build the parallel-bonds effect (off: a scene with [bonds] is refused)" ON)
+option(DEM_WITH_CRUSHING "Build the grain-crushing effect (off: a scene with [crushing] is refused)" ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(SQLite3 REQUIRED)

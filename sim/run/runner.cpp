@@ -12,8 +12,8 @@
 #include <numbers>
 #include <sstream>
 
-#include "bonds/parallel_bonds.h"
-#include "crushing/crushing.h"
+#include "bonds/make_bonds.h"
+#include "crushing/make_crushing.h"
 #include "effects/gravity.h"
 #include "log_writer.h"
 #include "sample/packing.h"
@@ -90,10 +90,13 @@ PreparedRun prepare_run(const Scene& scene) {
   if (scene.gravity) run.sim->add_effect(std::make_unique<Gravity>(*scene.gravity));
   if (scene.bonds) {
     // Installed before initialise(), so that the first time step counts the bonds' stiffness.
-    auto bonds = std::make_unique<ParallelBonds>(*scene.bonds);
-    const World& w0 = run.sim->world();
-    const BondInstallReport rep = bonds->install(w0.particles, w0.walls[BoxWalls::bottom].position,
-                                                 w0.walls[BoxWalls::top].position);
+    BondInstallReport rep;
+    std::unique_ptr<Effect> bonds;
+    try {
+      bonds = make_parallel_bonds(*scene.bonds, run.sim->world(), rep);
+    } catch (const SceneError& e) {  // a build without bonds
+      throw SceneError(scene.path + ": " + e.what());
+    }
     run.facts.emplace_back("bonds_installed", std::to_string(rep.bonds));
     run.facts.emplace_back("bonds_per_grain", num(rep.per_grain()));
     run.facts.emplace_back("bonded_zone_grains", std::to_string(rep.bonded_zone_grains));
@@ -101,9 +104,11 @@ PreparedRun prepare_run(const Scene& scene) {
     run.sim->add_effect(std::move(bonds));
   }
   if (scene.crushing) {
-    auto crushing = std::make_unique<Crushing>(*scene.crushing, scene.seed, run.sim->world());
-    run.crushing = crushing.get();
-    run.sim->add_effect(std::move(crushing));
+    try {
+      run.sim->add_effect(make_crushing(*scene.crushing, scene.seed, run.sim->world(), run.crushing));
+    } catch (const SceneError& e) {  // a build without crushing
+      throw SceneError(scene.path + ": " + e.what());
+    }
   }
   run.sim->initialise();
 
