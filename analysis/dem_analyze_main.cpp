@@ -60,6 +60,11 @@ int main(int argc, char** argv) {
   opt.front.end = front_to;
   try {
     dem::events::LogReader log(log_path);
+    // On stderr too, so that --quiet or a redirected summary does not hide it.
+    if (log.incomplete())
+      std::cerr << "dem-analyze: warning: " << log_path
+                << " is from a run that did not finish (status 'running': killed, or still going); "
+                   "results cover what was committed\n";
     Report report = analyze(log, opt);
     std::filesystem::create_directories(out_dir);
     WrittenFiles files = write_report(report, opt, out_dir, !no_plots);

@@ -38,6 +38,10 @@ class Query {
   std::int64_t i(int col) const { return sqlite3_column_int64(s_, col); }
   double d(int col) const { return sqlite3_column_double(s_, col); }
   bool null(int col) const { return sqlite3_column_type(s_, col) == SQLITE_NULL; }
+  std::string blob(int col) const {
+    const auto* p = static_cast<const char*>(sqlite3_column_blob(s_, col));
+    return p ? std::string(p, static_cast<std::size_t>(sqlite3_column_bytes(s_, col))) : std::string();
+  }
   std::string t(int col) const {
     const auto* p = reinterpret_cast<const char*>(sqlite3_column_text(s_, col));
     return p ? std::string(p, static_cast<std::size_t>(sqlite3_column_bytes(s_, col))) : std::string();
@@ -209,6 +213,25 @@ std::vector<SnapshotBond> LogReader::snapshot_bonds(std::int64_t step) const {
   q.bind(1, step);
   while (q.next()) out.push_back(SnapshotBond{q.i(0), q.i(1)});
   return out;
+}
+
+std::vector<std::pair<std::int64_t, double>> LogReader::checkpoints() const {
+  std::vector<std::pair<std::int64_t, double>> out;
+  {
+    Query t(db_, path_, "SELECT 1 FROM sqlite_master WHERE type='table' AND name='checkpoints'");
+    if (!t.next()) return out;  // a version-1 log from before checkpoints
+  }
+  Query q(db_, path_, "SELECT step, time FROM checkpoints ORDER BY step");
+  while (q.next()) out.emplace_back(q.i(0), q.d(1));
+  return out;
+}
+
+std::optional<std::string> LogReader::checkpoint_state(std::int64_t step) const {
+  if (checkpoints().empty()) return std::nullopt;
+  Query q(db_, path_, "SELECT state FROM checkpoints WHERE step = ?");
+  q.bind(1, step);
+  if (!q.next()) return std::nullopt;
+  return q.blob(0);
 }
 
 }  // namespace dem::events

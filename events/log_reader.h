@@ -5,6 +5,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "log_records.h"
@@ -35,6 +36,10 @@ class LogReader {
   std::vector<SnapshotParticle> snapshot_particles(std::int64_t step) const;  // in id order
   std::vector<SnapshotContact> snapshot_contacts(std::int64_t step) const;
   std::vector<SnapshotBond> snapshot_bonds(std::int64_t step) const;
+  // Checkpoints (step, time) in step order; empty for a log without the table.
+  std::vector<std::pair<std::int64_t, double>> checkpoints() const;
+  // The state saved at `step`; nullopt if there is none.
+  std::optional<std::string> checkpoint_state(std::int64_t step) const;
   const std::string& path() const { return path_; }
 
  private:

@@ -25,6 +25,13 @@ CREATE TABLE snapshot_contacts(
 CREATE TABLE snapshot_bonds(
   step INTEGER NOT NULL, a INTEGER NOT NULL, b INTEGER NOT NULL,
   PRIMARY KEY(step, a, b)) WITHOUT ROWID;
+CREATE TABLE checkpoints(step INTEGER PRIMARY KEY, time REAL, state BLOB NOT NULL);
+)sql";
+
+// Tables added within version 1 (a log of version 1 may lack them; readers treat a missing one
+// as empty, and a writer reopening such a log adds them).
+const std::string_view kSchemaAdditionsDDL = R"sql(
+CREATE TABLE IF NOT EXISTS checkpoints(step INTEGER PRIMARY KEY, time REAL, state BLOB NOT NULL);
 )sql";
 
 }  // namespace dem::events

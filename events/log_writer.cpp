@@ -4,9 +4,15 @@
 // row intact if the run is killed.
 #include "log_writer.h"
 
+#include <fcntl.h>
 #include <sqlite3.h>
+#include <sys/file.h>
+#include <unistd.h>
 
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <system_error>
 
@@ -55,6 +61,10 @@ class Stmt {
     else sqlite3_bind_text(s_, col, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
     return *this;
   }
+  Stmt& blob(int col, const std::string& v) {
+    sqlite3_bind_blob64(s_, col, v.data(), v.size(), SQLITE_STATIC);
+    return *this;
+  }
   Stmt& text(int col, const std::string& v) {  // always text, even when empty
     sqlite3_bind_text(s_, col, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
     return *this;
@@ -86,17 +96,70 @@ struct LogWriter::Buffer {
   std::vector<Event> events;
   std::vector<MacroRow> macro;
   std::vector<Snapshot> snapshots;
-  bool empty() const { return run.empty() && events.empty() && macro.empty() && snapshots.empty(); }
+  struct Checkpoint {
+    std::int64_t step;
+    double time;
+    std::string state;
+  };
+  std::vector<Checkpoint> checkpoints;
+  bool empty() const {
+    return run.empty() && events.empty() && macro.empty() && snapshots.empty() && checkpoints.empty();
+  }
 };
+
+namespace {
+
+// Takes the one-writer lock on an existing file; returns the descriptor holding it. flock() is
+// separate from SQLite's own (fcntl) locks, and the kernel drops it when a writer dies, even by
+// kill -9, so a stale lock never blocks a resume.
+int lock_log(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw LogError(path + ": cannot open: " + std::strerror(errno));
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    ::close(fd);
+    if (err == EWOULDBLOCK)
+      throw LogError(path + " is being written by another dem-sim process (is that run still going?)");
+    throw LogError(path + ": cannot lock: " + std::strerror(err));
+  }
+  return fd;
+}
+
+// Where a new log goes must be an existing, writable directory: say so plainly rather than
+// with SQLite's "unable to open database file".
+void check_directory(const std::string& path) {
+  std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  if (dir.empty()) dir = ".";
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec))
+    throw LogError(path + ": the directory " + dir.string() + " does not exist");
+  if (::access(dir.c_str(), W_OK | X_OK) != 0)
+    throw LogError(path + ": cannot write in the directory " + dir.string() + ": " + std::strerror(errno));
+}
+
+bool has_sqlite_header(const std::string& path) {
+  static constexpr char kMagic[16] = {'S', 'Q', 'L', 'i', 't', 'e', ' ', 'f',
+                                      'o', 'r', 'm', 'a', 't', ' ', '3', '\0'};
+  std::ifstream in(path, std::ios::binary);
+  char head[16] = {};
+  if (!in.read(head, sizeof head)) return false;
+  return std::equal(head, head + 16, kMagic);
+}
+
+}  // namespace
+
+void LogWriter::remove(const std::string& path) { remove_db_files(path); }
 
 std::unique_ptr<LogWriter> LogWriter::create(const std::string& path, bool overwrite) {
   std::error_code ec;
   if (std::filesystem::exists(path, ec)) {
     if (!overwrite) throw LogError(path + " already exists; pass --force to overwrite");
     if (std::filesystem::is_directory(path, ec)) throw LogError(path + " is a directory");
+    ::close(lock_log(path));  // never delete a log another dem-sim is still writing
     remove_db_files(path);
     if (std::filesystem::exists(path, ec)) throw LogError(path + ": cannot remove the existing file");
   }
+  check_directory(path);
   sqlite3* db = nullptr;
   int rc = sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr);
   if (rc != SQLITE_OK) {
@@ -105,6 +168,7 @@ std::unique_ptr<LogWriter> LogWriter::create(const std::string& path, bool overw
     remove_db_files(path);
     throw LogError(path + ": cannot create the run log: " + msg);
   }
+  int fd = -1;
   try {
     sqlite3_busy_timeout(db, 5000);
     exec_or_throw(db, path, "PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;");
@@ -116,18 +180,70 @@ std::unique_ptr<LogWriter> LogWriter::create(const std::string& path, bool overw
       s.text(1, "status").text(2, "running").run();
     }
     exec_or_throw(db, path, "COMMIT");
+    fd = lock_log(path);
   } catch (const LogError&) {
     sqlite3_close_v2(db);
     remove_db_files(path);
     throw;
   }
-  return std::unique_ptr<LogWriter>(new LogWriter(db, path));
+  return std::unique_ptr<LogWriter>(new LogWriter(db, path, fd));
 }
 
-LogWriter::LogWriter(sqlite3* db, std::string path)
-    : db_(db), path_(std::move(path)), buffer_(std::make_unique<Buffer>()) {}
+std::unique_ptr<LogWriter> LogWriter::open_existing(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw LogError(path + ": no such file");
+  if (std::filesystem::is_directory(path, ec) || !has_sqlite_header(path))
+    throw LogError(path + ": not an SQLite database");
+  const int fd = lock_log(path);
+  sqlite3* db = nullptr;
+  // No SQLITE_OPEN_CREATE: a path that vanished in between is not silently recreated.
+  int rc = sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr);
+  try {
+    if (rc != SQLITE_OK) throw LogError(path + ": cannot open for writing: " + sqlite_message(db, rc));
+    sqlite3_busy_timeout(db, 5000);
+    exec_or_throw(db, path, "PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;");
+    std::string version;
+    {
+      sqlite3_stmt* s = nullptr;
+      if (sqlite3_prepare_v2(db, "SELECT value FROM run WHERE key = 'schema_version'", -1, &s, nullptr) ==
+              SQLITE_OK &&
+          sqlite3_step(s) == SQLITE_ROW && sqlite3_column_text(s, 0))
+        version = reinterpret_cast<const char*>(sqlite3_column_text(s, 0));
+      sqlite3_finalize(s);
+    }
+    if (version.empty()) throw LogError(path + ": not a dem-sim run log (no run.schema_version)");
+    if (version != std::to_string(kSchemaVersion))
+      throw LogError(path + ": schema version " + version + ", this build writes version " +
+                     std::to_string(kSchemaVersion));
+    exec_or_throw(db, path, std::string(kSchemaAdditionsDDL).c_str());
+  } catch (const LogError&) {
+    sqlite3_close_v2(db);
+    ::close(fd);
+    throw;
+  }
+  return std::unique_ptr<LogWriter>(new LogWriter(db, path, fd));
+}
 
-LogWriter::~LogWriter() { sqlite3_close_v2(db_); }  // never throws; unsaved rows are dropped
+LogWriter::LogWriter(sqlite3* db, std::string path, int lock_fd)
+    : db_(db), path_(std::move(path)), lock_fd_(lock_fd), buffer_(std::make_unique<Buffer>()) {}
+
+LogWriter::~LogWriter() {  // never throws; unsaved rows are dropped
+  sqlite3_close_v2(db_);
+  if (lock_fd_ >= 0) ::close(lock_fd_);
+}
+
+void LogWriter::add_checkpoint(std::int64_t step, double time, std::string state) {
+  buffer_->checkpoints.push_back({step, time, std::move(state)});
+}
+
+void LogWriter::discard_pending() { *buffer_ = Buffer{}; }
+
+void LogWriter::limit_pages(std::int64_t pages) {
+  exec_or_throw(db_, path_, ("PRAGMA max_page_count = " + std::to_string(pages)).c_str());
+}
+
+void LogWriter::commit() { write_buffer(std::nullopt); }
+void LogWriter::commit_truncating_after(std::int64_t step) { write_buffer(step); }
 
 void LogWriter::set_run(const std::string& key, const std::string& value) { buffer_->run[key] = value; }
 void LogWriter::add_event(const Event& e) { buffer_->events.push_back(e); }
@@ -138,11 +254,18 @@ void LogWriter::add_snapshot(const SnapshotInfo& info, const std::vector<Snapsho
   buffer_->snapshots.push_back(Snapshot{info, particles, contacts, bonds});
 }
 
-void LogWriter::commit() {
+void LogWriter::write_buffer(std::optional<std::int64_t> truncate_after) {
   Buffer& b = *buffer_;
-  if (b.empty()) return;
+  if (b.empty() && !truncate_after) return;
   exec_or_throw(db_, path_, "BEGIN IMMEDIATE");
   try {
+    if (truncate_after) {
+      for (const char* table : {"events", "macro", "snapshots", "snapshot_particles", "snapshot_contacts",
+                                "snapshot_bonds", "checkpoints"}) {
+        Stmt s(db_, path_, (std::string("DELETE FROM ") + table + " WHERE step > ?").c_str());
+        s.i(1, *truncate_after).run();
+      }
+    }
     if (!b.run.empty()) {
       Stmt s(db_, path_, "INSERT OR REPLACE INTO run(key, value) VALUES(?, ?)");
       for (const auto& [k, v] : b.run) s.text(1, k).text(2, v).run();
@@ -186,6 +309,10 @@ void LogWriter::commit() {
         for (const SnapshotContact& c : snap.contacts) sc.i(1, step).i(2, c.a).i(3, c.b).d(4, c.fn).run();
         for (const SnapshotBond& bd : snap.bonds) sb.i(1, step).i(2, bd.a).i(3, bd.b).run();
       }
+    }
+    if (!b.checkpoints.empty()) {
+      Stmt s(db_, path_, "INSERT OR REPLACE INTO checkpoints(step, time, state) VALUES(?,?,?)");
+      for (const Buffer::Checkpoint& c : b.checkpoints) s.i(1, c.step).d(2, c.time).blob(3, c.state).run();
     }
     exec_or_throw(db_, path_, "COMMIT");
   } catch (const LogError&) {

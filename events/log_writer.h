@@ -1,7 +1,9 @@
 // Writes a run log. Rows are buffered in memory and written by commit() in one transaction
 // (WAL mode), so a run killed at any moment leaves every row up to its last commit.
 #pragma once
+#include <cstdint>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -23,6 +25,10 @@ class LogWriter {
   // Creates a new log at `path` with the schema and run.schema_version.
   // Refuses an existing file unless `overwrite`; on failure leaves no file behind.
   static std::unique_ptr<LogWriter> create(const std::string& path, bool overwrite);
+  // Opens an existing log of this schema version to continue it (dem-sim resume).
+  static std::unique_ptr<LogWriter> open_existing(const std::string& path);
+  // Removes the log and its side files (a run that failed before its log was worth keeping).
+  static void remove(const std::string& path);
   ~LogWriter();
   LogWriter(const LogWriter&) = delete;
   LogWriter& operator=(const LogWriter&) = delete;
@@ -34,14 +40,26 @@ class LogWriter {
   void add_snapshot(const SnapshotInfo& info, const std::vector<SnapshotParticle>& particles,
                     const std::vector<SnapshotContact>& contacts,
                     const std::vector<SnapshotBond>& bonds);
-  // Writes everything buffered in one transaction.
+  // A checkpoint: the solver's state after `step` (opaque bytes, sim/core/simulation_state.cpp).
+  void add_checkpoint(std::int64_t step, double time, std::string state);
+  // Writes everything buffered in one transaction. On failure (disk full, I/O error) it throws
+  // LogError, the log keeps everything up to the previous commit, and the buffer is kept.
   void commit();
+  // The same, first deleting every row after `step` (events, macro, snapshots, checkpoints)
+  // in the same transaction: a resumed run continues from its checkpoint at `step`.
+  void commit_truncating_after(std::int64_t step);
+  // Drops what is buffered (after a failed commit, to record at least the status).
+  void discard_pending();
+  // Caps the database at this many pages: commits beyond fail as on a full disk (tests).
+  void limit_pages(std::int64_t pages);
   const std::string& path() const { return path_; }
 
  private:
-  LogWriter(sqlite3* db, std::string path);
+  LogWriter(sqlite3* db, std::string path, int lock_fd);
+  void write_buffer(std::optional<std::int64_t> truncate_after);
   sqlite3* db_;
   std::string path_;
+  int lock_fd_;  // holds flock(LOCK_EX) on the log while this writer lives: one writer at a time
   struct Buffer;
   std::unique_ptr<Buffer> buffer_;
 };

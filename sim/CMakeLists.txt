@@ -2,6 +2,7 @@
 add_library(dem_sim STATIC
   core/particles.cpp
   core/simulation.cpp
+  core/simulation_state.cpp
   neighbour/verlet_builder.cpp
   walls/walls.cpp
   bonds/parallel_bonds.cpp

@@ -1,7 +1,9 @@
 // dem-sim: run a scene into an SQLite log, or check a scene and print what it resolves to.
 //   dem-sim run SCENE.toml --out RUN.db [--threads N] [--seed S] [--force]
+//   dem-sim resume RUN.db [--threads N]
 //   dem-sim check SCENE.toml
-// Exit status: 0 completed, 1 the run stopped early (unstable, interrupted), 2 bad input.
+// Exit status: 0 completed, 1 the run stopped early (unstable, interrupted, the log could not
+// be written), 2 bad input (scene, log, or a log that cannot be resumed).
 #include <omp.h>
 #include <unistd.h>
 
@@ -27,6 +29,14 @@ int main(int argc, char** argv) {
   run->add_option("--seed", seed, "overrides the scene's seed")->check(CLI::NonNegativeNumber);
   run->add_flag("--force", force, "overwrite an existing log");
 
+  std::string resume_path;
+  int resume_threads = 0;
+  CLI::App* resume = app.add_subcommand("resume", "continue a run from the last checkpoint in its log");
+  resume->add_option("log", resume_path, "the run log (SQLite) of a run that did not finish")->required();
+  resume->add_option("--threads", resume_threads,
+                     "OpenMP threads (default: the run's own; another count gives other results)")
+      ->check(CLI::PositiveNumber);
+
   CLI::App* check = app.add_subcommand("check", "validate a scene and print the resolved parameters");
   check->add_option("scene", scene_path, "scene file (TOML)")->required();
   check->add_option("--threads", threads, "OpenMP threads")->check(CLI::PositiveNumber);
@@ -34,7 +44,32 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
   omp_set_num_threads(threads);
+  auto report = [](const std::string& log, const dem::RunOutcome& r, std::size_t particles) {
+    std::cout << "log: " << log << "\nstatus: " << r.status << "\nsteps: " << r.steps
+              << "  wall: " << r.wall_seconds << " s  ("
+              << static_cast<double>(r.steps) * static_cast<double>(particles) / r.wall_seconds
+              << " particle-steps/s)\n";
+    if (r.ok()) return 0;
+    std::cerr << "dem-sim: " << r.status << "\n";
+    if (r.log_failed)
+      std::cerr << "dem-sim: " << log << " holds every row up to step " << r.committed_step
+                << " (its last commit); free space or fix the directory, then: dem-sim resume " << log << "\n";
+    return 1;
+  };
   try {
+    if (resume->parsed()) {
+      dem::RunOptions options;
+      options.threads = resume_threads;
+      options.progress = isatty(STDERR_FILENO);
+      dem::ResumeReport rep;
+      const dem::RunOutcome r = dem::resume_run(resume_path, options, &rep);
+      std::cerr << "dem-sim: resumed from the checkpoint at step " << rep.from_step << " on " << rep.threads
+                << " thread(s)";
+      if (rep.threads != rep.recorded_threads)
+        std::cerr << " (the run used " << rep.recorded_threads << ": results differ from an uninterrupted run)";
+      std::cerr << "\n";
+      return report(resume_path, r, rep.particles);
+    }
     dem::Scene scene = dem::load_scene(scene_path);
     if (seed >= 0) scene.seed = static_cast<std::uint64_t>(seed);
     if (run->parsed() && !force && std::filesystem::exists(out))
@@ -50,21 +85,15 @@ int main(int argc, char** argv) {
     options.threads = threads;
     options.progress = isatty(STDERR_FILENO);
     const dem::RunOutcome r = dem::execute_run(prepared, options);
-    std::cout << "log: " << out << "\nstatus: " << r.status << "\nsteps: " << r.steps
-              << "  wall: " << r.wall_seconds << " s  ("
-              << static_cast<double>(r.steps) * static_cast<double>(prepared.sim->world().particles.size()) /
-                     r.wall_seconds
-              << " particle-steps/s)\n";
-    if (!r.ok()) {
-      std::cerr << "dem-sim: " << r.status << "\n";
-      return 1;
-    }
-    return 0;
+    return report(out, r, prepared.sim->world().particles.size());
   } catch (const dem::SceneError& e) {
     std::cerr << "dem-sim: " << e.what() << "\n";
     return 2;
   } catch (const dem::events::LogError& e) {
     std::cerr << "dem-sim: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {  // never a bare abort: say what went wrong
+    std::cerr << "dem-sim: error: " << e.what() << "\n";
     return 2;
   }
 }

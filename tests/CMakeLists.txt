@@ -35,3 +35,8 @@ target_compile_definitions(dem_tests_bad_scenes PRIVATE DEM_SOURCE_DIR="${PROJEC
 add_dependencies(dem_tests_bad_scenes dem-sim)
 dem_add_test(NAME dem_tests_bonds SOURCES test_bonds.cpp LIBS dem_sim)
 dem_add_test(NAME dem_tests_crushing SOURCES test_crushing.cpp LIBS dem_sim)
+dem_add_test(NAME dem_tests_robust SOURCES test_robust.cpp LIBS dem_sim)
+target_compile_definitions(dem_tests_robust PRIVATE DEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           DEM_SIM_EXE="$<TARGET_FILE:dem-sim>" DEM_ANALYZE_EXE="$<TARGET_FILE:dem-analyze>"
+                           DEM_REPLAY_EXE="$<TARGET_FILE:dem-replay>")
+add_dependencies(dem_tests_robust dem-sim dem-analyze dem-replay)

@@ -6,6 +6,7 @@
 #pragma once
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
 #include <numbers>
 
 #include "core/vec.h"
@@ -39,6 +40,13 @@ struct BondState {
   Vec3 ms = Vec3::Zero();     // [N m] bending moment on b, normal to n
   double length = 0;          // [m] centre distance at the last update
 };
+
+// For checkpoints (core/state_io.h).
+template <class V, class S>
+  requires std::is_same_v<std::remove_const_t<S>, BondState>
+void visit_state(V& v, S& s) {
+  v(s.fn), v(s.fs), v(s.mn), v(s.ms), v(s.length);
+}
 
 // Geometry and relative motion of the two grains this step.
 struct BondKinematics {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/state_io.h"
 #include "neighbour/verlet_builder.h"
 
 namespace dem {
@@ -265,6 +266,40 @@ void ParallelBonds::fill_snapshot(const World& w, std::vector<events::SnapshotBo
     const std::int64_t a = p.id[list_.a[k]], b = p.id[list_.b[k]];
     out.push_back({std::min(a, b), std::max(a, b)});
   }
+}
+
+// The whole bond list (history and this step's results); pending_ is empty between steps
+// (after_step hands it on), and is saved anyway so a state is complete whenever it is taken.
+template <class V, class L>
+  requires std::is_same_v<std::remove_const_t<L>, BondList>
+void visit_state(V& v, L& l) {
+  v(l.a), v(l.b), v(l.radius), v(l.state), v(l.f), v(l.ta), v(l.tb), v(l.failure), v(l.failure_stress);
+}
+
+void ParallelBonds::save_state(StateWriter& out) const {
+  visit_state(out, list_);
+  out(static_cast<std::uint64_t>(pending_.size()));
+  if (!pending_.empty()) throw std::logic_error("ParallelBonds::save_state: bond breaks not yet taken");
+}
+
+void ParallelBonds::load_state(StateReader& in, const World& w) {
+  BondList l;
+  visit_state(in, l);
+  const std::size_t n = l.size(), np = w.particles.size();
+  for (std::size_t m : {l.b.size(), l.radius.size(), l.state.size(), l.f.size(), l.ta.size(), l.tb.size(),
+                        l.failure.size(), l.failure_stress.size()})
+    in.require(m == n, "bond arrays of different lengths");
+  for (std::size_t k = 0; k < n; ++k) {
+    in.require(l.a[k] < l.b[k] && l.b[k] < np, "a bond between particles out of range");
+    in.require(k == 0 || l.a[k - 1] < l.a[k] || (l.a[k - 1] == l.a[k] && l.b[k - 1] < l.b[k]),
+               "bonds out of order");
+    in.require(l.radius[k] > 0, "a bond radius that is not positive");
+  }
+  std::uint64_t pending = 0;
+  in(pending);
+  in.require(pending == 0, "bond breaks pending");
+  list_ = std::move(l);
+  pending_.clear();
 }
 
 }  // namespace dem

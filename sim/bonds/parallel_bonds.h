@@ -90,6 +90,8 @@ class ParallelBonds final : public Effect {
   void release_particle(World& w, std::size_t p, std::vector<events::Event>& out) override;
   void fill_macro(const World&, events::MacroRow& m) const override;
   void fill_snapshot(const World& w, std::vector<events::SnapshotBond>& out) const override;
+  void save_state(StateWriter& out) const override;
+  void load_state(StateReader& in, const World& w) override;
 
  private:
   // Keeps the bonds whose keep[k] is true, in order.

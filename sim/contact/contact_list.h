@@ -3,6 +3,7 @@
 // contact's history lives in its entry and dies when the pair separates or leaves the list.
 #pragma once
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 #include "core/vec.h"
@@ -40,6 +41,22 @@ struct WallContactList {
 
   std::size_t size() const { return particle.size(); }
 };
+
+// Every field, for checkpoints (core/state_io.h): the history and this step's results alike,
+// so a restarted run takes the same branches (e.g. "apart and fn != 0") as an uninterrupted one.
+// A field added to the lists above goes here too.
+template <class V, class C>
+  requires std::is_same_v<std::remove_const_t<C>, ContactList>
+void visit_state(V& v, C& c) {
+  v(c.i), v(c.j), v(c.kn), v(c.ks), v(c.mu), v(c.fs), v(c.slip_work), v(c.retired_slip_work);
+  v(c.fn), v(c.f), v(c.ti), v(c.tj), v(c.first), v(c.entry);
+}
+template <class V, class C>
+  requires std::is_same_v<std::remove_const_t<C>, WallContactList>
+void visit_state(V& v, C& c) {
+  v(c.particle), v(c.wall), v(c.kn), v(c.ks), v(c.mu), v(c.fs), v(c.slip_work);
+  v(c.retired_slip_work), v(c.fn), v(c.f), v(c.t);
+}
 
 // Series stiffness of two springs (PFC: a contact's stiffness from its two bodies').
 inline double in_series(double a, double b) { return a * b / (a + b); }

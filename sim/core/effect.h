@@ -11,6 +11,8 @@
 namespace dem {
 
 class Simulation;
+class StateReader;
+class StateWriter;
 
 class Effect {
  public:
@@ -33,6 +35,13 @@ class Effect {
   // Measurements for the log.
   virtual void fill_macro(const World&, events::MacroRow&) const {}
   virtual void fill_snapshot(const World&, std::vector<events::SnapshotBond>&) const {}
+  // Checkpoints (core/state_io.h): everything this effect holds that changes during a run
+  // (histories, per-particle data, random streams), so that a restart continues exactly.
+  // Settings that come from the scene are not saved: the resumed run builds the effect from
+  // the same scene. An effect without such state keeps these empty. load_state() gets the
+  // restored world to check its per-particle data against (StateReader::require).
+  virtual void save_state(StateWriter&) const {}
+  virtual void load_state(StateReader&, const World&) {}
 };
 
 }  // namespace dem

@@ -3,6 +3,7 @@
 // when the set changes; its id is stable for the whole run, never reused, and is what the log uses.
 #pragma once
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 #include "core/vec.h"
@@ -56,5 +57,15 @@ struct Particles {
   std::vector<std::int64_t> compact(const std::vector<bool>& keep);
   double volume() const;  // [m^3] sum of sphere volumes
 };
+
+// Every array and counter, for checkpoints (core/state_io.h): a field added above goes here too.
+// P is Particles or const Particles (the same list writes and reads).
+template <class V, class P>
+  requires std::is_same_v<std::remove_const_t<P>, Particles>
+void visit_state(V& v, P& p) {
+  v(p.x), v(p.v), v(p.w), v(p.f), v(p.torque);
+  v(p.radius), v(p.mass), v(p.inv_mass), v(p.inv_inertia), v(p.kn), v(p.ks), v(p.friction);
+  v(p.id), v(p.material), v(p.status), v(p.next_id);
+}
 
 }  // namespace dem

@@ -11,6 +11,8 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "core/effect.h"
@@ -59,6 +61,20 @@ class Simulation {
   // Events the checks produced since the last take_events().
   std::vector<events::Event> take_events();
   int neighbour_builds() const { return builder_.builds(); }
+
+  // Checkpoints (core/simulation_state.cpp): the complete dynamic state as bytes - world,
+  // Verlet list with its reference positions, time-step estimate and every effect's state -
+  // so that a simulation restored from it takes exactly the steps the saved one would have.
+  // Call between steps (after take_events()).
+  std::string save_state() const;
+  // Restores a state from save_state() into a simulation with the same settings and the same
+  // effects in the same order (built from the same scene). Throws CheckpointError for a blob
+  // that does not fit: corrupt, from another build, or from a scene with other effects (if an
+  // effect's own block is refused, the simulation is left half-restored: discard it).
+  void load_state(std::string_view state);
+  // The solver settings and world saved in a state, to build the simulation it came from
+  // (then add the scene's effects and call load_state()).
+  static std::pair<SolverSettings, World> read_state_world(std::string_view state);
 
  private:
   void rebuild(const std::vector<std::int64_t>& remap);

@@ -2,6 +2,7 @@
 // clock. Effects receive it at the stages they subscribe to.
 #pragma once
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 #include "contact/contact_list.h"
@@ -23,5 +24,16 @@ struct World {
   double damping_work = 0;       // removed by local damping
   double boundary_work = 0;      // done on the particles by moving walls
 };
+
+// All of it, for checkpoints (core/state_io.h): a field added above goes here too.
+template <class V, class W>
+  requires std::is_same_v<std::remove_const_t<W>, World>
+void visit_state(V& v, W& w) {
+  visit_state(v, w.particles);
+  v(w.walls);
+  visit_state(v, w.contacts);
+  visit_state(v, w.wall_contacts);
+  v(w.wall_force), v(w.step), v(w.time), v(w.dt), v(w.damping_work), v(w.boundary_work);
+}
 
 }  // namespace dem

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "core/simulation.h"
+#include "core/state_io.h"
 #include "crushing/fragments.h"
 #include "measure/measurements.h"
 
@@ -195,4 +196,34 @@ void Crushing::break_grains(Simulation& sim, const std::vector<Candidate>& grain
   sim.particles_changed(remap);
 }
 
+template <class V, class T>
+  requires std::is_same_v<std::remove_const_t<T>, Crushing::Totals>
+void visit_state(V& v, T& t) {
+  v(t.crushes), v(t.fragments_inserted), v(t.end_zone_grains), v(t.dust_mass), v(t.dust_volume);
+}
+
+void Crushing::save_state(StateWriter& out) const {
+  out(strength_rng_.state());
+  out(rotation_rng_.state());
+  out(strength_);
+  visit_state(out, totals_);
+}
+
+void Crushing::load_state(StateReader& in, const World& w) {
+  std::uint64_t s_rng = 0, r_rng = 0;
+  in(s_rng);
+  in(r_rng);
+  std::vector<double> strength;
+  in(strength);
+  in.require(strength.size() == w.particles.size(), "grain strengths for another particle count");
+  for (double s : strength) in.require(s > 0, "a grain strength that is not positive");
+  Totals t;
+  visit_state(in, t);
+  strength_rng_.set_state(s_rng);
+  rotation_rng_.set_state(r_rng);
+  strength_ = std::move(strength);
+  totals_ = t;
+}
+
 }  // namespace dem
+

@@ -53,6 +53,9 @@ class Crushing final : public Effect {
   std::string name() const override;
   void after_step(Simulation& sim, std::vector<events::Event>& out) override;
   void on_particles_changed(World& world, const std::vector<std::int64_t>& remap) override;
+  // The per-particle strengths, both random streams and the totals.
+  void save_state(StateWriter& out) const override;
+  void load_state(StateReader& in, const World& w) override;
 
   // Breaks these grains now, in this order, as after_step does for the grains that met the
   // criterion. Public so that tests can break a chosen grain.

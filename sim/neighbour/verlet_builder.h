@@ -4,6 +4,7 @@
 // Cells are sized for the large grains; each particle scans the cells its own reach covers, so
 // a 0.08 mm fragment beside 2 mm grains costs no more than a grain does (radius ratios to 25+).
 #pragma once
+#include <type_traits>
 #include <vector>
 
 #include "contact/contact_list.h"
@@ -32,6 +33,13 @@ class VerletBuilder {
   bool rebuild_due(double max_disp2, const std::vector<Wall>& walls) const;
 
   const std::vector<Vec3>& reference_positions() const { return x_ref_; }
+  // For checkpoints (core/state_io.h): the reference positions decide when the next rebuild
+  // (and so the next time-step change) happens. The skin comes from the settings.
+  template <class V, class B>
+    requires std::is_same_v<std::remove_const_t<B>, VerletBuilder>
+  friend void visit_state(V& v, B& b) {
+    v(b.x_ref_), v(b.wall_ref_), v(b.builds_);
+  }
   int builds() const { return builds_; }
 
  private:

@@ -1,5 +1,6 @@
 #include "run/runner.h"
 
+#include <omp.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -15,6 +16,8 @@
 #include "bonds/parallel_bonds.h"
 #include "crushing/crushing.h"
 #include "effects/gravity.h"
+#include "core/state_io.h"
+#include "log_reader.h"
 #include "log_writer.h"
 #include "sample/packing.h"
 #include "walls/walls.h"
@@ -45,7 +48,60 @@ double mean_diameter(const Particles& p) {
   return p.size() ? sum / static_cast<double>(p.size()) : 0;
 }
 
+// Settings that only conflict once the sample is known: refused with the key and the numbers.
+void check_against_sample(const Scene& scene, const Packing& pk) {
+  const double h = pk.height;
+  double r_max = 0;
+  for (double r : pk.radius) r_max = std::max(r_max, r);
+  auto fail = [&](const std::string& key, const std::string& what) {
+    throw SceneError(scene.path + ": " + key + ": " + what);
+  };
+  auto num = [](double v) {  // as a user writes it, not to the last bit
+    std::ostringstream o;
+    o << v;
+    return o.str();
+  };
+  if (scene.bonds && 2 * scene.bonds->unbonded_end_zone >= h)
+    fail("bonds.unbonded_end_zone_m", num(scene.bonds->unbonded_end_zone) + " m at both platens covers the whole sample (height " +
+         num(h) + " m), so no grain could be bonded; it must be below half the height");
+  if (scene.crushing) {
+    const CrushingSettings& c = *scene.crushing;
+    if (2 * c.no_crush_end_zone >= h)
+      fail("crushing.no_crush_end_zone_m", num(c.no_crush_end_zone) + " m at both platens covers the whole sample (height " +
+           num(h) + " m), so no grain could break; it must be below half the height");
+    if (c.comminution_radius > r_max)
+      fail("crushing.comminution_radius_m", num(c.comminution_radius) + " m exceeds every grain's radius (largest " +
+           num(r_max) + " m), so no grain could break");
+  }
+}
+
 }  // namespace
+
+// The scene's effects, in a fixed order (gravity, bonds, crushing): a checkpoint stores their
+// states in this order. `fresh`: a new run (bonds are installed now); otherwise a resume, whose
+// effects get their state from the checkpoint.
+static void add_scene_effects(PreparedRun& run, const Scene& scene, bool fresh) {
+  if (scene.gravity) run.sim->add_effect(std::make_unique<Gravity>(*scene.gravity));
+  if (scene.bonds) {
+    // Installed before initialise(), so that the first time step counts the bonds' stiffness.
+    auto bonds = std::make_unique<ParallelBonds>(*scene.bonds);
+    if (fresh) {
+      const World& w0 = run.sim->world();
+      const BondInstallReport rep = bonds->install(w0.particles, w0.walls[BoxWalls::bottom].position,
+                                                   w0.walls[BoxWalls::top].position);
+      run.facts.emplace_back("bonds_installed", std::to_string(rep.bonds));
+      run.facts.emplace_back("bonds_per_grain", num(rep.per_grain()));
+      run.facts.emplace_back("bonded_zone_grains", std::to_string(rep.bonded_zone_grains));
+      run.facts.emplace_back("bonds_per_bonded_zone_grain", num(rep.per_bonded_zone_grain()));
+    }
+    run.sim->add_effect(std::move(bonds));
+  }
+  if (scene.crushing) {
+    auto crushing = std::make_unique<Crushing>(*scene.crushing, scene.seed, run.sim->world());
+    run.crushing = crushing.get();
+    run.sim->add_effect(std::move(crushing));
+  }
+}
 
 PreparedRun prepare_run(const Scene& scene) {
   PreparedRun run;
@@ -86,25 +142,9 @@ PreparedRun prepare_run(const Scene& scene) {
   solver.local_damping = scene.local_damping.value_or(0.0);
   solver.dt_safety = scene.timestep.safety_factor;
   solver.dt_fixed = scene.timestep.fixed;
+  check_against_sample(scene, pk);
   run.sim = std::make_unique<Simulation>(std::move(w), solver);
-  if (scene.gravity) run.sim->add_effect(std::make_unique<Gravity>(*scene.gravity));
-  if (scene.bonds) {
-    // Installed before initialise(), so that the first time step counts the bonds' stiffness.
-    auto bonds = std::make_unique<ParallelBonds>(*scene.bonds);
-    const World& w0 = run.sim->world();
-    const BondInstallReport rep = bonds->install(w0.particles, w0.walls[BoxWalls::bottom].position,
-                                                 w0.walls[BoxWalls::top].position);
-    run.facts.emplace_back("bonds_installed", std::to_string(rep.bonds));
-    run.facts.emplace_back("bonds_per_grain", num(rep.per_grain()));
-    run.facts.emplace_back("bonded_zone_grains", std::to_string(rep.bonded_zone_grains));
-    run.facts.emplace_back("bonds_per_bonded_zone_grain", num(rep.per_bonded_zone_grain()));
-    run.sim->add_effect(std::move(bonds));
-  }
-  if (scene.crushing) {
-    auto crushing = std::make_unique<Crushing>(*scene.crushing, scene.seed, run.sim->world());
-    run.crushing = crushing.get();
-    run.sim->add_effect(std::move(crushing));
-  }
+  add_scene_effects(run, scene, true);
   run.sim->initialise();
 
   const TimeStepEstimate& est = run.sim->time_step_estimate();
@@ -180,43 +220,59 @@ void describe_run(const PreparedRun& run, std::ostream& out) {
   out << ", snapshot every " << sc.output.snapshot_every_steps << " steps (0: first and last only)\n";
 }
 
-RunOutcome execute_run(PreparedRun& run, const RunOptions& opt) {
+
+namespace {
+
+// The run-table keys written when a run starts.
+void write_start_keys(events::LogWriter& writer, const PreparedRun& run) {
+  const Scene& sc = run.scene;
+  const Simulation& sim = *run.sim;
+  const World& w = sim.world();
+  writer.set_run("program_version", DEM_VERSION);
+  writer.set_run("scene", sc.text);
+  writer.set_run("scene_path", sc.path);
+  writer.set_run("seed", std::to_string(sc.seed));
+  // What OpenMP will really use (dem-sim sets it from --threads), not what was asked for.
+  writer.set_run("threads", std::to_string(omp_get_max_threads()));
+  writer.set_run("effects", sc.effects());
+  writer.set_run("dt", num(w.dt));
+  writer.set_run("dt_reason", sim.time_step_estimate().explain());
+  writer.set_run("started_at", now_utc());
+  writer.set_run("box_x", num(run.box.lx));
+  writer.set_run("box_y", num(run.box.ly));
+  writer.set_run("H0", num(run.box.h0));
+  writer.set_run("platen_velocity", num(sc.loading ? sc.loading->platen_velocity : 0.0));
+  writer.set_run("mean_diameter", num(mean_diameter(w.particles)));
+  writer.set_run("particles_initial", std::to_string(w.particles.size()));
+  writer.set_run("sample", run.sample_origin);
+  writer.set_run("checkpoint_every_steps", std::to_string(sc.output.checkpoint_every_steps));
+  for (const auto& [key, value] : run.facts) writer.set_run(key, value);
+  if (sc.crushing) {
+    const CrushingSettings& c = *sc.crushing;
+    writer.set_run("crushing_mode", crush_mode_name(c.mode));
+    writer.set_run("crushing_strength_Pa", num(c.strength));
+    writer.set_run("crushing_strength_law", c.weibull_modulus ? "weibull" : "uniform");
+    if (c.weibull_modulus) {
+      writer.set_run("crushing_weibull_modulus", num(*c.weibull_modulus));
+      writer.set_run("crushing_weibull_reference_diameter_m", num(c.weibull_reference_diameter));
+    }
+    if (c.mode == CrushMode::soften) writer.set_run("crushing_soften_factor", num(c.soften_factor));
+    writer.set_run("crushing_comminution_radius_m", num(c.comminution_radius));
+    writer.set_run("crushing_no_crush_end_zone_m", num(c.no_crush_end_zone));
+    writer.set_run("crushing_end_zone_grains", std::to_string(run.crushing->totals().end_zone_grains));
+  }
+}
+
+// Steps the run from where it stands to its end, writing the log. The log is committed at
+// every macro row and every checkpoint; a checkpoint is committed together with every row up
+// to its step, so a log cut off anywhere (kill -9) holds a checkpoint and all rows up to it.
+// A failed write (disk full, I/O error) stops the run: the log keeps everything up to its
+// last commit, and says so in run.status if that much can still be written.
+RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptions& opt) {
   const Scene& sc = run.scene;
   Simulation& sim = *run.sim;
   World& w = sim.world();
-  auto writer = events::LogWriter::create(opt.out, opt.overwrite);
-
-  writer->set_run("program_version", DEM_VERSION);
-  writer->set_run("scene", sc.text);
-  writer->set_run("scene_path", sc.path);
-  writer->set_run("seed", std::to_string(sc.seed));
-  writer->set_run("threads", std::to_string(opt.threads));
-  writer->set_run("effects", sc.effects());
-  writer->set_run("dt", num(w.dt));
-  writer->set_run("dt_reason", sim.time_step_estimate().explain());
-  writer->set_run("started_at", now_utc());
-  writer->set_run("box_x", num(run.box.lx));
-  writer->set_run("box_y", num(run.box.ly));
-  writer->set_run("H0", num(run.box.h0));
-  writer->set_run("platen_velocity", num(sc.loading ? sc.loading->platen_velocity : 0.0));
-  writer->set_run("mean_diameter", num(mean_diameter(w.particles)));
-  writer->set_run("particles_initial", std::to_string(w.particles.size()));
-  writer->set_run("sample", run.sample_origin);
-  for (const auto& [key, value] : run.facts) writer->set_run(key, value);
-  if (sc.crushing) {
-    const CrushingSettings& c = *sc.crushing;
-    writer->set_run("crushing_mode", crush_mode_name(c.mode));
-    writer->set_run("crushing_strength_Pa", num(c.strength));
-    writer->set_run("crushing_strength_law", c.weibull_modulus ? "weibull" : "uniform");
-    if (c.weibull_modulus) {
-      writer->set_run("crushing_weibull_modulus", num(*c.weibull_modulus));
-      writer->set_run("crushing_weibull_reference_diameter_m", num(c.weibull_reference_diameter));
-    }
-    if (c.mode == CrushMode::soften) writer->set_run("crushing_soften_factor", num(c.soften_factor));
-    writer->set_run("crushing_comminution_radius_m", num(c.comminution_radius));
-    writer->set_run("crushing_no_crush_end_zone_m", num(c.no_crush_end_zone));
-    writer->set_run("crushing_end_zone_grains", std::to_string(run.crushing->totals().end_zone_grains));
-  }
+  const int every_checkpoint = sc.output.checkpoint_every_steps;
 
   events::SnapshotInfo info;
   std::vector<events::SnapshotParticle> sp;
@@ -224,12 +280,17 @@ RunOutcome execute_run(PreparedRun& run, const RunOptions& opt) {
   std::vector<events::SnapshotBond> sb;
   auto snapshot = [&] {
     measure_snapshot(w, run.box, sim.effects(), sc.output.snapshot_contacts, info, sp, scon, sb);
-    writer->add_snapshot(info, sp, scon, sb);
+    writer.add_snapshot(info, sp, scon, sb);
   };
-  auto macro = [&] { writer->add_macro(measure_macro(w, run.box, sim.effects())); };
-  snapshot();
-  macro();
-  writer->commit();
+  auto macro = [&] { writer.add_macro(measure_macro(w, run.box, sim.effects())); };
+  auto checkpoint = [&] { writer.add_checkpoint(w.step, w.time, sim.save_state()); };
+  RunOutcome outcome;
+  outcome.status = "completed";
+  outcome.committed_step = w.step;
+  auto commit = [&] {
+    writer.commit();
+    outcome.committed_step = w.step;
+  };
 
   const double end_time = sc.loading ? sc.loading->end_strain * run.box.h0 / sc.loading->platen_velocity
                                      : *sc.duration;
@@ -238,10 +299,9 @@ RunOutcome execute_run(PreparedRun& run, const RunOptions& opt) {
   std::signal(SIGTERM, on_interrupt);
   const auto t0 = std::chrono::steady_clock::now();
   auto last_progress = t0;
-  RunOutcome outcome;
-  outcome.status = "completed";
   std::int64_t crushes = 0;
   const std::int64_t first_step = w.step;
+  std::string log_failure;
   try {
     while (w.time < end_time) {
       if (g_interrupted) {
@@ -255,13 +315,14 @@ RunOutcome execute_run(PreparedRun& run, const RunOptions& opt) {
         e.time = w.time;
         e.strain = strain;
         crushes += e.kind == events::EventKind::crush;
-        writer->add_event(e);
+        writer.add_event(e);
       }
-      if (w.step % sc.output.macro_every_steps == 0) {
-        macro();
-        writer->commit();
-      }
+      const bool macro_due = w.step % sc.output.macro_every_steps == 0;
+      const bool checkpoint_due = every_checkpoint > 0 && w.step % every_checkpoint == 0;
+      if (macro_due) macro();
       if (sc.output.snapshot_every_steps > 0 && w.step % sc.output.snapshot_every_steps == 0) snapshot();
+      if (checkpoint_due) checkpoint();
+      if (macro_due || checkpoint_due) commit();
       if (opt.progress && (w.step & 255) == 0) {
         const auto now = std::chrono::steady_clock::now();
         if (now - last_progress > std::chrono::milliseconds(500)) {
@@ -277,30 +338,162 @@ RunOutcome execute_run(PreparedRun& run, const RunOptions& opt) {
     }
   } catch (const InstabilityError& e) {
     outcome.status = std::string("stopped: ") + e.what();
+  } catch (const events::LogError& e) {
+    log_failure = e.what();
   }
   std::signal(SIGINT, old_handler);
   std::signal(SIGTERM, SIG_DFL);
   if (opt.progress) std::fprintf(stderr, "\n");
-  // A run that blew up has no finite state worth a snapshot: keep the log as of the last commit.
-  if (outcome.status.rfind("stopped: unstable", 0) != 0) {
-    macro();
-    snapshot();
-  }
   outcome.steps = w.step - first_step;
   outcome.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  writer->set_run("steps", std::to_string(w.step));
-  if (run.crushing) {
-    const Crushing::Totals& t = run.crushing->totals();
-    writer->set_run("crushing_crushes", std::to_string(t.crushes));
-    writer->set_run("crushing_fragments_inserted", std::to_string(t.fragments_inserted));
-    writer->set_run("crushing_dust_mass_kg", num(t.dust_mass));
-    writer->set_run("crushing_dust_volume_m3", num(t.dust_volume));
+
+  if (log_failure.empty()) {
+    try {
+      // A run that blew up has no finite state worth a snapshot or a checkpoint: keep the log
+      // as of the last commit (resume would only blow up again).
+      if (outcome.status.rfind("stopped: unstable", 0) != 0) {
+        macro();
+        snapshot();
+        if (every_checkpoint > 0) checkpoint();
+      }
+      writer.set_run("steps", std::to_string(w.step));
+      if (run.crushing) {
+        const Crushing::Totals& t = run.crushing->totals();
+        writer.set_run("crushing_crushes", std::to_string(t.crushes));
+        writer.set_run("crushing_fragments_inserted", std::to_string(t.fragments_inserted));
+        writer.set_run("crushing_dust_mass_kg", num(t.dust_mass));
+        writer.set_run("crushing_dust_volume_m3", num(t.dust_volume));
+      }
+      writer.set_run("wall_seconds", num(outcome.wall_seconds));
+      writer.set_run("ended_at", now_utc());
+      writer.set_run("status", outcome.status);  // last: the log is marked complete only now
+      commit();
+      return outcome;
+    } catch (const events::LogError& e) {
+      log_failure = e.what();
+    }
   }
-  writer->set_run("wall_seconds", num(outcome.wall_seconds));
-  writer->set_run("ended_at", now_utc());
-  writer->set_run("status", outcome.status);
-  writer->commit();
+  // The log could not be written. Record at least why, if a small write still goes through;
+  // if not, run.status stays 'running', which readers also report as incomplete.
+  outcome.log_failed = true;
+  outcome.status = "stopped: the log could not be written: " + log_failure;
+  writer.discard_pending();
+  try {
+    writer.set_run("status", outcome.status);
+    writer.commit();
+  } catch (const events::LogError&) {
+  }
   return outcome;
+}
+
+bool resumable(const std::string& status, std::string& why) {
+  if (status == "completed") why = "the run completed; there is nothing to resume";
+  else if (status.rfind("stopped: unstable", 0) == 0)
+    why = "the run stopped as numerically unstable (" + status +
+          "); resuming would fail the same way: fix the scene and run it again";
+  else return true;
+  return false;
+}
+
+}  // namespace
+
+RunOutcome execute_run(PreparedRun& run, const RunOptions& opt) {
+  auto writer = events::LogWriter::create(opt.out, opt.overwrite);
+  // Until the first commit is in, a failure leaves no half-made log behind.
+  try {
+    if (opt.log_max_pages > 0) writer->limit_pages(opt.log_max_pages);
+    write_start_keys(*writer, run);
+    Simulation& sim = *run.sim;
+    World& w = sim.world();
+    events::SnapshotInfo info;
+    std::vector<events::SnapshotParticle> sp;
+    std::vector<events::SnapshotContact> scon;
+    std::vector<events::SnapshotBond> sb;
+    measure_snapshot(w, run.box, sim.effects(), run.scene.output.snapshot_contacts, info, sp, scon, sb);
+    writer->add_snapshot(info, sp, scon, sb);
+    writer->add_macro(measure_macro(w, run.box, sim.effects()));
+    if (run.scene.output.checkpoint_every_steps > 0) writer->add_checkpoint(w.step, w.time, sim.save_state());
+    writer->commit();
+  } catch (...) {
+    writer.reset();
+    events::LogWriter::remove(opt.out);
+    throw;
+  }
+  return run_steps(run, *writer, opt);
+}
+
+RunOutcome resume_run(const std::string& path, const RunOptions& opt_in, ResumeReport* report) {
+  // The writer first: it takes the log's lock, so no other dem-sim writes it meanwhile.
+  auto writer = events::LogWriter::open_existing(path);
+  const events::LogReader log(path);
+  const auto keys = log.run();
+  auto key = [&](const std::string& k) -> std::string {
+    auto it = keys.find(k);
+    if (it == keys.end()) throw events::LogError(path + ": run." + k + " missing; cannot resume");
+    return it->second;
+  };
+  std::string why;
+  if (!resumable(key("status"), why)) throw events::LogError(path + ": " + why);
+  const auto checkpoints = log.checkpoints();
+  if (checkpoints.empty())
+    throw events::LogError(path + ": no checkpoint to resume from (the run stopped before its first one, or ran "
+                           "with output.checkpoint_every_steps = 0); run the scene again with --force");
+  const std::int64_t from = checkpoints.back().first;
+  const std::optional<std::string> state = log.checkpoint_state(from);
+  if (!state) throw events::LogError(path + ": checkpoint at step " + std::to_string(from) + " has vanished");
+
+  Scene scene = parse_scene(key("scene"), key("scene_path"));
+  try {
+    scene.seed = std::stoull(key("seed"));
+  } catch (const std::logic_error&) {
+    throw events::LogError(path + ": run.seed is not an integer: " + key("seed"));
+  }
+  const int recorded_threads = std::atoi(key("threads").c_str());
+  RunOptions opt = opt_in;
+  opt.out = path;
+  if (opt.threads <= 0) opt.threads = recorded_threads > 0 ? recorded_threads : 1;
+  omp_set_num_threads(opt.threads);
+
+  PreparedRun run;
+  run.scene = scene;
+  try {
+    run.box = {std::stod(key("box_x")), std::stod(key("box_y")), std::stod(key("H0"))};
+  } catch (const std::logic_error&) {
+    throw events::LogError(path + ": run.box_x, box_y or H0 is not a number");
+  }
+  run.sample_origin = keys.count("sample") ? keys.at("sample") : "";
+  try {
+    auto [settings, world] = Simulation::read_state_world(*state);
+    // The checkpoint must be of this scene's solver settings.
+    if (settings.local_damping != scene.local_damping.value_or(0.0) ||
+        settings.dt_safety != scene.timestep.safety_factor || settings.dt_fixed != scene.timestep.fixed ||
+        (scene.skin && settings.skin != *scene.skin))
+      throw CheckpointError("checkpoint at step " + std::to_string(from) +
+                            " was saved with other solver settings than run.scene gives");
+    run.sim = std::make_unique<Simulation>(std::move(world), settings);
+    add_scene_effects(run, scene, false);
+    run.sim->load_state(*state);
+  } catch (const CheckpointError& e) {
+    throw events::LogError(path + ": " + e.what());
+  }
+
+  const int resumes = keys.count("resumes") ? std::atoi(keys.at("resumes").c_str()) + 1 : 1;
+  writer->set_run("status", "running");
+  writer->set_run("resumes", std::to_string(resumes));
+  writer->set_run("resumed_from_step", std::to_string(from));
+  writer->set_run("resumed_at", now_utc());
+  if (opt.threads != recorded_threads) writer->set_run("resumed_threads", std::to_string(opt.threads));
+  for (const char* k : {"steps", "ended_at", "wall_seconds"}) writer->set_run(k, "");
+  // Rows after the checkpoint go, in the same transaction that marks the log running again.
+  writer->commit_truncating_after(from);
+  if (opt.log_max_pages > 0) writer->limit_pages(opt.log_max_pages);
+  if (report) {
+    report->from_step = from;
+    report->threads = opt.threads;
+    report->recorded_threads = recorded_threads;
+    report->particles = run.sim->world().particles.size();
+  }
+  return run_steps(run, *writer, opt);
 }
 
 }  // namespace dem

@@ -1,6 +1,7 @@
 // Turns a scene into a run: builds the sample and the simulation with the scene's effects
-// (prepare_run), steps it to the end while writing the log (execute_run), or describes what
-// it would do (describe_run, for `dem-sim check`).
+// (prepare_run), steps it to the end while writing the log (execute_run), continues a log
+// from its last checkpoint (resume_run), or describes what it would do (describe_run, for
+// `dem-sim check`).
 #pragma once
 #include <iosfwd>
 #include <memory>
@@ -33,18 +34,35 @@ PreparedRun prepare_run(const Scene& scene);
 struct RunOptions {
   std::string out;         // the log to write
   bool overwrite = false;  // --force
-  int threads = 1;
+  int threads = 0;         // resume: 0 = the run's own count (a run records what OpenMP uses)
   bool progress = false;   // a progress line on stderr
+  std::int64_t log_max_pages = 0;  // > 0: cap the log at this many pages, a full disk (tests)
 };
 
 struct RunOutcome {
   std::string status;      // "completed" or "stopped: <reason>"
   std::int64_t steps = 0;
   double wall_seconds = 0;
+  std::int64_t committed_step = 0;  // the log holds every row up to this step
+  bool log_failed = false;          // stopped because the log could not be written
   bool ok() const { return status == "completed"; }
 };
 
+// Creates the log (refusing an existing one unless options.overwrite) and runs. Throws LogError
+// if the log cannot be created or its first commit fails; then no file is left behind.
 RunOutcome execute_run(PreparedRun& run, const RunOptions& options);
+
+struct ResumeReport {
+  std::int64_t from_step = 0;   // the checkpoint it continued from
+  int threads = 0, recorded_threads = 0;
+  std::size_t particles = 0;
+};
+// Continues the run logged at `path` from its last checkpoint: the scene and seed come from
+// the run table, the threads too unless options.threads > 0 (the same count gives the same
+// results as a run never interrupted). Rows after the checkpoint are deleted first, in one
+// transaction. Throws LogError (not resumable: completed, unstable, no checkpoint, a corrupt
+// checkpoint, another dem-sim writing it) or SceneError (run.scene no longer valid).
+RunOutcome resume_run(const std::string& path, const RunOptions& options, ResumeReport* report = nullptr);
 void describe_run(const PreparedRun& run, std::ostream& out);
 
 }  // namespace dem

@@ -80,6 +80,9 @@ struct OutputSettings {
   int macro_every_steps = 200;
   int snapshot_every_steps = 0;    // 0: only the first and the last state
   bool snapshot_contacts = true;
+  // A checkpoint (the complete solver state, for `dem-sim resume`) every this many steps, one
+  // at step 0 and one at the end; 0: none at all (the run cannot be resumed).
+  int checkpoint_every_steps = 20000;
 };
 
 struct Scene {

@@ -174,6 +174,8 @@ Scene parse_scene(const std::string& text, const std::string& path) {
   if (auto crush = top.section("crushing")) sc.crushing = parse_crushing(*crush);
   if (auto run = top.section("run")) {
     if (auto d = run->number("duration_s")) sc.duration = run->positive("duration_s", *d);
+    if (sc.duration && sc.loading)
+      run->fail("duration_s", "conflicts with [loading], which ends the run at loading.end_strain; give one of them");
     run->reject_unknown();
   }
   if (!sc.loading && !sc.duration)
@@ -184,7 +186,11 @@ Scene parse_scene(const std::string& text, const std::string& path) {
   }
   if (auto ts = top.section("timestep")) {
     sc.timestep.safety_factor = ts->positive("safety_factor", ts->number("safety_factor", 0.8));
-    if (auto f = ts->number("fixed_s")) sc.timestep.fixed = ts->positive("fixed_s", *f);
+    if (auto f = ts->number("fixed_s")) {
+      if (ts->has("safety_factor"))
+        ts->fail("fixed_s", "conflicts with safety_factor (a fixed step ignores the estimate); give one of them");
+      sc.timestep.fixed = ts->positive("fixed_s", *f);
+    }
     ts->reject_unknown();
   }
   if (auto out = top.section("output")) {
@@ -197,6 +203,10 @@ Scene parse_scene(const std::string& text, const std::string& path) {
       sc.output.snapshot_every_steps = static_cast<int>(*m);
     }
     if (auto c = out->boolean("snapshot_contacts")) sc.output.snapshot_contacts = *c;
+    if (auto m = out->integer("checkpoint_every_steps")) {
+      if (*m < 0 || *m > 2'000'000'000) out->fail("checkpoint_every_steps", "must be between 0 (no checkpoints) and 2e9");
+      sc.output.checkpoint_every_steps = static_cast<int>(*m);
+    }
     out->reject_unknown();
   }
   top.reject_unknown();

@@ -70,6 +70,7 @@ std::optional<Vec3> TomlReader::vector3(const std::string& key) {
     if (e.is_floating_point()) v[k] = e.as_floating_point()->get();
     else if (e.is_integer()) v[k] = static_cast<double>(e.as_integer()->get());
     else fail(key, "expected an array of 3 numbers");
+    if (!std::isfinite(v[k])) fail(key, "expected 3 finite numbers");
   }
   return v;
 }

@@ -2,6 +2,7 @@
 // fixed or moving at a set velocity along its normal (the strain-controlled platen).
 #pragma once
 #include <cstdint>
+#include <type_traits>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,13 @@ struct Wall {
   // Signed distance of point x from the plane, positive inside the domain [m].
   double distance(const Vec3& x) const { return side * (x[axis] - position); }
 };
+
+// For checkpoints (core/state_io.h).
+template <class V, class W>
+  requires std::is_same_v<std::remove_const_t<W>, Wall>
+void visit_state(V& v, W& w) {
+  v(w.name), v(w.axis), v(w.side), v(w.position), v(w.velocity), v(w.kn), v(w.ks), v(w.friction);
+}
 
 // The box of a uniaxial test: x and y walls fixed, bottom fixed, top moving at -v_platen.
 struct BoxWalls {

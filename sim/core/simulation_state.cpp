@@ -1,0 +1,167 @@
+// Checkpoints of a Simulation: the complete dynamic state as one byte string (stored by the
+// runner in the log's checkpoints table). Layout, in order:
+//   "DEMCKPT" magic, format version (kStateFormat), the program version that wrote it,
+//   solver settings, the world (particles, walls, both contact lists with their histories and
+//   this step's results, clock, energy sums), the Verlet builder's reference positions,
+//   the time-step estimate, the displacement since the last rebuild, then each effect as
+//   (name, length-prefixed block of its own save_state()).
+// Restoring checks every size and index, so a corrupt blob is refused, never trusted.
+// Bump kStateFormat whenever the layout changes (a field added to a visit_state() list).
+#include <array>
+#include <cmath>
+
+#include "core/simulation.h"
+#include "core/state_io.h"
+
+namespace dem {
+
+namespace {
+
+constexpr std::array<char, 8> kMagic = {'D', 'E', 'M', 'C', 'K', 'P', 'T', '\0'};
+constexpr std::uint32_t kStateFormat = 1;
+
+template <class V, class S>
+  requires std::is_same_v<std::remove_const_t<S>, SolverSettings>
+void visit_state(V& v, S& s) {
+  v(s.skin), v(s.local_damping), v(s.dt_safety), v(s.dt_fixed);
+}
+
+template <class V, class E>
+  requires std::is_same_v<std::remove_const_t<E>, TimeStepEstimate>
+void visit_state(V& v, E& e) {
+  v(e.critical), v(e.limiting_id), v(e.limiting_mass), v(e.limiting_k_trans), v(e.limiting_k_rot);
+}
+
+void read_header(StateReader& r) {
+  std::array<char, 8> magic{};
+  r(magic);
+  if (magic != kMagic) r.fail("not a dem-sim checkpoint");
+  std::uint32_t format = 0;
+  r(format);
+  if (format != kStateFormat)
+    r.fail("checkpoint format " + std::to_string(format) + ", this build reads format " +
+           std::to_string(kStateFormat));
+  std::string version;
+  r(version);
+}
+
+// Everything the step indexes with must be in range: a blob that passes this cannot make the
+// solver read out of bounds.
+void check_world(const StateReader& r, const World& w) {
+  const Particles& p = w.particles;
+  const std::size_t np = p.size();
+  for (std::size_t n : {p.v.size(), p.w.size(), p.f.size(), p.torque.size(), p.radius.size(), p.mass.size(),
+                        p.inv_mass.size(), p.inv_inertia.size(), p.kn.size(), p.ks.size(),
+                        p.friction.size(), p.id.size(), p.material.size(), p.status.size()})
+    r.require(n == np, "particle arrays of different lengths");
+  for (std::size_t q = 0; q < np; ++q) {
+    r.require(static_cast<int>(p.status[q]) <= 2, "an unknown particle status");
+    r.require(p.id[q] >= 0 && p.id[q] < p.next_id, "a particle id not below next_id");
+    r.require(q == 0 || p.id[q] > p.id[q - 1], "particle ids out of order");
+  }
+  r.require(w.walls.size() < 256, "too many walls");
+  for (const Wall& wall : w.walls) r.require(wall.axis >= 0 && wall.axis < 3, "a wall axis out of range");
+  r.require(w.wall_force.size() == w.walls.size(), "wall forces for another number of walls");
+
+  const ContactList& c = w.contacts;
+  const std::size_t n = c.size();
+  for (std::size_t m : {c.j.size(), c.kn.size(), c.ks.size(), c.mu.size(), c.fs.size(), c.slip_work.size(),
+                        c.fn.size(), c.f.size(), c.ti.size(), c.tj.size()})
+    r.require(m == n, "contact arrays of different lengths");
+  for (std::size_t k = 0; k < n; ++k) r.require(c.i[k] < c.j[k] && c.j[k] < np, "a contact pair out of range");
+  r.require(c.first.size() == np + 1 && c.entry.size() == 2 * n, "a contact index of the wrong size");
+  r.require(c.first[0] == 0 && c.first[np] == c.entry.size(), "a contact index with bad bounds");
+  for (std::size_t q = 0; q < np; ++q) r.require(c.first[q] <= c.first[q + 1], "a contact index out of order");
+  for (std::uint32_t e : c.entry) r.require((e >> 1) < n, "a contact index entry out of range");
+
+  const WallContactList& wc = w.wall_contacts;
+  const std::size_t nw = wc.size();
+  for (std::size_t m : {wc.wall.size(), wc.kn.size(), wc.ks.size(), wc.mu.size(), wc.fs.size(),
+                        wc.slip_work.size(), wc.fn.size(), wc.f.size(), wc.t.size()})
+    r.require(m == nw, "wall contact arrays of different lengths");
+  for (std::size_t k = 0; k < nw; ++k)
+    r.require(wc.particle[k] < np && wc.wall[k] < w.walls.size(), "a wall contact out of range");
+  r.require(w.step >= 0 && std::isfinite(w.time) && w.dt > 0, "a bad clock");
+}
+
+}  // namespace
+
+std::string Simulation::save_state() const {
+  if (!events_.empty()) throw std::logic_error("Simulation::save_state: events not yet taken");
+  StateWriter out;
+  out(kMagic);
+  out(kStateFormat);
+  out(std::string(DEM_VERSION));
+  visit_state(out, settings_);
+  visit_state(out, world_);
+  visit_state(out, builder_);
+  visit_state(out, estimate_);
+  out(max_disp2_);
+  out(static_cast<std::uint64_t>(effects_.size()));
+  for (const Effect* e : effect_ptrs_) {
+    StateWriter block;
+    e->save_state(block);
+    out(e->name());
+    out.block(block.bytes());
+  }
+  return out.take();
+}
+
+std::pair<SolverSettings, World> Simulation::read_state_world(std::string_view state) {
+  StateReader r(state);
+  read_header(r);
+  SolverSettings s;
+  visit_state(r, s);
+  r.require(s.skin > 0, "a Verlet skin that is not positive");
+  World w;
+  visit_state(r, w);
+  check_world(r, w);
+  return {s, std::move(w)};
+}
+
+void Simulation::load_state(std::string_view state) {
+  StateReader r(state);
+  read_header(r);
+  SolverSettings s;
+  visit_state(r, s);
+  if (s.skin != settings_.skin || s.local_damping != settings_.local_damping ||
+      s.dt_safety != settings_.dt_safety || s.dt_fixed != settings_.dt_fixed)
+    r.fail("saved with other solver settings");
+  World w;
+  visit_state(r, w);
+  check_world(r, w);
+  VerletBuilder b(settings_.skin);
+  visit_state(r, b);
+  r.require(b.reference_positions().size() == w.particles.size(), "reference positions for another particle count");
+  TimeStepEstimate est;
+  visit_state(r, est);
+  double max_disp2 = 0;
+  r(max_disp2);
+  std::uint64_t n_effects = 0;
+  r(n_effects);
+  if (n_effects != effects_.size())
+    r.fail("saved with " + std::to_string(n_effects) + " effects, this simulation has " +
+           std::to_string(effects_.size()));
+  std::vector<std::string> blocks;
+  for (const Effect* e : effect_ptrs_) {
+    std::string name;
+    r(name);
+    if (name != e->name()) r.fail("saved with effect '" + name + "' where this simulation has '" + e->name() + "'");
+    blocks.push_back(r.block());
+  }
+  r.expect_end();
+  // All read and checked: now replace the state (the world first: effects check their
+  // per-particle data against it).
+  world_ = std::move(w);
+  builder_ = std::move(b);
+  estimate_ = est;
+  max_disp2_ = max_disp2;
+  events_.clear();
+  for (std::size_t k = 0; k < effect_ptrs_.size(); ++k) {
+    StateReader er(blocks[k], "checkpoint of effect " + effect_ptrs_[k]->name());
+    effect_ptrs_[k]->load_state(er, world_);
+    er.expect_end();
+  }
+}
+
+}  // namespace dem

@@ -1,0 +1,401 @@
+// A run's log survives faults: dem-sim killed (-9) at random moments leaves a log that opens,
+// passes integrity_check, holds a prefix of the uninterrupted run's rows and says 'running';
+// `dem-sim resume` then reaches the uninterrupted run's events, macro rows and final state
+// bit for bit. Also: determinism row for row, a full disk, a read-only directory, resume
+// refusals. The scene (tests/scenes/robust-small.toml) has bonds and crushing, every stateful
+// effect there is.
+#include <signal.h>
+#include <sqlite3.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <thread>
+
+#include "log_reader.h"
+#include "log_writer.h"
+#include "run/runner.h"
+#include "scene/scene.h"
+
+namespace fs = std::filesystem;
+using namespace dem;
+
+namespace {
+
+const std::string kScene = std::string(DEM_SOURCE_DIR) + "/tests/scenes/robust-small.toml";
+
+std::string scratch(const std::string& name) {
+  fs::create_directories(DEM_TEST_SCRATCH);
+  const std::string p = std::string(DEM_TEST_SCRATCH) + "/" + name;
+  for (const char* s : {"", "-wal", "-shm"}) fs::remove(p + s);
+  return p;
+}
+
+// Every row of a table, each value exactly (reals by their bits, blobs whole), in key order.
+std::vector<std::string> rows(const std::string& db_path, const std::string& table, const std::string& order) {
+  sqlite3* db = nullptr;
+  REQUIRE(sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK);
+  sqlite3_stmt* s = nullptr;
+  const std::string sql = "SELECT * FROM " + table + " ORDER BY " + order;
+  REQUIRE(sqlite3_prepare_v2(db, sql.c_str(), -1, &s, nullptr) == SQLITE_OK);
+  std::vector<std::string> out;
+  while (sqlite3_step(s) == SQLITE_ROW) {
+    std::string row;
+    for (int c = 0; c < sqlite3_column_count(s); ++c) {
+      switch (sqlite3_column_type(s, c)) {
+        case SQLITE_INTEGER: row += std::to_string(sqlite3_column_int64(s, c)); break;
+        case SQLITE_FLOAT: {
+          const double d = sqlite3_column_double(s, c);
+          std::uint64_t bits;
+          std::memcpy(&bits, &d, sizeof bits);
+          row += 'f';
+          row += std::to_string(bits);
+          break;
+        }
+        case SQLITE_NULL: row += "NULL"; break;
+        default:
+          row += std::string(static_cast<const char*>(sqlite3_column_blob(s, c)),
+                             static_cast<std::size_t>(sqlite3_column_bytes(s, c)));
+      }
+      row += '|';
+    }
+    out.push_back(std::move(row));
+  }
+  sqlite3_finalize(s);
+  sqlite3_close(db);
+  return out;
+}
+
+std::string query1(const std::string& db_path, const std::string& sql) {
+  sqlite3* db = nullptr;
+  REQUIRE(sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK);
+  sqlite3_stmt* s = nullptr;
+  std::string out = "(no row)";
+  if (sqlite3_prepare_v2(db, sql.c_str(), -1, &s, nullptr) == SQLITE_OK && sqlite3_step(s) == SQLITE_ROW) {
+    const unsigned char* t = sqlite3_column_text(s, 0);
+    out = t ? reinterpret_cast<const char*>(t) : "NULL";
+  } else {
+    out = std::string("(error) ") + sqlite3_errmsg(db);
+  }
+  sqlite3_finalize(s);
+  sqlite3_close(db);
+  return out;
+}
+
+bool is_prefix(const std::vector<std::string>& a, const std::vector<std::string>& b) {
+  return a.size() <= b.size() && std::equal(a.begin(), a.end(), b.begin());
+}
+
+// The tables a resumed run must reproduce exactly, with their keys.
+const std::vector<std::pair<std::string, std::string>> kTables = {
+    {"events", "id"},
+    {"macro", "step"},
+    {"snapshots", "step"},
+    {"snapshot_particles", "step, id"},
+    {"snapshot_contacts", "step, a, b"},
+    {"snapshot_bonds", "step, a, b"},
+    {"checkpoints", "step"},  // includes the final state, byte for byte
+};
+
+// Starts dem-sim with these arguments (stdout and stderr to `log_file`); returns its pid.
+pid_t spawn(const std::vector<std::string>& args, const std::string& log_file, uid_t as_user = 0) {
+  const pid_t pid = fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    std::FILE* f = std::fopen(log_file.c_str(), "w");
+    if (f) {
+      dup2(fileno(f), 1);
+      dup2(fileno(f), 2);
+    }
+    if (as_user != 0 && setuid(as_user) != 0) _exit(99);
+    std::vector<char*> argv;
+    std::string exe = DEM_SIM_EXE;
+    argv.push_back(exe.data());
+    std::vector<std::string> copy = args;
+    for (std::string& a : copy) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    execv(exe.c_str(), argv.data());
+    _exit(98);
+  }
+  return pid;
+}
+
+int wait_exit(pid_t pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+// Runs dem-sim to its end; returns the exit code.
+int dem_sim(const std::vector<std::string>& args, const std::string& log_file) {
+  return wait_exit(spawn(args, log_file));
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// Waits until `file` exists or the process ends; returns false if it ended.
+bool wait_for_file(pid_t pid, const std::string& file) {
+  int status = 0;
+  while (!fs::exists(file)) {
+    if (waitpid(pid, &status, WNOHANG) == pid) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  return true;
+}
+
+// Sends `sig` after `seconds` unless the process ended first; reaps it.
+void kill_after(pid_t pid, double seconds, int sig) {
+  const auto until = Clock::now() + std::chrono::duration<double>(seconds);
+  int status = 0;
+  while (Clock::now() < until) {
+    if (waitpid(pid, &status, WNOHANG) == pid) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  kill(pid, sig);
+  waitpid(pid, &status, 0);
+}
+
+// A log cut off at any moment: sound, marked running, and a prefix of the reference. After a
+// Ctrl-C (`interrupted`) it says so, and has one macro row of its own, at the step it stopped.
+void check_cut_log(const std::string& db, const std::string& ref, bool interrupted) {
+  CHECK(query1(db, "PRAGMA integrity_check") == "ok");
+  const std::string status = query1(db, "SELECT value FROM run WHERE key = 'status'");
+  INFO("status " << status);
+  CHECK((status == "running" || status == "completed" || (interrupted && status == "stopped: interrupted")));
+  CHECK(is_prefix(rows(db, "events", "id"), rows(ref, "events", "id")));
+  if (!interrupted) CHECK(is_prefix(rows(db, "macro", "step"), rows(ref, "macro", "step")));
+}
+
+}  // namespace
+
+TEST_CASE("dem-sim killed at random moments leaves a sound log; resume reaches the uninterrupted run exactly",
+          "[robust][crash][resume]") {
+  const std::string ref = scratch("ref.db");
+  // How long the stepping takes, from the moment the log appears (after the sample is made).
+  double t_ref = 0;
+  {
+    const pid_t pid = spawn({"run", kScene, "--out", ref, "--threads", "1"}, ref + ".out");
+    REQUIRE(wait_for_file(pid, ref));
+    const auto t0 = Clock::now();
+    REQUIRE(wait_exit(pid) == 0);
+    t_ref = seconds_since(t0);
+  }
+  const auto ref_events = rows(ref, "events", "id");
+  REQUIRE(ref_events.size() > 100);
+  CHECK(std::stoi(query1(ref, "SELECT count(*) FROM events WHERE kind = 'bond_break'")) > 0);
+  CHECK(std::stoi(query1(ref, "SELECT count(*) FROM events WHERE kind = 'crush'")) > 0);
+
+  std::random_device rd;
+  const unsigned seed = rd();
+  std::mt19937 rng(seed);
+  INFO("kill-time seed " << seed << ", reference run " << t_ref << " s");
+  std::uniform_real_distribution<double> when(0.0, 0.9);
+  int resumed = 0;
+  for (int trial = 0; trial < 4; ++trial) {
+    const std::string db = scratch("killed-" + std::to_string(trial) + ".db");
+    const double delay = when(rng) * t_ref;
+    // Trial 3 is a Ctrl-C (SIGINT): the run stops cleanly, with a checkpoint at that step.
+    const int sig = trial == 3 ? SIGINT : SIGKILL;
+    INFO("trial " << trial << ": signal " << sig << " after " << delay << " s");
+    const pid_t pid = spawn({"run", kScene, "--out", db, "--threads", "1"}, db + ".out");
+    REQUIRE(wait_for_file(pid, db));
+    kill_after(pid, delay, sig);
+    check_cut_log(db, ref, sig == SIGINT);
+    if (query1(db, "SELECT count(*) FROM checkpoints") == "0") continue;
+
+    // Every other trial kills the resume too, then resumes again.
+    if (trial % 2 == 1) {
+      const pid_t again = spawn({"resume", db}, db + ".resume1.out");
+      kill_after(again, 0.05 + when(rng) * t_ref * 0.5, SIGKILL);
+      check_cut_log(db, ref, sig == SIGINT);
+    }
+    if (query1(db, "SELECT value FROM run WHERE key = 'status'") != "completed") {
+      const int rc = dem_sim({"resume", db}, db + ".resume.out");
+      INFO(slurp(db + ".resume.out"));
+      REQUIRE(rc == 0);
+      ++resumed;
+    }
+    CHECK(query1(db, "PRAGMA integrity_check") == "ok");
+    CHECK(query1(db, "SELECT value FROM run WHERE key = 'status'") == "completed");
+    for (const auto& [table, order] : kTables) {
+      INFO(table);
+      // A Ctrl-C leaves its own macro row, snapshot and checkpoint at the step it stopped.
+      if (sig == SIGINT && table != "events") continue;
+      CHECK(rows(db, table, order) == rows(ref, table, order));
+    }
+    if (sig == SIGINT)  // the final state all the same
+      CHECK(query1(db, "SELECT hex(state) FROM checkpoints ORDER BY step DESC LIMIT 1") ==
+            query1(ref, "SELECT hex(state) FROM checkpoints ORDER BY step DESC LIMIT 1"));
+  }
+  CHECK(resumed >= 2);
+}
+
+TEST_CASE("readers warn that a killed run's log is incomplete", "[robust][crash][cli]") {
+  const std::string db = scratch("cut.db");
+  REQUIRE(dem_sim({"run", kScene, "--out", db, "--threads", "1"}, db + ".out") == 0);
+  // Cut it back as a kill would leave it: status running, rows up to a commit.
+  {
+    sqlite3* h = nullptr;
+    REQUIRE(sqlite3_open(db.c_str(), &h) == SQLITE_OK);
+    REQUIRE(sqlite3_exec(h, "UPDATE run SET value = 'running' WHERE key = 'status';"
+                            "DELETE FROM events WHERE step > 6000; DELETE FROM macro WHERE step > 6000;",
+                         nullptr, nullptr, nullptr) == SQLITE_OK);
+    sqlite3_close(h);
+  }
+  const std::string out = std::string(DEM_TEST_SCRATCH) + "/cut-analysis";
+  std::string cmd = std::string(DEM_ANALYZE_EXE) + " " + db + " --out " + out + " --no-plots -q 2>" + out + ".err";
+  std::system(cmd.c_str());
+  CHECK_THAT(slurp(out + ".err"), Catch::Matchers::Contains("did not finish"));
+  cmd = std::string(DEM_REPLAY_EXE) + " " + db + " --out " + out + "-replay --frames 2 --no-png --no-gif 2>" + out +
+        ".replay.err";
+  std::system(cmd.c_str());
+  CHECK_THAT(slurp(out + ".replay.err"), Catch::Matchers::Contains("did not finish"));
+}
+
+TEST_CASE("the same scene, seed and thread count give the same event log, row for row", "[robust][determinism]") {
+  const std::string a = scratch("det-a.db"), b = scratch("det-b.db");
+  REQUIRE(dem_sim({"run", kScene, "--out", a, "--threads", "2"}, a + ".out") == 0);
+  REQUIRE(dem_sim({"run", kScene, "--out", b, "--threads", "2"}, b + ".out") == 0);
+  for (const auto& [table, order] : kTables) {
+    INFO(table);
+    CHECK(rows(a, table, order) == rows(b, table, order));
+  }
+  CHECK(rows(a, "events", "id").size() > 100);
+  events::LogReader log(a);
+  CHECK(log.run_value("seed") == "11");
+  CHECK(log.run_value("threads") == "2");
+  CHECK(log.run_value("program_version") == std::string(DEM_VERSION));
+  CHECK(log.run_value("status") == "completed");
+}
+
+TEST_CASE("a full disk stops the run with a sound log up to its last commit; resume finishes it",
+          "[robust][disk-full][resume]") {
+  Scene scene = load_scene(kScene);
+  const std::string ref = scratch("full-ref.db"), db = scratch("full.db");
+  {
+    PreparedRun run = prepare_run(scene);
+    RunOptions opt;
+    opt.out = ref;
+    REQUIRE(execute_run(run, opt).ok());
+  }
+  const std::int64_t pages = std::stoll(query1(ref, "PRAGMA page_count"));
+  RunOutcome out;
+  {
+    PreparedRun run = prepare_run(scene);
+    RunOptions opt;
+    opt.out = db;
+    opt.log_max_pages = pages / 2;  // the disk fills half way through
+    out = execute_run(run, opt);
+  }
+  INFO(out.status);
+  CHECK(out.log_failed);
+  CHECK_THAT(out.status, Catch::Matchers::StartsWith("stopped: the log could not be written: " + db));
+  CHECK_THAT(out.status, Catch::Matchers::Contains("full"));
+  CHECK(out.committed_step > 0);
+  CHECK(query1(db, "PRAGMA integrity_check") == "ok");
+  CHECK(query1(db, "SELECT value FROM run WHERE key = 'status'") != "completed");
+  CHECK(std::stoll(query1(db, "SELECT max(step) FROM macro")) == out.committed_step);
+  for (const auto& [table, order] : {kTables[0], kTables[1]}) CHECK(is_prefix(rows(db, table, order), rows(ref, table, order)));
+
+  // Space freed: resume finishes it as if nothing happened.
+  RunOptions opt;
+  const RunOutcome resumed = resume_run(db, opt);
+  REQUIRE(resumed.ok());
+  for (const auto& [table, order] : kTables) {
+    INFO(table);
+    CHECK(rows(db, table, order) == rows(ref, table, order));
+  }
+}
+
+TEST_CASE("a read-only or missing output directory gets a clear message and no log", "[robust][cli]") {
+  const std::string dir = std::string(DEM_TEST_SCRATCH) + "/read-only";
+  fs::create_directories(dir);
+  fs::permissions(dir, fs::perms::owner_read | fs::perms::owner_exec | fs::perms::group_read |
+                           fs::perms::group_exec | fs::perms::others_read | fs::perms::others_exec);
+  const std::string db = dir + "/run.db", out = std::string(DEM_TEST_SCRATCH) + "/read-only.out";
+  // root writes anywhere: run dem-sim as nobody then (the scene and build must be readable).
+  const uid_t as = geteuid() == 0 ? 65534 : 0;
+  CHECK(wait_exit(spawn({"run", kScene, "--out", db}, out, as)) == 2);
+  INFO(slurp(out));
+  CHECK_THAT(slurp(out), Catch::Matchers::Contains("cannot write in the directory " + dir));
+  CHECK_FALSE(fs::exists(db));
+  fs::permissions(dir, fs::perms::owner_all);
+
+  const std::string missing = std::string(DEM_TEST_SCRATCH) + "/no-such-dir/run.db";
+  CHECK(dem_sim({"run", kScene, "--out", missing}, out) == 2);
+  CHECK_THAT(slurp(out), Catch::Matchers::Contains("does not exist"));
+}
+
+TEST_CASE("resume refuses what it cannot continue, and leaves the log as it was", "[robust][resume][cli]") {
+  const std::string done = scratch("done.db");
+  Scene scene = load_scene(kScene);
+  scene.loading->end_strain = 0.002;
+  {
+    PreparedRun run = prepare_run(scene);
+    RunOptions opt;
+    opt.out = done;
+    REQUIRE(execute_run(run, opt).ok());
+  }
+  const std::string out = done + ".out";
+  CHECK(dem_sim({"resume", done}, out) == 2);
+  CHECK_THAT(slurp(out), Catch::Matchers::Contains("nothing to resume"));
+
+  // Another dem-sim still writing it: neither resume nor run --force touches it.
+  {
+    auto writer = events::LogWriter::open_existing(done);
+    CHECK_THROWS_WITH(resume_run(done, RunOptions{}), Catch::Matchers::Contains("being written by another dem-sim"));
+    CHECK(dem_sim({"run", kScene, "--out", done, "--force"}, out) == 2);
+    CHECK_THAT(slurp(out), Catch::Matchers::Contains("being written by another dem-sim"));
+  }
+
+  // A corrupt checkpoint is refused before anything is deleted.
+  {
+    sqlite3* h = nullptr;
+    REQUIRE(sqlite3_open(done.c_str(), &h) == SQLITE_OK);
+    REQUIRE(sqlite3_exec(h, "UPDATE run SET value = 'running' WHERE key = 'status';"
+                            "UPDATE checkpoints SET state = substr(state, 1, length(state) - 9)"
+                            " WHERE step = (SELECT max(step) FROM checkpoints);",
+                         nullptr, nullptr, nullptr) == SQLITE_OK);
+    sqlite3_close(h);
+  }
+  const auto before = rows(done, "events", "id");
+  CHECK(dem_sim({"resume", done}, out) == 2);
+  CHECK_THAT(slurp(out), Catch::Matchers::Contains("corrupt"));
+  CHECK(rows(done, "events", "id") == before);
+
+  // No checkpoints at all.
+  const std::string none = scratch("none.db");
+  scene.output.checkpoint_every_steps = 0;
+  {
+    PreparedRun run = prepare_run(scene);
+    RunOptions opt;
+    opt.out = none;
+    REQUIRE(execute_run(run, opt).ok());
+  }
+  CHECK(query1(none, "SELECT count(*) FROM checkpoints") == "0");
+  {
+    sqlite3* h = nullptr;
+    REQUIRE(sqlite3_open(none.c_str(), &h) == SQLITE_OK);
+    REQUIRE(sqlite3_exec(h, "UPDATE run SET value = 'running' WHERE key = 'status'", nullptr, nullptr, nullptr) ==
+            SQLITE_OK);
+    sqlite3_close(h);
+  }
+  CHECK(dem_sim({"resume", none}, out) == 2);
+  CHECK_THAT(slurp(out), Catch::Matchers::Contains("no checkpoint to resume from"));
+  CHECK(dem_sim({"resume", std::string(DEM_TEST_SCRATCH) + "/absent.db"}, out) == 2);
+  CHECK_THAT(slurp(out), Catch::Matchers::Contains("no such file"));
+}
