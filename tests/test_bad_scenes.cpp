@@ -34,7 +34,7 @@ TEST_CASE("every bad scene is refused with its expected message", "[scene][bad-i
            message.find(".data") != std::string::npos || message.find(".txt") != std::string::npos));
     ++checked;
   }
-  CHECK(checked >= 12);
+  CHECK(checked >= 28);
 }
 
 TEST_CASE("dem-sim exits 2 on a bad scene and writes no log", "[scene][bad-input][cli]") {
@@ -59,4 +59,31 @@ TEST_CASE("dem-sim refuses to overwrite an existing log without --force", "[cli]
   std::string content;
   in >> content;
   CHECK(content == "precious");
+}
+
+TEST_CASE("a start that fails after the scene is read leaves no log, and --force keeps the old one",
+          "[scene][bad-input][cli]") {
+  fs::create_directories(DEM_TEST_SCRATCH);
+  const fs::path bad = fs::path(DEM_SOURCE_DIR) / "tests" / "bad-scenes";
+  // The sample file is missing; the bond end zones cover the whole sample: both are found only
+  // once the sample is being built.
+  for (const char* name : {"missing-sample-file.toml", "bonds-end-zone-covers-sample.toml"}) {
+    INFO(name);
+    const fs::path out = fs::path(DEM_TEST_SCRATCH) / "late-failure.db";
+    fs::remove(out);
+    const std::string cmd = std::string(DEM_SIM_EXE) + " run " + (bad / name).string() + " --out " + out.string() + " 2>/dev/null";
+    CHECK(WEXITSTATUS(std::system(cmd.c_str())) == 2);
+    CHECK_FALSE(fs::exists(out));
+    CHECK_FALSE(fs::exists(out.string() + "-wal"));
+
+    const fs::path old = fs::path(DEM_TEST_SCRATCH) / "old.db";
+    { std::ofstream(old) << "precious"; }
+    const std::string force = std::string(DEM_SIM_EXE) + " run " + (bad / name).string() + " --out " + old.string() +
+                              " --force 2>/dev/null";
+    CHECK(WEXITSTATUS(std::system(force.c_str())) == 2);
+    std::ifstream in(old);
+    std::string content;
+    in >> content;
+    CHECK(content == "precious");
+  }
 }
