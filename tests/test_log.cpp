@@ -283,3 +283,68 @@ TEST_CASE("the sqlite3 command-line shell opens a log", "[log]") {
   CHECK(pclose(p) == 0);
   CHECK(out == std::to_string(kSchemaVersion) + "\n");
 }
+
+TEST_CASE("checkpoints round-trip as bytes; a version-1 log without the table has none", "[log][checkpoint]") {
+  const std::string path = scratch("checkpoints.db");
+  const std::string state("\0\1binary\xff", 10);
+  {
+    auto w = LogWriter::create(path, false);
+    w->add_checkpoint(5, 0.25, state);
+    w->commit();
+  }
+  {
+    LogReader r(path);
+    REQUIRE(r.checkpoints().size() == 1);
+    CHECK(r.checkpoints()[0] == std::make_pair(std::int64_t{5}, 0.25));
+    CHECK(r.checkpoint_state(5) == state);
+    CHECK_FALSE(r.checkpoint_state(6));
+  }
+  raw_sql(path, "DROP TABLE checkpoints");  // as a log written before checkpoints existed
+  {
+    LogReader r(path);
+    CHECK(r.checkpoints().empty());
+    CHECK_FALSE(r.checkpoint_state(5));
+  }
+  { auto w = LogWriter::open_existing(path); }  // reopening adds the table
+  sqlite3* db = nullptr;
+  REQUIRE(sqlite3_open(path.c_str(), &db) == SQLITE_OK);
+  sqlite3_stmt* s = nullptr;
+  REQUIRE(sqlite3_prepare_v2(db, "SELECT count(*) FROM checkpoints", -1, &s, nullptr) == SQLITE_OK);
+  CHECK(sqlite3_step(s) == SQLITE_ROW);
+  sqlite3_finalize(s);
+  sqlite3_close(db);
+}
+
+TEST_CASE("a resumed log loses every row after the checkpoint, in one transaction", "[log][checkpoint]") {
+  const std::string path = scratch("truncate.db");
+  {
+    auto w = LogWriter::create(path, false);
+    for (int step : {10, 20, 30}) {
+      Event e = sample_event(EventKind::crush, 0);
+      e.step = step;
+      w->add_event(e);
+      MacroRow m;
+      m.step = step;
+      w->add_macro(m);
+      w->add_snapshot(SnapshotInfo{step, 0, 0, 0, 1}, {{1, 0, 0, 0, 1e-3, ParticleStatus::intact, 0}}, {{1, 2, 1.0}},
+                      {{1, 2}});
+      w->add_checkpoint(step, 0, "state");
+    }
+    w->commit();
+  }
+  {
+    auto w = LogWriter::open_existing(path);
+    CHECK_THROWS_WITH(LogWriter::open_existing(path), Catch::Matchers::Contains("being written by another dem-sim"));
+    w->set_run("status", "running");
+    w->commit_truncating_after(20);
+  }
+  LogReader r(path);
+  CHECK(r.events().size() == 2);
+  CHECK(r.macro().size() == 2);
+  CHECK(r.snapshots().size() == 2);
+  CHECK(r.snapshot_particles(30).empty());
+  CHECK(r.snapshot_contacts(30).empty());
+  CHECK(r.snapshot_bonds(30).empty());
+  CHECK(r.checkpoints().size() == 2);
+  CHECK(r.checkpoints().back().first == 20);
+}
