@@ -42,3 +42,8 @@ if(DEM_WITH_BONDS AND DEM_WITH_CRUSHING)
   dem_add_test(NAME dem_tests_event_sourcing SOURCES test_event_sourcing.cpp LIBS dem_sim dem_replay_lib)
 endif()
 dem_add_test(NAME dem_tests_pluviation SOURCES test_pluviation.cpp LIBS dem_sim)
+dem_add_test(NAME dem_tests_robust SOURCES test_robust.cpp LIBS dem_sim)
+target_compile_definitions(dem_tests_robust PRIVATE DEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           DEM_SIM_EXE="$<TARGET_FILE:dem-sim>" DEM_ANALYZE_EXE="$<TARGET_FILE:dem-analyze>"
+                           DEM_REPLAY_EXE="$<TARGET_FILE:dem-replay>")
+add_dependencies(dem_tests_robust dem-sim dem-analyze dem-replay)
