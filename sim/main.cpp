@@ -28,10 +28,12 @@ int make_sample(const dem::Scene& scene, const std::string& out, bool force) {
   if (s.generator == "pluviation") {
     dem::PluviationInfo info;
     const bool tty = isatty(STDERR_FILENO);
+    double last_line = 0;  // a log file gets a line every 30 s, a terminal one updated line
     pk = dem::pluviate_packing(scene, &info, [&](const dem::PluviationInfo& p) {
-      if (tty)
-        std::fprintf(stderr, "\rpluviation: t %.4f s (falls end by %.4f s)  rms speed %.2e m/s  dt %.2e s  %.0f s   ",
-                     p.time, p.min_time, p.rms_speed, p.dt, p.wall_seconds);
+      if (!tty && p.wall_seconds < last_line + 30) return;
+      last_line = p.wall_seconds;
+      std::fprintf(stderr, "%spluviation: t %.4f s (falls end by %.4f s)  rms speed %.2e m/s  dt %.2e s  %.0f s   %s",
+                   tty ? "\r" : "", p.time, p.min_time, p.rms_speed, p.dt, p.wall_seconds, tty ? "" : "\n");
     });
     if (tty) std::fprintf(stderr, "\n");
     std::cout << "generator        pluviation, seed " << scene.seed << ", column " << info.column_height
