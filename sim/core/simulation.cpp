@@ -12,58 +12,87 @@ namespace dem {
 
 namespace {
 
-// Sweep over all Verlet pairs: each writes only its own entry, so the loop is parallel.
+// Sweep over all Verlet pairs: each writes only its own entry, so the loop is parallel, and it
+// is written on plain scalars without branches so that the compiler runs several pairs at once
+// in SIMD lanes (omp simd). Per pair it stores the force on i and n x Fs with the half overlap,
+// not the two moments: the moment on each side is (R - overlap/2) n x Fs, which the gather forms
+// from the particle's own radius. The relative velocity at the contact point takes one cross
+// product: v_b - v_a - (la w_a + lb w_b) x n. A pair that is apart gets zero force and history.
 template <class Law>
 void sweep_pairs(const Particles& p, ContactList& c, double dt) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(c.size());
-#pragma omp parallel for schedule(static) if (n > kParallelMinItems)
+  const double* __restrict X = p.x.data()->data();
+  const double* __restrict V = p.v.data()->data();
+  const double* __restrict W = p.w.data()->data();
+  const double* __restrict R = p.radius.data();
+  const std::uint32_t* __restrict I = c.i.data();
+  const std::uint32_t* __restrict J = c.j.data();
+  const double* __restrict KN = c.kn.data();
+  const double* __restrict KS = c.ks.data();
+  const double* __restrict MU = c.mu.data();
+  double* __restrict FS = c.fs.data()->data();
+  double* __restrict SLIP = c.slip_work.data();
+  double* __restrict FN = c.fn.data();
+  double* __restrict F = c.f.data()->data();
+  double* __restrict M = c.nxfs.data()->data();
+  double* __restrict H = c.half_overlap.data();
+#pragma omp parallel for simd schedule(static) if (n > kParallelMinItems)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
-    const std::uint32_t a = c.i[k], b = c.j[k];
-    const Vec3 d = p.x[b] - p.x[a];
-    const double rsum = p.radius[a] + p.radius[b];
-    const double dist2 = d.squaredNorm();
-    if (dist2 >= rsum * rsum) {  // apart: the contact and its history are gone
-      if (c.fn[k] != 0) {        // (a pair only near is left untouched: it stays zero)
-        c.fs[k].setZero();
-        c.fn[k] = 0;
-        c.f[k].setZero();
-        c.ti[k].setZero();
-        c.tj[k].setZero();
-      }
-      continue;
-    }
-    const double dist = std::sqrt(dist2);
-    ContactKinematics kin;
-    // Coincident centres (a fragment at its sibling's centre): push apart along z.
-    kin.n = dist > 0 ? Vec3(d / dist) : Vec3::UnitZ();
-    kin.overlap = rsum - dist;
-    const double la = p.radius[a] - 0.5 * kin.overlap, lb = p.radius[b] - 0.5 * kin.overlap;
-    kin.v_rel = (p.v[b] - lb * p.w[b].cross(kin.n)) - (p.v[a] + la * p.w[a].cross(kin.n));
-    kin.spin_n = 0.5 * (p.w[a] + p.w[b]).dot(kin.n);
-    const double fn = Law::force(kin, ContactSprings{c.kn[k], c.ks[k], c.mu[k]}, dt, c.fs[k], c.slip_work[k]);
-    c.fn[k] = fn;
-    c.f[k] = -fn * kin.n + c.fs[k];
-    const Vec3 nxfs = kin.n.cross(c.fs[k]);
-    c.ti[k] = la * nxfs;
-    c.tj[k] = lb * nxfs;
+    const std::size_t a = 3 * std::size_t(I[k]), b = 3 * std::size_t(J[k]);
+    const double dx = X[b] - X[a], dy = X[b + 1] - X[a + 1], dz = X[b + 2] - X[a + 2];
+    const double ra = R[I[k]], rb = R[J[k]];
+    const double rsum = ra + rb;
+    const double dist2 = dx * dx + dy * dy + dz * dz;
+    const bool touching = dist2 < rsum * rsum;
+    // Coincident centres (a fragment at its sibling's centre): pushed apart along z.
+    const bool apart_centres = dist2 > 0;
+    const double inv = apart_centres ? 1.0 / std::sqrt(dist2) : 0.0;
+    const double nx = dx * inv, ny = dy * inv, nz = apart_centres ? dz * inv : 1.0;
+    const double overlap = rsum - dist2 * inv;
+    const double h = 0.5 * overlap;
+    const double la = ra - h, lb = rb - h;
+    const double ax = W[a], ay = W[a + 1], az = W[a + 2];
+    const double bx = W[b], by = W[b + 1], bz = W[b + 2];
+    const double sx = la * ax + lb * bx, sy = la * ay + lb * by, sz = la * az + lb * bz;
+    const double vx = (V[b] - V[a]) - (sy * nz - sz * ny);
+    const double vy = (V[b + 1] - V[a + 1]) - (sz * nx - sx * nz);
+    const double vz = (V[b + 2] - V[a + 2]) - (sx * ny - sy * nx);
+    const double spin = 0.5 * ((ax + bx) * nx + (ay + by) * ny + (az + bz) * nz);
+    double fx = FS[3 * k], fy = FS[3 * k + 1], fz = FS[3 * k + 2], slip = SLIP[k];
+    double fn = Law::force(nx, ny, nz, overlap, vx, vy, vz, spin, KN[k], KS[k], MU[k], dt, fx, fy, fz, slip);
+    if (!touching) fx = fy = fz = fn = 0;
+    SLIP[k] = touching ? slip : SLIP[k];
+    FS[3 * k] = fx;
+    FS[3 * k + 1] = fy;
+    FS[3 * k + 2] = fz;
+    FN[k] = fn;
+    F[3 * k] = fx - fn * nx;
+    F[3 * k + 1] = fy - fn * ny;
+    F[3 * k + 2] = fz - fn * nz;
+    M[3 * k] = ny * fz - nz * fy;
+    M[3 * k + 1] = nz * fx - nx * fz;
+    M[3 * k + 2] = nx * fy - ny * fx;
+    H[k] = touching ? h : 0.0;
   }
 }
 
 // Each particle sums its pairs' forces in the fixed order of the per-particle index.
 void gather_pairs(Particles& p, const ContactList& c) {
   const std::ptrdiff_t np = static_cast<std::ptrdiff_t>(p.size());
+  const Vec3* __restrict cf = c.f.data();
+  const Vec3* __restrict cm = c.nxfs.data();
+  const double* __restrict ch = c.half_overlap.data();
+  const std::uint32_t* __restrict first = c.first.data();
+  const std::uint32_t* __restrict entry = c.entry.data();
 #pragma omp parallel for schedule(static) if (np > kParallelMinItems)
   for (std::ptrdiff_t q = 0; q < np; ++q) {
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-    for (std::uint32_t e = c.first[q]; e < c.first[q + 1]; ++e) {
-      const std::uint32_t k = c.entry[e] >> 1;
-      if (c.entry[e] & 1u) {
-        f -= c.f[k];
-        t += c.tj[k];
-      } else {
-        f += c.f[k];
-        t += c.ti[k];
-      }
+    const double r = p.radius[q];
+    for (std::uint32_t e = first[q]; e < first[q + 1]; ++e) {
+      const std::uint32_t k = entry[e] >> 1;
+      const double sign = (entry[e] & 1u) ? -1.0 : 1.0;  // j receives -f
+      f += sign * cf[k];
+      t += (r - ch[k]) * cm[k];
     }
     p.f[q] = f;
     p.torque[q] = t;

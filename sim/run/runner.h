@@ -2,9 +2,12 @@
 // (prepare_run), steps it to the end while writing the log (execute_run), or describes what
 // it would do (describe_run, for `dem-sim check`).
 #pragma once
+#include <functional>
 #include <iosfwd>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "core/simulation.h"
 #include "measure/measurements.h"
@@ -12,11 +15,17 @@
 
 namespace dem {
 
+class Crushing;
+
 struct PreparedRun {
   Scene scene;
   BoxGeometry box;
   std::string sample_origin;       // how the sample was made
   std::unique_ptr<Simulation> sim;
+  // Facts the effects found while the run was prepared (e.g. bonds_installed), as run-table
+  // key/value pairs: `dem-sim check` prints them and the log's run table records them.
+  std::vector<std::pair<std::string, std::string>> facts;
+  const Crushing* crushing = nullptr;  // the crushing effect (owned by sim) when on: run facts
 };
 
 // Throws SceneError for a bad sample (file, packing).
@@ -27,6 +36,9 @@ struct RunOptions {
   bool overwrite = false;  // --force
   int threads = 1;
   bool progress = false;   // a progress line on stderr
+  // Called after every step once its events are logged: lets tests compare the solver's own
+  // state with what the log says.
+  std::function<void(const Simulation&)> on_step;
 };
 
 struct RunOutcome {

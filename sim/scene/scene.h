@@ -48,6 +48,34 @@ struct LoadingSettings {    // uniaxial strain control: the top platen moves dow
   double end_strain = 0;
 };
 
+// [bonds]: Potyondy-Cundall parallel bonds installed at the contacts of the initial sample.
+// The first five are required (no silent default for a material property).
+struct BondSettings {
+  double radius_ratio = 0;              // lambda: bond radius = lambda * min(R1, R2)
+  double normal_stiffness = 0;          // [N/m^3] kn per unit area (paper: kappa)
+  double shear_stiffness = 0;           // [N/m^3] ks per unit area
+  double tensile_strength = 0;          // [Pa] sigma_c
+  double shear_strength = 0;            // [Pa] tau_c
+  std::optional<double> compressive_strength;  // [Pa] off (never breaks in compression) unless given
+  double install_gap = 0;               // [m] bond pairs whose surfaces are at most this far apart
+  double unbonded_end_zone = 0;         // [m] grains with centres this close to a platen get none
+};
+
+// [crushing]: grain crushing by the paper's Eq. 1 (F_max / D^2 >= sigma_crush) and what
+// becomes of a broken grain. See docs/CRUSHING.md and scenes/crushing-small.toml.
+enum class CrushMode { remove, fragments, soften };
+const char* crush_mode_name(CrushMode m);
+
+struct CrushingSettings {
+  CrushMode mode = CrushMode::remove;
+  double strength = 0;                     // [Pa] sigma_crush (uniform), or the Weibull scale sigma0
+  std::optional<double> weibull_modulus;   // m > 0; absent: every grain has `strength`
+  double weibull_reference_diameter = 0;   // [m] D0 of the Weibull size effect (with the modulus)
+  double soften_factor = 2;                // soften: kn and ks are divided by this (> 1)
+  double comminution_radius = 0;           // [m] particles with a smaller radius never break
+  double no_crush_end_zone = 0;            // [m] grains starting this close to a platen never break
+};
+
 struct TimeStepSettings {
   double safety_factor = 0.8;      // dt = safety * estimated critical step
   std::optional<double> fixed;     // [s] forces dt; refused if above the estimate
@@ -67,8 +95,10 @@ struct Scene {
   MaterialSettings material;
   WallSettings walls;
   std::optional<LoadingSettings> loading;
+  std::optional<BondSettings> bonds;     // [bonds]
   std::optional<double> local_damping;  // [damping] alpha, 0 < alpha < 1
   std::optional<Vec3> gravity;          // [gravity] [m/s^2]
+  std::optional<CrushingSettings> crushing;  // [crushing]
   std::optional<double> duration;       // [run] duration_s: end time when there is no loading
   std::optional<double> skin;           // [m] Verlet skin; default 0.05 * the smallest initial radius
   TimeStepSettings timestep;
