@@ -1,6 +1,11 @@
-// The paper's uniaxial compression as a scene built in code, for the benchmarks: Table 1's
-// material, frictionless walls, local damping 0.7, platen at 100 mm/s, no gravity.
+// The paper's uniaxial compression as scenes built in code, for the benchmarks: Table 1's
+// material, frictionless walls, local damping 0.7, platen at 100 mm/s, no gravity; variants
+// with the paper's parallel bonds and with crushing into fragments. Also a jittered-lattice
+// packing of any size for the scaling benchmark (no radius growth: 1e6 grains in seconds).
 #pragma once
+#include <cstdio>
+#include <random>
+#include <stdexcept>
 #include <string>
 
 #include "scene/scene.h"
@@ -27,6 +32,66 @@ inline Scene paper_compression(const std::string& packing_file, int grains_if_gr
   s.loading = LoadingSettings{0.1, 0.5};
   s.timestep.fixed = 5e-7;  // the peers' deck (shared/bench/peers), for a like-for-like figure
   return s;
+}
+
+// Table 1's parallel bonds: kappa 5e12 N/m^3, radius 0.4 R, 400 MPa, none within 9 mm of a platen.
+inline BondSettings paper_bonds() {
+  BondSettings b;
+  b.radius_ratio = 0.4;
+  b.normal_stiffness = b.shear_stiffness = 5e12;
+  b.tensile_strength = b.shear_strength = 400e6;
+  b.install_gap = 0;
+  b.unbonded_end_zone = 9e-3;
+  return b;
+}
+
+// Eq. 1 at 40 MPa, fragments, comminution limit 0.25 mm, 9 mm unbreakable end zones.
+inline CrushingSettings paper_crushing(CrushMode mode = CrushMode::fragments) {
+  CrushingSettings c;
+  c.mode = mode;
+  c.strength = 40e6;
+  c.comminution_radius = 0.25e-3;
+  c.no_crush_end_zone = 9e-3;
+  return c;
+}
+
+// The benchmark variants by name: "unbonded", "bonded", "fragments" (bonded + crushing).
+inline Scene paper_variant(const std::string& variant, const std::string& packing_file, int grains) {
+  Scene s = paper_compression(packing_file, grains);
+  if (variant == "bonded" || variant == "fragments") s.bonds = paper_bonds();
+  if (variant == "fragments") s.crushing = paper_crushing();
+  if (variant != "unbonded" && variant != "bonded" && variant != "fragments")
+    throw std::invalid_argument("unknown variant '" + variant + "' (unbonded, bonded, fragments)");
+  return s;
+}
+
+// Writes a packing file ('# H0', then 'x y z r') of about n grains on a simple cubic lattice of
+// spacing s = 1.98 r_max in a square-based box, radii uniform in [2/3, 1] r_max, centres jittered
+// by +-0.5 % of s: neighbours overlap by at most about 2 % of s, most pairs are near, not touching.
+// Returns the base side [m].
+inline double write_lattice_packing(const std::string& path, long n, double r_max = 1.5e-3,
+                                    unsigned seed = 1) {
+  const double s = 2 * r_max * 0.99;
+  // Base of nx x nx cells, height nz = 1.2 nx (like the paper's 60 x 60 x 72 mm).
+  long nx = 1;
+  while (nx * nx * static_cast<long>(1.2 * nx) < n) ++nx;
+  const long nz = (n + nx * nx - 1) / (nx * nx);
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw std::runtime_error("cannot write " + path);
+  const double side = nx * s;
+  std::fprintf(f, "# H0 %.9e\n# x y z r (m), jittered lattice\n", nz * s);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  long written = 0;
+  for (long k = 0; k < nz && written < n; ++k)
+    for (long j = 0; j < nx && written < n; ++j)
+      for (long i = 0; i < nx && written < n; ++i, ++written) {
+        const double jx = 0.01 * s * (u(rng) - 0.5), jy = 0.01 * s * (u(rng) - 0.5), jz = 0.01 * s * (u(rng) - 0.5);
+        const double r = r_max * (2.0 / 3.0 + u(rng) / 3.0);
+        std::fprintf(f, "%.9e %.9e %.9e %.9e\n", (i + 0.5) * s + jx, (j + 0.5) * s + jy, (k + 0.5) * s + jz, r);
+      }
+  std::fclose(f);
+  return side;
 }
 
 }  // namespace dem::bench

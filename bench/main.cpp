@@ -1,6 +1,8 @@
 // dem-bench: speed and memory figures, printed (never asserted). Compare ratios measured in
 // one run: these machines are shared and noisy.
-//   dem-bench throughput [--packing start.txt] [--grains N] [--steps S] [--threads T] [--json]
+//   dem-bench throughput [--packing start.txt] [--steps S] [--threads 1 2] [--variant ...] [--json]
+//   dem-bench scaling [--sizes 10000 100000 1000000] [--steps S] [--threads 1 2] [--json]
+//   dem-bench accuracy [--out DIR] [--grains N] [--threads T] [--json]
 #include <omp.h>
 
 #include <CLI/CLI.hpp>
@@ -10,6 +12,12 @@
 #include <iostream>
 #include <string>
 
+#include <unistd.h>
+
+#include <algorithm>
+#include <vector>
+
+#include "accuracy.h"
 #include "bench_scene.h"
 #include "run/runner.h"
 
@@ -33,6 +41,10 @@ double solver_bytes(const dem::World& w) {
   return static_cast<double>(b) / static_cast<double>(p.size());
 }
 
+// A bond's share: BondList's a, b, radius, state (fn, fs, mn, ms, length), f, ta, tb, failure,
+// failure_stress.
+constexpr double kBondBytes = 4 + 4 + 8 + (8 + 24 + 8 + 24 + 8) + 24 + 24 + 24 + 1 + 8;
+
 long rss_kib() {
   std::ifstream in("/proc/self/status");
   std::string key;
@@ -47,37 +59,110 @@ long rss_kib() {
   return -1;
 }
 
-int throughput(const std::string& packing, int grains, long steps, int threads, bool json) {
-  omp_set_num_threads(threads);
-  dem::Scene scene = dem::bench::paper_compression(packing, grains);
-  dem::PreparedRun run = dem::prepare_run(scene);
+struct Figures {
+  std::size_t particles = 0;
+  double pss = 0, secs = 0, s_per_strain = 0, bytes = 0;
+  long rss = 0;
+  int rebuilds = 0;
+  std::size_t pairs = 0, bonds = 0;
+  dem::events::MacroRow macro;
+  double dt = 0;
+};
+
+// Times `steps` steps of a prepared run after 200 warm-up steps.
+Figures time_run(dem::PreparedRun& run, long steps) {
   dem::Simulation& sim = *run.sim;
-  const std::size_t n = sim.world().particles.size();
+  Figures f;
+  f.particles = sim.world().particles.size();
   for (int k = 0; k < 200; ++k) sim.step();  // warm caches and the first rebuilds
   const int builds0 = sim.neighbour_builds();
   const double strain0 = dem::axial_strain(sim.world(), run.box);
   const auto t0 = std::chrono::steady_clock::now();
   for (long k = 0; k < steps; ++k) sim.step();
-  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  f.secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double strain = dem::axial_strain(sim.world(), run.box) - strain0;
-  const double pss = static_cast<double>(n) * static_cast<double>(steps) / secs;
-  const dem::events::MacroRow m = dem::measure_macro(sim.world(), run.box, sim.effects());
+  f.pss = static_cast<double>(f.particles) * static_cast<double>(steps) / f.secs;
+  f.s_per_strain = f.secs / (strain / 0.001);
+  f.bytes = solver_bytes(sim.world());
+  for (const dem::Effect* e : sim.effects())  // the bonds' list, when on
+    if (e->name() == "bonds") {
+      dem::events::MacroRow m;
+      e->fill_macro(sim.world(), m);
+      f.bonds = static_cast<std::size_t>(m.bonds);
+      f.bytes += static_cast<double>(f.bonds) * kBondBytes / static_cast<double>(f.particles);
+    }
+  f.rss = rss_kib();
+  f.rebuilds = sim.neighbour_builds() - builds0;
+  f.pairs = sim.world().contacts.size();
+  f.macro = dem::measure_macro(sim.world(), run.box, sim.effects());
+  f.dt = sim.world().dt;
+  return f;
+}
+
+void print(const char* bench, const std::string& variant, int threads, long steps, const Figures& f, bool json) {
   if (json) {
-    std::printf("{\"bench\":\"throughput\",\"particles\":%zu,\"steps\":%ld,\"threads\":%d,"
+    std::printf("{\"bench\":\"%s\",\"variant\":\"%s\",\"particles\":%zu,\"steps\":%ld,\"threads\":%d,"
                 "\"particle_steps_per_s\":%.4g,\"wall_s\":%.4g,\"wall_s_per_0.001_strain\":%.4g,"
-                "\"bytes_per_particle\":%.0f,\"rss_kib\":%ld,\"rebuilds\":%d,\"dt\":%.4g,"
-                "\"stress_zz_Pa\":%.6g,\"strain\":%.6g}\n",
-                n, steps, threads, pss, secs, secs / (strain / 0.001), solver_bytes(sim.world()), rss_kib(),
-                sim.neighbour_builds() - builds0, sim.world().dt, m.stress_zz, m.strain);
+                "\"bytes_per_particle\":%.0f,\"rss_kib\":%ld,\"rebuilds\":%d,\"pairs\":%zu,\"bonds\":%zu,"
+                "\"dt\":%.4g,\"stress_zz_Pa\":%.6g,\"strain\":%.6g}\n",
+                bench, variant.c_str(), f.particles, steps, threads, f.pss, f.secs, f.s_per_strain, f.bytes,
+                f.rss, f.rebuilds, f.pairs, f.bonds, f.dt, f.macro.stress_zz, f.macro.strain);
   } else {
-    std::printf("throughput: %zu particles, %ld steps, %d thread(s), dt %.3g s\n", n, steps, threads, sim.world().dt);
-    std::printf("  particle-steps/s        %.4g\n", pss);
-    std::printf("  wall s per 0.001 strain %.4g\n", secs / (strain / 0.001));
-    std::printf("  bytes per particle      %.0f (solver arrays), RSS %ld KiB\n", solver_bytes(sim.world()), rss_kib());
-    std::printf("  neighbour rebuilds      %d, Verlet pairs %zu, wall pairs %zu\n", sim.neighbour_builds() - builds0,
-                sim.world().contacts.size(), sim.world().wall_contacts.size());
-    std::printf("  at strain %.5f: stress_zz %.4g Pa, stress_xx %.4g Pa, contacts %lld\n", m.strain, m.stress_zz,
-                m.stress_xx, static_cast<long long>(m.contacts));
+    std::printf("%s %-9s %8zu grains %2d thread(s) %6ld steps: %.4g particle-steps/s, %.4g ns/particle-step, "
+                "%.3g s per 0.001 strain, %.0f B/grain, RSS %ld KiB, %d rebuilds, %.2f pairs/grain, "
+                "%.2f bonds/grain, stress_zz %.4g Pa\n",
+                bench, variant.c_str(), f.particles, threads, steps, f.pss, 1e9 / f.pss, f.s_per_strain, f.bytes,
+                f.rss, f.rebuilds, double(f.pairs) / double(f.particles), double(f.bonds) / double(f.particles),
+                f.macro.stress_zz);
+  }
+  std::fflush(stdout);
+}
+
+int throughput(const std::string& packing, int grains, long steps, const std::vector<int>& threads,
+               const std::vector<std::string>& variants, bool json) {
+  for (const std::string& v : variants)
+    for (int t : threads) {
+      omp_set_num_threads(t);
+      dem::Scene scene = dem::bench::paper_variant(v, packing, grains);
+      dem::PreparedRun run;
+      try {
+        run = dem::prepare_run(scene);
+      } catch (const dem::SceneError& e) {  // a build without bonds or crushing
+        std::printf("throughput %-9s skipped: %s\n", v.c_str(), e.what());
+        continue;
+      }
+      print("throughput", v, t, steps, time_run(run, steps), json);
+    }
+  return 0;
+}
+
+// O(N): the unbonded (and bonded) compression on jittered lattices of growing size.
+int scaling(const std::vector<long>& sizes, long steps, const std::vector<int>& threads,
+            const std::vector<std::string>& variants, bool json) {
+  for (long n : sizes) {
+    const std::string path = "/tmp/dem-bench-lattice-" + std::to_string(n) + "-" + std::to_string(getpid()) + ".txt";
+    const double side = dem::bench::write_lattice_packing(path, n);
+    for (const std::string& v : variants)
+      for (int t : threads) {
+        omp_set_num_threads(t);
+        dem::Scene scene = dem::bench::paper_variant(v, path, 0);
+        scene.sample.box_x = scene.sample.box_y = side;
+        if (scene.bonds) {
+          scene.bonds->install_gap = 0.1e-3;  // bond lattice neighbours: about 3 bonds per grain
+          scene.bonds->unbonded_end_zone = 0;
+        }
+        dem::PreparedRun run;
+        try {
+          run = dem::prepare_run(scene);
+        } catch (const dem::SceneError& e) {
+          std::printf("scaling %-9s skipped: %s\n", v.c_str(), e.what());
+          continue;
+        }
+        // Fewer steps for bigger samples: about 2e8 particle-steps at most.
+        const long s = std::max(20L, std::min(steps, 200'000'000L / n));
+        print("scaling", v, t, s, time_run(run, s), json);
+      }
+    std::remove(path.c_str());
   }
   return 0;
 }
@@ -88,18 +173,43 @@ int main(int argc, char** argv) {
   CLI::App app{"dem-bench: speed, memory and accuracy figures of the solver"};
   app.require_subcommand(1);
   std::string packing;
-  int grains = 8943, threads = omp_get_num_procs();
+  int grains = 8943;
+  std::vector<int> threads{1, 2};
+  std::vector<std::string> variants{"unbonded", "bonded", "fragments"};
+  std::vector<long> sizes{10'000, 100'000, 1'000'000};
   long steps = 5000;
   bool json = false;
   CLI::App* tp = app.add_subcommand("throughput", "particle-steps per second on the paper's compression");
   tp->add_option("--packing", packing, "start packing, text 'x y z r' with '# H0' (e.g. shared/bench/peers/start.txt)");
   tp->add_option("--grains", grains, "grains to grow when no packing is given");
   tp->add_option("--steps", steps, "timed steps");
-  tp->add_option("--threads", threads, "OpenMP threads");
+  tp->add_option("--threads", threads, "OpenMP thread counts, e.g. --threads 1 2");
+  tp->add_option("--variant", variants, "unbonded, bonded, fragments (bonded + crushing into fragments)");
   tp->add_flag("--json", json, "one JSON object per run");
+  CLI::App* sc = app.add_subcommand("scaling", "time per particle-step and memory per grain against N");
+  sc->add_option("--sizes", sizes, "grain counts (jittered lattices)");
+  sc->add_option("--steps", steps, "timed steps (fewer for large N: at most 2e8 particle-steps)");
+  sc->add_option("--threads", threads, "OpenMP thread counts");
+  sc->add_option("--variant", variants, "unbonded, bonded");
+  sc->add_flag("--json", json, "one JSON object per run");
+  CLI::App* ac = app.add_subcommand("accuracy", "error against the finest setting versus wall time");
+  std::string acc_out = "accuracy-out";
+  int acc_grains = 2000;
+  ac->add_option("--out", acc_out, "folder for the table (CSV) and the plot");
+  ac->add_option("--grains", acc_grains, "grains of the scaled-down bonded sandstone");
+  ac->add_option("--threads", threads, "OpenMP threads (first value)");
+  ac->add_flag("--json", json, "one JSON object per setting");
   CLI11_PARSE(app, argc, argv);
   try {
-    if (tp->parsed()) return throughput(packing, grains, steps, threads, json);
+    if (tp->parsed()) return throughput(packing, grains, steps, threads, variants, json);
+    if (sc->parsed()) {
+      if (sc->count("--variant") == 0) variants = {"unbonded", "bonded"};
+      return scaling(sizes, steps, threads, variants, json);
+    }
+    if (ac->parsed()) {
+      omp_set_num_threads(threads.front());
+      return dem::bench::accuracy(acc_out, acc_grains, json);
+    }
   } catch (const std::exception& e) {
     std::cerr << "dem-bench: " << e.what() << "\n";
     return 2;

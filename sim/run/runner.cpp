@@ -39,10 +39,36 @@ std::string num(double v) {
   return s.str();
 }
 
+// A run whose particles hold more energy than this many times all it was given is blowing up.
+constexpr double kEnergyGrowthLimit = 100;
+
 double mean_diameter(const Particles& p) {
   double sum = 0;
   for (double r : p.radius) sum += 2 * r;
   return p.size() ? sum / static_cast<double>(p.size()) : 0;
+}
+
+// An input packing whose grains overlap by more than this fraction of the smaller radius is
+// refused: relaxing it would release a spring energy of order k (overlap)^2 per pair in a few
+// steps, which either explodes or rearranges the sample into something else than was given.
+// (A packing loaded to a few MPa has overlaps of a few % of a radius.)
+constexpr double kMaxInputOverlap = 0.25;
+
+void refuse_large_overlaps(const World& w, const Scene& scene) {
+  const Particles& p = w.particles;
+  const ContactList& c = w.contacts;
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const std::uint32_t a = c.i[k], b = c.j[k];
+    const double overlap = p.radius[a] + p.radius[b] - (p.x[b] - p.x[a]).norm();
+    const double r = std::min(p.radius[a], p.radius[b]);
+    if (overlap > kMaxInputOverlap * r) {
+      std::ostringstream m;
+      m << scene.path << ": sample: grains " << p.id[a] << " and " << p.id[b] << " overlap by " << overlap
+        << " m, " << overlap / r << " of the smaller radius (at most " << kMaxInputOverlap
+        << " is accepted); relax the packing before loading it";
+      throw SceneError(m.str());
+    }
+  }
 }
 
 }  // namespace
@@ -112,6 +138,7 @@ PreparedRun prepare_run(const Scene& scene) {
   }
   run.sim->initialise();
 
+  refuse_large_overlaps(run.sim->world(), scene);
   const TimeStepEstimate& est = run.sim->time_step_estimate();
   if (scene.timestep.fixed && *scene.timestep.fixed > est.critical)
     throw SceneError(scene.path + ": timestep.fixed_s = " + num(*scene.timestep.fixed) +
@@ -238,6 +265,29 @@ RunOutcome execute_run(PreparedRun& run, const RunOptions& opt) {
 
   const double end_time = sc.loading ? sc.loading->end_strain * run.box.h0 / sc.loading->platen_velocity
                                      : *sc.duration;
+  // Energy-growth check at each macro row: what the particles hold (kinetic + springs) can only
+  // come from their start, the walls' work and gravity. A step just above the stable limit makes a
+  // mode oscillate with growing amplitude long before any particle jumps half the skin (a single
+  // oscillator at 2.05 sqrt(m/k) only saturates), so the per-step detector alone misses it.
+  const EnergyBudget e0 = energy_budget(w);
+  double gravity_scale = 0;
+  if (sc.gravity) {
+    double mass = 0;
+    for (double m : w.particles.mass) mass += m;
+    gravity_scale = mass * sc.gravity->norm() * std::max(run.box.h0, 1e-3);
+  }
+  auto check_energy = [&](const World& wd) {
+    const EnergyBudget b = energy_budget(wd);
+    const double source = e0.kinetic + e0.strain + std::abs(b.boundary) + gravity_scale;
+    const double held = b.kinetic + b.strain;
+    if (!(held <= kEnergyGrowthLimit * source + 1e-12)) {
+      std::ostringstream m;
+      m << "unstable: the particles' energy " << held << " J at step " << wd.step << " exceeds "
+        << kEnergyGrowthLimit << " x what the start, the walls and gravity supplied (" << source
+        << " J); the time step " << wd.dt << " s is too large for this scene";
+      throw InstabilityError(m.str());
+    }
+  };
   g_interrupted = 0;
   auto old_handler = std::signal(SIGINT, on_interrupt);
   std::signal(SIGTERM, on_interrupt);
@@ -264,6 +314,7 @@ RunOutcome execute_run(PreparedRun& run, const RunOptions& opt) {
       }
       if (opt.on_step) opt.on_step(sim);
       if (w.step % sc.output.macro_every_steps == 0) {
+        check_energy(w);
         macro();
         writer->commit();
       }
