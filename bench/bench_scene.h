@@ -58,7 +58,10 @@ inline CrushingSettings paper_crushing(CrushMode mode = CrushMode::fragments) {
 // The benchmark variants by name: "unbonded", "bonded", "fragments" (bonded + crushing).
 inline Scene paper_variant(const std::string& variant, const std::string& packing_file, int grains) {
   Scene s = paper_compression(packing_file, grains);
-  if (variant == "bonded" || variant == "fragments") s.bonds = paper_bonds();
+  if (variant == "bonded" || variant == "fragments") {
+    s.bonds = paper_bonds();
+    s.timestep.fixed = 4e-7;  // the bonds' stiffness puts the estimate at 4.85e-7 s on the peers' packing
+  }
   if (variant == "fragments") s.crushing = paper_crushing();
   if (variant != "unbonded" && variant != "bonded" && variant != "fragments")
     throw std::invalid_argument("unknown variant '" + variant + "' (unbonded, bonded, fragments)");
