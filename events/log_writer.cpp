@@ -24,7 +24,7 @@ namespace {
 // Removes the database and its WAL side files; used when creation fails half-way.
 void remove_db_files(const std::string& path) {
   std::error_code ec;
-  for (const char* suffix : {"", "-wal", "-shm", "-journal"})
+  for (const char* suffix : {"", "-wal", "-shm", "-journal"})  // (a .partial is passed as path)
     std::filesystem::remove(path + suffix, ec);
 }
 
@@ -150,28 +150,33 @@ bool has_sqlite_header(const std::string& path) {
 
 void LogWriter::remove(const std::string& path) { remove_db_files(path); }
 
+// A new log is built as RUN.db.partial (rollback journal, so it is one self-contained file) and
+// renamed to RUN.db only once its first commit is in: a run killed while it starts, or one that
+// fails to, never leaves a half-made log under the requested name, and --force replaces the
+// old log only then. After the rename the log switches to WAL.
 std::unique_ptr<LogWriter> LogWriter::create(const std::string& path, bool overwrite) {
   std::error_code ec;
   if (std::filesystem::exists(path, ec)) {
     if (!overwrite) throw LogError(path + " already exists; pass --force to overwrite");
     if (std::filesystem::is_directory(path, ec)) throw LogError(path + " is a directory");
-    ::close(lock_log(path));  // never delete a log another dem-sim is still writing
-    remove_db_files(path);
-    if (std::filesystem::exists(path, ec)) throw LogError(path + ": cannot remove the existing file");
+    ::close(lock_log(path));  // never replace a log another dem-sim is still writing
   }
   check_directory(path);
+  const std::string partial = path + ".partial";
+  if (std::filesystem::exists(partial, ec)) ::close(lock_log(partial));  // another start in progress?
+  remove_db_files(partial);  // left by a start that was killed
   sqlite3* db = nullptr;
-  int rc = sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr);
+  int rc = sqlite3_open_v2(partial.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr);
   if (rc != SQLITE_OK) {
     std::string msg = sqlite_message(db, rc);
     sqlite3_close_v2(db);
-    remove_db_files(path);
+    remove_db_files(partial);
     throw LogError(path + ": cannot create the run log: " + msg);
   }
   int fd = -1;
   try {
     sqlite3_busy_timeout(db, 5000);
-    exec_or_throw(db, path, "PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;");
+    exec_or_throw(db, path, "PRAGMA synchronous=NORMAL;");
     exec_or_throw(db, path, "BEGIN");
     exec_or_throw(db, path, std::string(kSchemaDDL).c_str());
     {
@@ -180,13 +185,37 @@ std::unique_ptr<LogWriter> LogWriter::create(const std::string& path, bool overw
       s.text(1, "status").text(2, "running").run();
     }
     exec_or_throw(db, path, "COMMIT");
-    fd = lock_log(path);
+    fd = lock_log(partial);
   } catch (const LogError&) {
     sqlite3_close_v2(db);
-    remove_db_files(path);
+    remove_db_files(partial);
     throw;
   }
-  return std::unique_ptr<LogWriter>(new LogWriter(db, path, fd));
+  auto w = std::unique_ptr<LogWriter>(new LogWriter(db, path, fd));
+  w->published_ = false;
+  return w;
+}
+
+void LogWriter::publish() {
+  const std::string partial = path_ + ".partial";
+  sqlite3_close_v2(db_);
+  db_ = nullptr;
+  std::error_code ec;
+  if (std::filesystem::exists(path_, ec)) {
+    ::close(lock_log(path_));
+    // The old log's WAL must go with it, or SQLite could replay it into the new file.
+    remove_db_files(path_);
+  }
+  if (::rename(partial.c_str(), path_.c_str()) != 0)
+    throw LogError(path_ + ": cannot move " + partial + " into place: " + std::strerror(errno));
+  std::filesystem::remove(partial + "-journal", ec);
+  published_ = true;
+  const int rc = sqlite3_open_v2(path_.c_str(), &db_, SQLITE_OPEN_READWRITE, nullptr);
+  if (rc != SQLITE_OK) throw LogError(path_ + ": cannot reopen the run log: " + sqlite_message(db_, rc));
+  sqlite3_busy_timeout(db_, 5000);
+  exec_or_throw(db_, path_, "PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;");
+  if (max_pages_ > 0) limit_pages(max_pages_);
+  // The lock moves with the file (it is the same inode): lock_fd_ keeps holding it.
 }
 
 std::unique_ptr<LogWriter> LogWriter::open_existing(const std::string& path) {
@@ -229,6 +258,8 @@ LogWriter::LogWriter(sqlite3* db, std::string path, int lock_fd)
 
 LogWriter::~LogWriter() {  // never throws; unsaved rows are dropped
   sqlite3_close_v2(db_);
+  // A log that never had its first commit never appears under its name.
+  if (!published_) remove_db_files(path_ + ".partial");
   if (lock_fd_ >= 0) ::close(lock_fd_);
 }
 
@@ -239,10 +270,14 @@ void LogWriter::add_checkpoint(std::int64_t step, double time, std::string state
 void LogWriter::discard_pending() { *buffer_ = Buffer{}; }
 
 void LogWriter::limit_pages(std::int64_t pages) {
+  max_pages_ = pages;
   exec_or_throw(db_, path_, ("PRAGMA max_page_count = " + std::to_string(pages)).c_str());
 }
 
-void LogWriter::commit() { write_buffer(std::nullopt); }
+void LogWriter::commit() {
+  write_buffer(std::nullopt);
+  if (!published_) publish();
+}
 void LogWriter::commit_truncating_after(std::int64_t step) { write_buffer(step); }
 
 void LogWriter::set_run(const std::string& key, const std::string& value) { buffer_->run[key] = value; }

@@ -22,8 +22,9 @@ class LogError : public std::runtime_error {
 
 class LogWriter {
  public:
-  // Creates a new log at `path` with the schema and run.schema_version.
-  // Refuses an existing file unless `overwrite`; on failure leaves no file behind.
+  // Creates a new log for `path` with the schema and run.schema_version. It appears under that
+  // name (replacing an existing file, which is refused unless `overwrite`) only with its first
+  // commit; until then it is `path`.partial, removed if the writer goes away first.
   static std::unique_ptr<LogWriter> create(const std::string& path, bool overwrite);
   // Opens an existing log of this schema version to continue it (dem-sim resume).
   static std::unique_ptr<LogWriter> open_existing(const std::string& path);
@@ -57,9 +58,12 @@ class LogWriter {
  private:
   LogWriter(sqlite3* db, std::string path, int lock_fd);
   void write_buffer(std::optional<std::int64_t> truncate_after);
+  void publish();  // moves a new log from .partial to its name (first commit)
   sqlite3* db_;
   std::string path_;
   int lock_fd_;  // holds flock(LOCK_EX) on the log while this writer lives: one writer at a time
+  bool published_ = true;        // false until a new log's first commit has moved it into place
+  std::int64_t max_pages_ = 0;   // limit_pages(), kept across the reopening at publish()
   struct Buffer;
   std::unique_ptr<Buffer> buffer_;
 };

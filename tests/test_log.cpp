@@ -219,7 +219,7 @@ TEST_CASE("the reader refuses an SQLite file that is not a run log", "[log]") {
 
 TEST_CASE("the reader refuses a log of another schema version", "[log]") {
   const std::string path = scratch("v99.db");
-  LogWriter::create(path, false).reset();
+  LogWriter::create(path, false)->commit();
   raw_sql(path, "UPDATE run SET value='99' WHERE key='schema_version';");
   CHECK(error_of([&] { LogReader r(path); }) ==
         path + ": schema version 99, this build reads version " + std::to_string(kSchemaVersion));
@@ -228,7 +228,9 @@ TEST_CASE("the reader refuses a log of another schema version", "[log]") {
 TEST_CASE("a log is incomplete while its status is running", "[log]") {
   const std::string path = scratch("status.db");
   auto w = LogWriter::create(path, false);
-  CHECK(LogReader(path).incomplete());  // status='running' is committed at creation
+  CHECK_FALSE(fs::exists(path));  // a new log appears with its first commit, saying 'running'
+  w->commit();
+  CHECK(LogReader(path).incomplete());
   w->set_run("status", "completed");
   w->commit();
   CHECK_FALSE(LogReader(path).incomplete());
@@ -274,7 +276,7 @@ TEST_CASE("the sqlite3 command-line shell opens a log", "[log]") {
     return;
   }
   const std::string path = scratch("cli.db");
-  LogWriter::create(path, false).reset();
+  LogWriter::create(path, false)->commit();
   std::string cmd = "sqlite3 '" + path + "' \"select value from run where key='schema_version'\"";
   FILE* p = popen(cmd.c_str(), "r");
   REQUIRE(p);
@@ -284,7 +286,7 @@ TEST_CASE("the sqlite3 command-line shell opens a log", "[log]") {
   CHECK(out == std::to_string(kSchemaVersion) + "\n");
 }
 
-TEST_CASE("checkpoints round-trip as bytes; a version-1 log without the table has none", "[log][checkpoint]") {
+TEST_CASE("checkpoints round-trip as bytes, and a version-1 log without the table has none", "[log][checkpoint]") {
   const std::string path = scratch("checkpoints.db");
   const std::string state("\0\1binary\xff", 10);
   {
@@ -347,4 +349,31 @@ TEST_CASE("a resumed log loses every row after the checkpoint, in one transactio
   CHECK(r.snapshot_bonds(30).empty());
   CHECK(r.checkpoints().size() == 2);
   CHECK(r.checkpoints().back().first == 20);
+}
+
+TEST_CASE("a new log appears under its name only with its first commit; --force keeps the old one until then",
+          "[log]") {
+  const std::string path = scratch("publish.db");
+  { std::ofstream(path) << "old"; }
+  {
+    auto w = LogWriter::create(path, true);
+    CHECK(fs::exists(path + ".partial"));
+    std::ifstream in(path);
+    std::string content;
+    in >> content;
+    CHECK(content == "old");  // not yet replaced
+  }  // gone before its first commit: nothing of it is left, the old file stays
+  CHECK_FALSE(fs::exists(path + ".partial"));
+  CHECK(fs::exists(path));
+  {
+    auto w = LogWriter::create(path, true);
+    w->set_run("seed", "4");
+    w->commit();
+    CHECK_FALSE(fs::exists(path + ".partial"));
+    w->set_run("seed", "5");
+    w->commit();  // now in WAL mode, at its name
+  }
+  LogReader r(path);
+  CHECK(r.run_value("seed") == "5");
+  CHECK(r.incomplete());
 }

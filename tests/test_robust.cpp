@@ -18,6 +18,10 @@
 #include <random>
 #include <thread>
 
+#include "bonds/parallel_bonds.h"
+#include "core/simulation.h"
+#include "core/state_io.h"
+#include "crushing/crushing.h"
 #include "log_reader.h"
 #include "log_writer.h"
 #include "run/runner.h"
@@ -182,7 +186,7 @@ void check_cut_log(const std::string& db, const std::string& ref, bool interrupt
 
 }  // namespace
 
-TEST_CASE("dem-sim killed at random moments leaves a sound log; resume reaches the uninterrupted run exactly",
+TEST_CASE("dem-sim killed at random moments leaves a sound log, and resume reaches the uninterrupted run exactly",
           "[robust][crash][resume]") {
   const std::string ref = scratch("ref.db");
   // How long the stepping takes, from the moment the log appears (after the sample is made).
@@ -282,7 +286,7 @@ TEST_CASE("the same scene, seed and thread count give the same event log, row fo
   CHECK(log.run_value("status") == "completed");
 }
 
-TEST_CASE("a full disk stops the run with a sound log up to its last commit; resume finishes it",
+TEST_CASE("a full disk stops the run with a sound log up to its last commit, and resume finishes it",
           "[robust][disk-full][resume]") {
   Scene scene = load_scene(kScene);
   const std::string ref = scratch("full-ref.db"), db = scratch("full.db");
@@ -398,4 +402,68 @@ TEST_CASE("resume refuses what it cannot continue, and leaves the log as it was"
   CHECK_THAT(slurp(out), Catch::Matchers::Contains("no checkpoint to resume from"));
   CHECK(dem_sim({"resume", std::string(DEM_TEST_SCRATCH) + "/absent.db"}, out) == 2);
   CHECK_THAT(slurp(out), Catch::Matchers::Contains("no such file"));
+}
+
+namespace {
+
+// A small simulation with both stateful effects, from a world of a few grains.
+std::unique_ptr<Simulation> small_sim(World w, const SolverSettings& s) {
+  auto sim = std::make_unique<Simulation>(std::move(w), s);
+  BondSettings b;
+  b.radius_ratio = 0.5;
+  b.normal_stiffness = b.shear_stiffness = 1e12;
+  b.tensile_strength = b.shear_strength = 1e7;
+  sim->add_effect(std::make_unique<ParallelBonds>(b));
+  CrushingSettings c;
+  c.mode = CrushMode::fragments;
+  c.strength = 4e7;
+  c.weibull_modulus = 3.0;
+  c.weibull_reference_diameter = 2e-3;
+  c.comminution_radius = 0.25e-3;
+  sim->add_effect(std::make_unique<Crushing>(c, 3, sim->world()));
+  return sim;
+}
+
+std::unique_ptr<Simulation> restored(const std::string& state) {
+  auto [settings, world] = Simulation::read_state_world(state);
+  auto sim = small_sim(std::move(world), settings);
+  sim->load_state(state);
+  return sim;
+}
+
+}  // namespace
+
+// The fuzzer's first find (scripts/fuzz, fuzz_checkpoint): a state with empty lists passed a
+// null pointer to memcpy. Here: empty lists restore, and no cut or damage of a state is taken.
+TEST_CASE("a state with empty lists restores exactly and every truncation of a state is refused", "[robust][checkpoint]") {
+  World w;
+  for (int k = 0; k < 3; ++k) {  // apart: no contacts, no bonds
+    ParticleSpec p;
+    p.position = Vec3(0.01 * k, 0, 0);
+    p.radius = 1e-3;
+    p.density = 2650;
+    p.kn = p.ks = 4e6;
+    p.friction = 0.5;
+    w.particles.add(p);
+  }
+  SolverSettings s;
+  s.skin = 1e-4;
+  auto sim = small_sim(w, s);
+  sim->initialise();
+  for (int k = 0; k < 5; ++k) sim->step();
+  REQUIRE(sim->world().contacts.size() == 0);
+  const std::string state = sim->save_state();
+  auto copy = restored(state);
+  CHECK(copy->save_state() == state);
+  for (int k = 0; k < 5; ++k) sim->step(), copy->step();
+  CHECK(copy->save_state() == sim->save_state());
+
+  for (std::size_t n = 0; n < state.size(); ++n) {
+    INFO("cut at " << n << " of " << state.size());
+    CHECK_THROWS_AS(restored(state.substr(0, n)), CheckpointError);
+  }
+  CHECK_THROWS_AS(restored(state + "x"), CheckpointError);
+  std::string other = state;
+  other[3] = 'X';  // the magic
+  CHECK_THROWS_WITH(restored(other), Catch::Matchers::Contains("not a dem-sim checkpoint"));
 }

@@ -59,7 +59,10 @@ class StateWriter {
   std::string take() { return std::move(out_); }
 
  private:
-  void put(const void* p, std::size_t n) { out_.append(static_cast<const char*>(p), n); }
+  // An empty vector's data() may be null, which memcpy and append must not see (found by fuzzing).
+  void put(const void* p, std::size_t n) {
+    if (n) out_.append(static_cast<const char*>(p), n);
+  }
   std::string out_;
 };
 
@@ -123,6 +126,7 @@ class StateReader {
  private:
   void get(void* p, std::size_t n) {
     if (n > remaining()) fail("it ends early");
+    if (n == 0) return;  // p may be an empty vector's null data() (found by fuzzing)
     std::memcpy(p, in_.data() + pos_, n);
     pos_ += n;
   }

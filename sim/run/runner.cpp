@@ -218,6 +218,12 @@ void describe_run(const PreparedRun& run, std::ostream& out) {
   if (sc.loading)
     out << " (strain " << sc.output.macro_every_steps * w.dt * sc.loading->platen_velocity / run.box.h0 << ")";
   out << ", snapshot every " << sc.output.snapshot_every_steps << " steps (0: first and last only)\n";
+  out << "checkpoints      ";
+  if (sc.output.checkpoint_every_steps > 0)
+    out << "every " << sc.output.checkpoint_every_steps << " steps, at the start and at the end ("
+        << run.sim->save_state().size() << " bytes each now; dem-sim resume continues from the last)\n";
+  else
+    out << "none (checkpoint_every_steps = 0): the run cannot be resumed\n";
 }
 
 
@@ -399,7 +405,8 @@ bool resumable(const std::string& status, std::string& why) {
 
 RunOutcome execute_run(PreparedRun& run, const RunOptions& opt) {
   auto writer = events::LogWriter::create(opt.out, opt.overwrite);
-  // Until the first commit is in, a failure leaves no half-made log behind.
+  // Until the first commit is in, the log is RUN.db.partial: a failure (or a kill) leaves
+  // nothing under the requested name, and an old log replaced with --force is still there.
   try {
     if (opt.log_max_pages > 0) writer->limit_pages(opt.log_max_pages);
     write_start_keys(*writer, run);
@@ -415,8 +422,7 @@ RunOutcome execute_run(PreparedRun& run, const RunOptions& opt) {
     if (run.scene.output.checkpoint_every_steps > 0) writer->add_checkpoint(w.step, w.time, sim.save_state());
     writer->commit();
   } catch (...) {
-    writer.reset();
-    events::LogWriter::remove(opt.out);
+    writer.reset();  // removes the .partial file
     throw;
   }
   return run_steps(run, *writer, opt);
