@@ -33,8 +33,15 @@ dem_add_test(NAME dem_tests_bad_scenes SOURCES test_bad_scenes.cpp LIBS dem_sim)
 target_compile_definitions(dem_tests_bad_scenes PRIVATE DEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            DEM_SIM_EXE="$<TARGET_FILE:dem-sim>")
 add_dependencies(dem_tests_bad_scenes dem-sim)
-dem_add_test(NAME dem_tests_bonds SOURCES test_bonds.cpp LIBS dem_sim)
-dem_add_test(NAME dem_tests_crushing SOURCES test_crushing.cpp LIBS dem_sim)
+# Tests of effects that can be compiled out (DEM_WITH_BONDS, DEM_WITH_CRUSHING) need them.
+if(DEM_WITH_BONDS)
+  dem_add_test(NAME dem_tests_bonds SOURCES test_bonds.cpp LIBS dem_sim)
+endif()
+if(DEM_WITH_BONDS AND DEM_WITH_CRUSHING)
+  dem_add_test(NAME dem_tests_crushing SOURCES test_crushing.cpp LIBS dem_sim)
+  dem_add_test(NAME dem_tests_event_sourcing SOURCES test_event_sourcing.cpp LIBS dem_sim dem_replay_lib)
+endif()
+dem_add_test(NAME dem_tests_pluviation SOURCES test_pluviation.cpp LIBS dem_sim)
 dem_add_test(NAME dem_tests_robust SOURCES test_robust.cpp LIBS dem_sim)
 target_compile_definitions(dem_tests_robust PRIVATE DEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            DEM_SIM_EXE="$<TARGET_FILE:dem-sim>" DEM_ANALYZE_EXE="$<TARGET_FILE:dem-analyze>"

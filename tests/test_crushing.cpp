@@ -681,9 +681,13 @@ TEST_CASE("a dense sample under load stays bounded when fragments go in", "[crus
   //    (M/27) when it lets go: the most a fragment can take from the overlaps it inherits,
   //    with a factor 2 for a second contact pushing the same way. With 160 N on an R/3
   //    fragment of a 1 mm grain v_r = 177 m/s: spring release, not an explosion;
-  //  - the kinetic energy is back to its pre-crush level (the step before) within 0.2 ms,
-  //    about 13 periods 2 pi sqrt(m/k) of a 1 mm grain, each taking two local-damping
-  //    factors (1 - 0.7)/(1 + 0.7) = 0.18 of an oscillation's energy.
+  //  - after every crush, the kinetic energy it released has decayed to 5 % of its peak
+  //    above the pre-crush level (the step before that crush) within 0.5 ms, unless another
+  //    crush comes first: about 30 periods 2 pi sqrt(m/k) of a 1 mm grain, each taking two
+  //    local-damping factors (1 - 0.7)/(1 + 0.7) = 0.18 of an oscillation's energy; what is
+  //    slower is the neighbours' damped slide into the space the crush opened. (The pre-crush
+  //    level of a quasi-static test is tiny, and a run whose crushes keep coming never gets
+  //    back to the first one's, so each crush is judged against its own.)
   std::vector<std::unique_ptr<Effect>> extra;
   extra.push_back(std::make_unique<EnergyProbe>());
   EnergyProbe* probe = static_cast<EnergyProbe*>(extra.back().get());
@@ -691,7 +695,11 @@ TEST_CASE("a dense sample under load stays bounded when fragments go in", "[crus
   Simulation& sim = *rig.sim;
   World& w = sim.world();
   const double k_pair = in_series(kBall, kBall);
-  double t_first = -1, ke_pre = 0, t_back = -1, v_bound = 0, v_max = 0;
+  constexpr double kRecovery = 0.5e-3;  // [s]
+  double t_first = -1, v_bound = 0, v_max = 0;
+  double t_crush = -1, ke_pre = 0, ke_peak = 0, slowest_recovery = 0;  // the latest crush
+  bool recovering = false;
+  int recoveries = 0, late = 0;
   int crushes = 0, fragments = 0, refragmented = 0;
   std::set<std::int64_t> fragment_ids;
   double ke = kinetic_energy(w.particles);
@@ -708,13 +716,23 @@ TEST_CASE("a dense sample under load stays bounded when fragments go in", "[crus
       CHECK(e.radius >= 0.25e-3);
       v_bound = std::max(v_bound, 2 * e.force / std::sqrt(k_pair * e.mass / 27));
     }
+    if (recovering) ke_peak = std::max(ke_peak, ke);
     if (!ev.empty()) {
       CHECK(ke <= probe->kinetic);
       CHECK(elastic_energy(w) <= probe->elastic);
-      if (t_first < 0) {
-        t_first = w.time;
-        ke_pre = ke_prev;
-      }
+      if (t_first < 0) t_first = w.time;
+      if (recovering && w.time - t_crush > kRecovery) ++late;
+      t_crush = w.time;
+      ke_pre = ke_prev;
+      ke_peak = ke;
+      recovering = true;
+    } else if (recovering && ke <= ke_pre + 0.05 * (ke_peak - ke_pre)) {
+      recovering = false;
+      ++recoveries;
+      slowest_recovery = std::max(slowest_recovery, w.time - t_crush);
+    } else if (recovering && w.time - t_crush > kRecovery) {
+      recovering = false;
+      ++late;
     }
     if (t_first < 0) continue;
     bool finite = true;
@@ -723,18 +741,19 @@ TEST_CASE("a dense sample under load stays bounded when fragments go in", "[crus
       v_max = std::max(v_max, w.particles.v[q].norm());
     }
     REQUIRE(finite);
-    if (t_back < 0 && w.time > t_first && ke <= ke_pre) t_back = w.time - t_first;
-    if (w.time - t_first > 3e-3) break;
+    if (w.time - t_first > 3e-3 && !recovering) break;
+    if (w.time - t_first > 8e-3) break;
   }
   REQUIRE(t_first > 0);
   INFO("crushes " << crushes << " (" << refragmented << " of fragments), fragments " << fragments << ", fastest " << v_max << " m/s, bound "
-                  << v_bound << " m/s, KE back after " << t_back << " s");
+                  << v_bound << " m/s, " << recoveries << " recoveries, slowest " << slowest_recovery
+                  << " s, " << late << " late");
   CHECK(crushes >= 6);
   CHECK(refragmented > 0);  // fragments broke again
   CHECK(fragments == 8 * crushes);
   CHECK(v_max <= v_bound);
-  CHECK(t_back >= 0);
-  CHECK(t_back <= 0.2e-3);
+  CHECK(recoveries >= 1);
+  CHECK(late == 0);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -20,7 +20,8 @@ struct ContactList {
   // Results of this step.
   std::vector<double> fn;          // [N] normal force, > 0 touching, 0 apart
   std::vector<Vec3> f;             // [N] total force on i (on j: -f)
-  std::vector<Vec3> ti, tj;        // [N m] moments on i and on j
+  std::vector<Vec3> nxfs;          // [N] n x fs: the moment on i is (R_i - h) nxfs, on j (R_j - h) nxfs
+  std::vector<double> half_overlap; // [m] h, half the overlap
   // Per particle p: its pairs are entry[first[p] .. first[p+1]), each (pair << 1) | (p is j).
   // Summing forces through this, in this fixed order, makes results independent of threads.
   std::vector<std::uint32_t> first, entry;
@@ -49,7 +50,7 @@ template <class V, class C>
   requires std::is_same_v<std::remove_const_t<C>, ContactList>
 void visit_state(V& v, C& c) {
   v(c.i), v(c.j), v(c.kn), v(c.ks), v(c.mu), v(c.fs), v(c.slip_work), v(c.retired_slip_work);
-  v(c.fn), v(c.f), v(c.ti), v(c.tj), v(c.first), v(c.entry);
+  v(c.fn), v(c.f), v(c.nxfs), v(c.half_overlap), v(c.first), v(c.entry);
 }
 template <class V, class C>
   requires std::is_same_v<std::remove_const_t<C>, WallContactList>

@@ -66,7 +66,7 @@ void check_world(const StateReader& r, const World& w) {
   const ContactList& c = w.contacts;
   const std::size_t n = c.size();
   for (std::size_t m : {c.j.size(), c.kn.size(), c.ks.size(), c.mu.size(), c.fs.size(), c.slip_work.size(),
-                        c.fn.size(), c.f.size(), c.ti.size(), c.tj.size()})
+                        c.fn.size(), c.f.size(), c.nxfs.size(), c.half_overlap.size()})
     r.require(m == n, "contact arrays of different lengths");
   for (std::size_t k = 0; k < n; ++k) r.require(c.i[k] < c.j[k] && c.j[k] < np, "a contact pair out of range");
   r.require(c.first.size() == np + 1 && c.entry.size() == 2 * n, "a contact index of the wrong size");

@@ -13,8 +13,8 @@
 #include <numbers>
 #include <sstream>
 
-#include "bonds/parallel_bonds.h"
-#include "crushing/crushing.h"
+#include "bonds/make_bonds.h"
+#include "crushing/make_crushing.h"
 #include "effects/gravity.h"
 #include "core/state_io.h"
 #include "log_reader.h"
@@ -83,12 +83,16 @@ void check_against_sample(const Scene& scene, const Packing& pk) {
 static void add_scene_effects(PreparedRun& run, const Scene& scene, bool fresh) {
   if (scene.gravity) run.sim->add_effect(std::make_unique<Gravity>(*scene.gravity));
   if (scene.bonds) {
-    // Installed before initialise(), so that the first time step counts the bonds' stiffness.
-    auto bonds = std::make_unique<ParallelBonds>(*scene.bonds);
+    // Installed before initialise(), so that the first time step counts the bonds' stiffness;
+    // on a resume the checkpoint's bond list replaces the installed one.
+    BondInstallReport rep;
+    std::unique_ptr<Effect> bonds;
+    try {
+      bonds = make_parallel_bonds(*scene.bonds, run.sim->world(), rep);
+    } catch (const SceneError& e) {  // a build without bonds
+      throw SceneError(scene.path + ": " + e.what());
+    }
     if (fresh) {
-      const World& w0 = run.sim->world();
-      const BondInstallReport rep = bonds->install(w0.particles, w0.walls[BoxWalls::bottom].position,
-                                                   w0.walls[BoxWalls::top].position);
       run.facts.emplace_back("bonds_installed", std::to_string(rep.bonds));
       run.facts.emplace_back("bonds_per_grain", num(rep.per_grain()));
       run.facts.emplace_back("bonded_zone_grains", std::to_string(rep.bonded_zone_grains));
@@ -97,9 +101,11 @@ static void add_scene_effects(PreparedRun& run, const Scene& scene, bool fresh) 
     run.sim->add_effect(std::move(bonds));
   }
   if (scene.crushing) {
-    auto crushing = std::make_unique<Crushing>(*scene.crushing, scene.seed, run.sim->world());
-    run.crushing = crushing.get();
-    run.sim->add_effect(std::move(crushing));
+    try {
+      run.sim->add_effect(make_crushing(*scene.crushing, scene.seed, run.sim->world(), run.crushing));
+    } catch (const SceneError& e) {  // a build without crushing
+      throw SceneError(scene.path + ": " + e.what());
+    }
   }
 }
 
@@ -114,6 +120,12 @@ PreparedRun prepare_run(const Scene& scene) {
       throw SceneError(scene.path + ": sample.file: " + e.what());
     }
     run.sample_origin = "packing file " + scene.sample.file;
+  } else if (scene.sample.generator == "pluviation") {
+    PluviationInfo info;
+    pk = pluviate_packing(scene, &info);
+    run.sample_origin = "pluviation of " + std::to_string(scene.sample.count) + " grains from a " +
+                        num(info.column_height) + " m column, at rest after " + num(info.time) +
+                        " s (seed " + std::to_string(scene.seed) + ")";
   } else {
     pk = grow_packing(scene);
     run.sample_origin = "radius growth of " + std::to_string(scene.sample.count) + " grains to porosity " +
@@ -323,6 +335,7 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
         crushes += e.kind == events::EventKind::crush;
         writer.add_event(e);
       }
+      if (opt.on_step) opt.on_step(sim);
       const bool macro_due = w.step % sc.output.macro_every_steps == 0;
       const bool checkpoint_due = every_checkpoint > 0 && w.step % every_checkpoint == 0;
       if (macro_due) macro();

@@ -3,6 +3,7 @@
 // from its last checkpoint (resume_run), or describes what it would do (describe_run, for
 // `dem-sim check`).
 #pragma once
+#include <functional>
 #include <iosfwd>
 #include <memory>
 #include <string>
@@ -36,6 +37,9 @@ struct RunOptions {
   bool overwrite = false;  // --force
   int threads = 0;         // resume: 0 = the run's own count (a run records what OpenMP uses)
   bool progress = false;   // a progress line on stderr
+  // Called after every step once its events are logged: lets tests compare the solver's own
+  // state with what the log says.
+  std::function<void(const Simulation&)> on_step;
   std::int64_t log_max_pages = 0;  // > 0: cap the log at this many pages, a full disk (tests)
 };
 
