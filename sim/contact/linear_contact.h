@@ -5,35 +5,15 @@
 #pragma once
 #include <cmath>
 
-#include "core/vec.h"
-
 namespace dem {
 
-// Geometry and relative motion of one touching contact, as seen from body i.
-struct ContactKinematics {
-  Vec3 n;            // unit normal from i towards j (or towards the wall)
-  double overlap;    // [m] > 0
-  Vec3 v_rel;        // [m/s] velocity of j's surface point minus i's, at the contact point
-  double spin_n;     // [rad/s] mean angular velocity of the pair about n (rigid twist of the plane)
-};
-
-struct ContactSprings {
-  double kn, ks;     // [N/m] contact stiffness (the two bodies' in series)
-  double mu;         // Coulomb friction coefficient
-};
-
 struct LinearContact {
-  // Updates the shear force `fs` (force on i, the contact's history) over a step dt and returns
-  // the normal force magnitude (compression > 0). The force on i is -fn n + fs. Energy lost to
-  // sliding in this step (slip distance times the Coulomb force) is added to `slip_work`.
-  static double force(const ContactKinematics& c, const ContactSprings& s, double dt, Vec3& fs,
-                      double& slip_work) {
-    return force(c.n[0], c.n[1], c.n[2], c.overlap, c.v_rel[0], c.v_rel[1], c.v_rel[2], c.spin_n, s.kn,
-                 s.ks, s.mu, dt, fs[0], fs[1], fs[2], slip_work);
-  }
-
-  // The same law on plain scalars and without branches (selects only), so that the sweep over
-  // pairs can run several contacts at once in SIMD lanes.
+  // Updates the shear force (fx, fy, fz: force on i, the contact's history) over a step dt and
+  // returns the normal force magnitude (compression > 0); the force on i is -fn n + fs.
+  // (n: unit normal from i towards j or the wall; v: velocity of j's surface point minus i's at
+  // the contact point; spin_n: the pair's mean spin about n.) Energy lost to sliding in this
+  // step (slip distance times the Coulomb force) is added to `slip_work`. Plain scalars and no
+  // branches (selects only), so that the sweeps run several contacts at once in SIMD lanes.
   static inline double force(double nx, double ny, double nz, double overlap, double vx, double vy,
                              double vz, double spin_n, double kn, double ks, double mu, double dt,
                              double& fx, double& fy, double& fz, double& slip_work) {
