@@ -166,7 +166,7 @@ def main():
     w("|---|---|---|")
     w("| grains | 8943, radius uniform 1-2 mm | %s |" % (stats and stats.split("grains")[1].split()[0] or "—"))
     w("| height H0 (unstressed) | 72 mm | %s |" % (num(st.get("H0", None) and st["H0"] * 1e3, "%.2f mm")))
-    w("| porosity (unstressed) | 45.7 % | %s |" % (num(st.get("porosity", None) and 100 * st["porosity"], "%.1f %%")))
+    w("| porosity (unstressed) | 45.7 %% | %s |" % (num(st.get("porosity", None) and 100 * st["porosity"], "%.1f %%")))
     w("| mean coordination (grain-grain) | — (2.9 bonds per bonded grain imply ~5.9 bonded contacts) | %s |" % num(st.get("coordination")))
     w("| grains with 4, 5 or 6 contacts | about two thirds | %s |" % num(st.get("share456", None) and 100 * st["share456"], "%.0f %%"))
     fa = fabric_anisotropy(R["0-sample-fabric"]) if R["0-sample-fabric"]["exists"] else None
