@@ -5,6 +5,8 @@
 #include <unistd.h>
 
 #include <catch2/catch.hpp>
+
+#include "tool_run.h"
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -35,19 +37,9 @@ fs::path scratch(const std::string& name) {
   return p;
 }
 
-struct Run {
-  int status = -1;
-  std::string err;
-};
+using Run = dem::test::ToolRun;
 Run run_tool(const std::string& args) {
-  fs::path errf = scratch("tool-stderr-" + std::to_string(::getpid()) + ".txt");
-  std::string cmd = std::string(DEM_ANALYZE_EXE) + " " + args + " >/dev/null 2>" + errf.string();
-  int rc = std::system(cmd.c_str());
-  Run r;
-  r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-  std::ifstream in(errf);
-  r.err.assign(std::istreambuf_iterator<char>(in), {});
-  return r;
+  return dem::test::run_tool(DEM_ANALYZE_EXE, args, scratch("tool-stderr-" + std::to_string(::getpid()) + ".txt"));
 }
 
 std::string first_line(const fs::path& p) {
@@ -291,28 +283,5 @@ TEST_CASE("dem-analyze writes non-empty plots and tables whose headers name unit
 }
 
 TEST_CASE("dem-analyze rejects bad logs with one message, exit 2, and writes nothing", "[analysis][tool]") {
-  const fs::path out = scratch("bad-out");
-  const fs::path missing = scratch("missing.db");
-  Run r = run_tool(missing.string() + " --out " + out.string());
-  CHECK(r.status == 2);
-  CHECK(r.err == "dem-analyze: " + missing.string() + ": no such file\n");
-  CHECK_FALSE(fs::exists(out));
-
-  const fs::path text = scratch("text.db");
-  { std::ofstream(text) << "not a database\n"; }
-  r = run_tool(text.string() + " --out " + out.string());
-  CHECK(r.status == 2);
-  CHECK(r.err == "dem-analyze: " + text.string() + ": not an SQLite database\n");
-  CHECK_FALSE(fs::exists(out));
-
-  const fs::path v9 = scratch("v9.db");
-  dem::events::LogWriter::create(v9.string(), false)->commit();
-  sqlite3* db = nullptr;
-  REQUIRE(sqlite3_open(v9.string().c_str(), &db) == SQLITE_OK);
-  sqlite3_exec(db, "UPDATE run SET value='9' WHERE key='schema_version'", nullptr, nullptr, nullptr);
-  sqlite3_close(db);
-  r = run_tool(v9.string() + " --out " + out.string());
-  CHECK(r.status == 2);
-  CHECK(r.err == "dem-analyze: " + v9.string() + ": schema version 9, this build reads version 1\n");
-  CHECK_FALSE(fs::exists(out));
+  dem::test::check_rejects_bad_logs("dem-analyze", run_tool, scratch);
 }

@@ -19,6 +19,7 @@
 #include "run/runner.h"
 #include "sample/packing.h"
 #include "scene/scene.h"
+#include "scene_text.h"
 
 using namespace dem;
 using Catch::Matchers::WithinRel;
@@ -520,21 +521,12 @@ std::string scratch(const std::string& name) {
   return p.string();
 }
 
-const char* kBondedScene = R"(
+const std::string kBondedScene = dem::test::kPaperMaterialAndWalls + R"(
 [sample]
 generator = "file"
 file = "lattice.txt"
 box_x_m = 0.008
 box_y_m = 0.008
-[material]
-density_kg_m3 = 2650.0
-kn_N_m = 4.0e6
-ks_N_m = 4.0e6
-friction = 0.5
-[walls]
-kn_N_m = 4.0e6
-ks_N_m = 4.0e6
-friction = 0.0
 [bonds]
 radius_ratio = 0.4
 normal_stiffness_N_m3 = 5e12

@@ -23,6 +23,7 @@
 #include "run/runner.h"
 #include "sample/packing.h"
 #include "scene/scene.h"
+#include "scene_text.h"
 #include "walls/walls.h"
 
 using namespace dem;
@@ -761,24 +762,7 @@ TEST_CASE("a dense sample under load stays bounded when fragments go in", "[crus
 
 namespace {
 
-const char* kSceneHead = R"(
-seed = 5
-[sample]
-count = 200
-radius_min_m = 1.0e-3
-radius_max_m = 2.0e-3
-box_x_m = 0.015
-box_y_m = 0.015
-porosity = 0.40
-[material]
-density_kg_m3 = 2650.0
-kn_N_m = 4.0e6
-ks_N_m = 4.0e6
-friction = 0.5
-[walls]
-kn_N_m = 4.0e6
-ks_N_m = 4.0e6
-friction = 0.0
+const std::string kSceneHead = dem::test::grown_sample(5, 200, 0.015, 0.40) + dem::test::kPaperMaterialAndWalls + R"(
 [damping]
 local = 0.7
 [loading]

@@ -12,6 +12,7 @@
 #include "run/runner.h"
 #include "sample/packing.h"
 #include "scene/scene.h"
+#include "scene_text.h"
 
 using namespace dem;
 namespace fs = std::filesystem;
@@ -19,24 +20,7 @@ namespace fs = std::filesystem;
 namespace {
 
 std::string scene_text(const std::string& mode) {
-  return R"(
-seed = 5
-[sample]
-count = 300
-radius_min_m = 1.0e-3
-radius_max_m = 2.0e-3
-box_x_m = 0.015
-box_y_m = 0.015
-porosity = 0.40
-[material]
-density_kg_m3 = 2650.0
-kn_N_m = 4.0e6
-ks_N_m = 4.0e6
-friction = 0.5
-[walls]
-kn_N_m = 4.0e6
-ks_N_m = 4.0e6
-friction = 0.0
+  return dem::test::grown_sample(5, 300, 0.015, 0.40) + dem::test::kPaperMaterialAndWalls + R"(
 [damping]
 local = 0.7
 [loading]

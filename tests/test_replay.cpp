@@ -13,6 +13,7 @@
 #include "frames.h"
 #include "log_reader.h"
 #include "log_writer.h"
+#include "tool_run.h"
 #include "replay_state.h"
 #include "replay_writer.h"
 #include "synthetic_log.h"
@@ -61,19 +62,9 @@ struct Truth {
   }
 };
 
-struct Run {
-  int status = -1;
-  std::string err;
-};
+using Run = dem::test::ToolRun;
 Run run_tool(const std::string& args) {
-  fs::path errf = scratch("tool-stderr-" + std::to_string(::getpid()) + ".txt");
-  std::string cmd = std::string(DEM_REPLAY_EXE) + " " + args + " >/dev/null 2>" + errf.string();
-  int rc = std::system(cmd.c_str());
-  Run r;
-  r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-  std::ifstream in(errf);
-  r.err.assign(std::istreambuf_iterator<char>(in), {});
-  return r;
+  return dem::test::run_tool(DEM_REPLAY_EXE, args, scratch("tool-stderr-" + std::to_string(::getpid()) + ".txt"));
 }
 
 bool same_state(const ReplayState& a, const ReplayState& b) {
@@ -279,34 +270,12 @@ TEST_CASE("dem-replay writes PNG frames, a GIF and a ParaView series", "[replay]
 }
 
 TEST_CASE("dem-replay rejects bad logs with one message, exit 2, and writes nothing", "[replay][tool]") {
+  dem::test::check_rejects_bad_logs("dem-replay", run_tool, scratch);
+  // Replay also needs a snapshot to start from.
   const fs::path out = scratch("bad-out");
-  const fs::path missing = scratch("missing.db");
-  Run r = run_tool(missing.string() + " --out " + out.string());
-  CHECK(r.status == 2);
-  CHECK(r.err == "dem-replay: " + missing.string() + ": no such file\n");
-  CHECK_FALSE(fs::exists(out));
-
-  const fs::path text = scratch("text.db");
-  { std::ofstream(text) << "SQLite format 2, honest\n"; }
-  r = run_tool(text.string() + " --out " + out.string());
-  CHECK(r.status == 2);
-  CHECK(r.err == "dem-replay: " + text.string() + ": not an SQLite database\n");
-  CHECK_FALSE(fs::exists(out));
-
-  const fs::path v7 = scratch("v7.db");
-  dem::events::LogWriter::create(v7.string(), false)->commit();
-  sqlite3* db = nullptr;
-  REQUIRE(sqlite3_open(v7.string().c_str(), &db) == SQLITE_OK);
-  sqlite3_exec(db, "UPDATE run SET value='7' WHERE key='schema_version'", nullptr, nullptr, nullptr);
-  sqlite3_close(db);
-  r = run_tool(v7.string() + " --out " + out.string());
-  CHECK(r.status == 2);
-  CHECK(r.err == "dem-replay: " + v7.string() + ": schema version 7, this build reads version 1\n");
-  CHECK_FALSE(fs::exists(out));
-
   const fs::path nosnap = scratch("nosnap.db");
   dem::events::LogWriter::create(nosnap.string(), false)->commit();
-  r = run_tool(nosnap.string() + " --out " + out.string());
+  const Run r = run_tool(nosnap.string() + " --out " + out.string());
   CHECK(r.status == 2);
   CHECK(r.err.find("no snapshots") != std::string::npos);
   CHECK_FALSE(fs::exists(out));

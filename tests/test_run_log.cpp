@@ -7,30 +7,14 @@
 #include "log_reader.h"
 #include "run/runner.h"
 #include "scene/scene.h"
+#include "scene_text.h"
 
 using namespace dem;
 namespace fs = std::filesystem;
 
 namespace {
 
-const char* kTinyScene = R"(
-seed = 3
-[sample]
-count = 150
-radius_min_m = 1.0e-3
-radius_max_m = 2.0e-3
-box_x_m = 0.015
-box_y_m = 0.015
-porosity = 0.42
-[material]
-density_kg_m3 = 2650.0
-kn_N_m = 4.0e6
-ks_N_m = 4.0e6
-friction = 0.5
-[walls]
-kn_N_m = 4.0e6
-ks_N_m = 4.0e6
-friction = 0.0
+const std::string kTinyScene = dem::test::grown_sample(3, 150, 0.015, 0.42) + dem::test::kPaperMaterialAndWalls + R"(
 [damping]
 local = 0.7
 [loading]
@@ -64,7 +48,7 @@ TEST_CASE("a run writes a log whose macro rows advance and whose run table descr
   events::LogReader log(db);
   CHECK_FALSE(log.incomplete());
   CHECK(log.run_value("status") == "completed");
-  CHECK(log.run_value("scene") == std::string(kTinyScene));
+  CHECK(log.run_value("scene") == kTinyScene);
   CHECK(log.run_value("seed") == "3");
   CHECK(log.run_value("effects") == "contacts,damping,loading");
   const auto macro = log.macro();
