@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include "log_schema.h"
+#include "sqlite_file.h"
 
 namespace dem::events {
 namespace {
@@ -52,15 +53,6 @@ class Query {
   const std::string& path_;
   sqlite3_stmt* s_ = nullptr;
 };
-
-bool has_sqlite_header(const std::string& path) {
-  static constexpr char kMagic[16] = {'S', 'Q', 'L', 'i', 't', 'e', ' ', 'f',
-                                      'o', 'r', 'm', 'a', 't', ' ', '3', '\0'};
-  std::ifstream in(path, std::ios::binary);
-  char head[16] = {};
-  if (!in.read(head, sizeof head)) return false;
-  return std::equal(head, head + 16, kMagic);
-}
 
 }  // namespace
 

@@ -17,6 +17,7 @@
 #include <system_error>
 
 #include "log_schema.h"
+#include "sqlite_file.h"
 
 namespace dem::events {
 namespace {
@@ -135,15 +136,6 @@ void check_directory(const std::string& path) {
     throw LogError(path + ": the directory " + dir.string() + " does not exist");
   if (::access(dir.c_str(), W_OK | X_OK) != 0)
     throw LogError(path + ": cannot write in the directory " + dir.string() + ": " + std::strerror(errno));
-}
-
-bool has_sqlite_header(const std::string& path) {
-  static constexpr char kMagic[16] = {'S', 'Q', 'L', 'i', 't', 'e', ' ', 'f',
-                                      'o', 'r', 'm', 'a', 't', ' ', '3', '\0'};
-  std::ifstream in(path, std::ios::binary);
-  char head[16] = {};
-  if (!in.read(head, sizeof head)) return false;
-  return std::equal(head, head + 16, kMagic);
 }
 
 }  // namespace
