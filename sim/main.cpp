@@ -34,13 +34,15 @@ int make_sample(const dem::Scene& scene, const std::string& out, bool force) {
     pk = dem::pluviate_packing(scene, &info, [&](const dem::PluviationInfo& p) {
       if (!tty && p.wall_seconds < last_line + 30) return;
       last_line = p.wall_seconds;
-      std::fprintf(stderr, "%spluviation: t %.4f s (falls end by %.4f s)  rms speed %.2e m/s  dt %.2e s  %.0f s   %s",
-                   tty ? "\r" : "", p.time, p.min_time, p.rms_speed, p.dt, p.wall_seconds, tty ? "" : "\n");
+      std::fprintf(stderr, "%spluviation: t %.4f s (falls end by %.4f s)  force ratio %.2e  rms speed %.2e m/s  dt %.2e s  %.0f s   %s",
+                   tty ? "\r" : "", p.time, p.min_time, p.force_ratio, p.rms_speed, p.dt, p.wall_seconds,
+                   tty ? "" : "\n");
     });
     if (tty) std::fprintf(stderr, "\n");
     std::cout << "generator        pluviation, seed " << scene.seed << ", column " << info.column_height
               << " m, at rest after " << info.time << " s simulated, " << info.steps << " steps (last dt "
-              << info.dt << " s), rms speed " << info.rms_speed << " m/s\n";
+              << info.dt << " s), unbalanced force " << info.force_ratio << " of the weight, rms speed "
+              << info.rms_speed << " m/s\n";
   } else if (s.generator == "radius_growth") {
     pk = dem::grow_packing(scene);
     std::cout << "generator        radius_growth, seed " << scene.seed << "\n";

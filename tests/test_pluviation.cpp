@@ -29,7 +29,7 @@ box_x_m = 0.014
 box_y_m = 0.014
 column_solid_fraction = 0.3
 gravity_m_s2 = 98.1
-settle_speed_m_s = 1e-3
+settle_force_ratio = 1e-2
 settle_max_time_s = 1.0
 [material]
 density_kg_m3 = 2650.0
@@ -67,7 +67,7 @@ TEST_CASE("pluviated grains settle inside the box, at rest, loose, with negligib
   PluviationInfo info;
   const Packing pk = pluviate_packing(scene, &info);
   REQUIRE(pk.centre.size() == 120);
-  CHECK(info.rms_speed < 1e-3);
+  CHECK(info.force_ratio < 1e-2);
   CHECK(info.time >= info.min_time);
 
   const PackingStats st = packing_stats(pk, 0.014, 0.014);
@@ -119,7 +119,7 @@ TEST_CASE("pluviated grains settle inside the box, at rest, loose, with negligib
 TEST_CASE("the same pluviation seed gives the same packing file, bit for bit", "[sample][pluviation][determinism]") {
   // Settled less fully than above, for speed: determinism does not depend on it.
   Scene scene = parse_scene(kRainScene, "rain.toml");
-  scene.sample.settle_speed = 3e-3;
+  scene.sample.settle_force_ratio = 3e-2;
   const std::string a = scratch("rain-a.txt"), b = scratch("rain-b.txt");
   write_packing_file(a, pluviate_packing(scene));
   write_packing_file(b, pluviate_packing(scene));
@@ -148,6 +148,6 @@ TEST_CASE("pluviation scene errors name the key", "[scene][pluviation]") {
   dense.replace(dense.find("column_solid_fraction = 0.3"), 27, "column_solid_fraction = 0.5");
   CHECK_THROWS_WITH(parse_scene(dense, "rain.toml"), Catch::Matchers::Contains("sample.column_solid_fraction"));
   std::string typo = s;
-  typo.replace(typo.find("settle_speed_m_s"), 16, "settle_sped_m_s");
-  CHECK_THROWS_WITH(parse_scene(typo, "rain.toml"), Catch::Matchers::Contains("sample.settle_sped_m_s"));
+  typo.replace(typo.find("settle_force_ratio"), 18, "settle_forse_ratio");
+  CHECK_THROWS_WITH(parse_scene(typo, "rain.toml"), Catch::Matchers::Contains("sample.settle_forse_ratio"));
 }

@@ -40,6 +40,7 @@ struct PluviationInfo {
   std::int64_t steps = 0;
   double dt = 0;             // [s] the step in force
   double rms_speed = 0;      // [m/s] mass-weighted rms grain speed
+  double force_ratio = 0;    // mean unbalanced force on a grain / mean grain weight
   double wall_seconds = 0;
 };
 Packing pluviate_packing(const Scene& scene, PluviationInfo* info = nullptr,

@@ -1,13 +1,19 @@
 // Dry pluviation (paper §3.1): the grains are placed at random, without overlap, in a column
 // over the box floor (the cloud's solid fraction sets how far they fall), rained under gravity
-// with the scene's friction and local damping, and left until the bed is at rest. The top
-// platen is then put at the top of the highest grain: the sample is unstressed, carries no
-// load, and its porosity is that of the settled bed and its rough top, as the paper's
-// "45.7 % when completely unstressed". Gravity is not carried into the runs that load it.
+// with the scene's friction and local damping, and left until the bed is at rest: the mean
+// unbalanced force on a grain a small fraction of its weight. The top platen is then put at
+// the top of the highest grain: the sample is unstressed, carries no load, and its porosity is
+// that of the settled bed and its rough top, as the paper's "45.7 % when completely
+// unstressed". Gravity is not carried into the runs that load it.
 //
-// Workload: the fall dominates (a grain falls at (1 - alpha) g under local damping alpha), so
-// the cloud starts as dense as random placement allows quickly (solid fraction 0.3 by
-// default: a 130 mm column over a 70 mm bed for the paper's sample).
+// Why "at rest" is judged by forces, not speeds: under self-weight a contact's overlap is
+// ~1e-9 m at the paper's stiffness, so a bed creeping at 1 mm/s is not at rest at all (its
+// grains bounce between contacts: half of them touched nothing). A bed at rest is one in
+// equilibrium, which is what the force ratio measures, at any stiffness.
+//
+// Workload: the fall and the slow final creep dominate. settle_stiffness_factor softens grains
+// and walls while raining (the step grows as its inverse square root); the geometry of a bed
+// settled under gravity does not depend on the stiffness as long as the overlaps stay tiny.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -47,14 +53,16 @@ Packing pluviate_packing(const Scene& scene, PluviationInfo* info,
 
   World w;
   // The column's lid is never reached: grains only fall.
-  w.walls = BoxWalls::make(s.box_x, s.box_y, column, scene.walls.kn, scene.walls.ks, scene.walls.friction, 0.0);
+  const double soft = s.settle_stiffness_factor;
+  w.walls = BoxWalls::make(s.box_x, s.box_y, column, soft * scene.walls.kn, soft * scene.walls.ks,
+                           scene.walls.friction, 0.0);
   for (int q = 0; q < s.count; ++q) {
     ParticleSpec spec;
     spec.position = x0[q];
     spec.radius = r[q];
     spec.density = scene.material.density;
-    spec.kn = scene.material.kn;
-    spec.ks = scene.material.ks;
+    spec.kn = soft * scene.material.kn;
+    spec.ks = soft * scene.material.ks;
     spec.friction = scene.material.friction;
     w.particles.add(spec);
   }
@@ -73,6 +81,7 @@ Packing pluviate_packing(const Scene& scene, PluviationInfo* info,
 
   // No grain can still be falling once the highest one has had time to fall the whole column
   // at the damped acceleration (1 - alpha) g; only after that does "at rest" mean settled.
+  // (A grain in free fall has an unbalanced force of its weight: ratio 1.)
   const double g_eff = (1.0 - solver.local_damping) * s.pluviation_gravity;
   PluviationInfo pi;
   pi.column_height = column;
@@ -89,15 +98,21 @@ Packing pluviate_packing(const Scene& scene, PluviationInfo* info,
     pi.steps = wr.step;
     // Translation only: a grain alone on the frictionless floor may keep spinning forever
     // (nothing has a moment on it), yet it is at rest, and a loaded run starts from rest.
-    double e = 0;
-    for (std::size_t q = 0; q < p.size(); ++q) e += p.mass[q] * p.v[q].squaredNorm();
+    // p.f holds each grain's unbalanced force of the last step (contacts and gravity).
+    double e = 0, unbalanced = 0;
+    for (std::size_t q = 0; q < p.size(); ++q) {
+      e += p.mass[q] * p.v[q].squaredNorm();
+      unbalanced += p.f[q].norm();
+    }
     pi.rms_speed = std::sqrt(e / mass);
+    pi.force_ratio = unbalanced / (mass * s.pluviation_gravity);
     pi.dt = wr.dt;
-    if (wr.time >= pi.min_time && pi.rms_speed < s.settle_speed) break;
+    if (wr.time >= pi.min_time && pi.force_ratio < s.settle_force_ratio) break;
     if (wr.time > s.settle_max_time)
       throw SceneError(scene.path + ": sample: pluviation not at rest after " + std::to_string(wr.time) +
                        " s (rms speed " + std::to_string(pi.rms_speed) +
-                       " m/s); raise settle_max_time_s or settle_speed_m_s");
+                       " m/s, unbalanced force ratio " + std::to_string(pi.force_ratio) +
+                       "); raise settle_max_time_s or settle_force_ratio");
     const auto now = std::chrono::steady_clock::now();
     if (progress && now - last_report > std::chrono::seconds(2)) {
       last_report = now;

@@ -28,7 +28,12 @@ struct SampleSettings {
   // Pluviation (sample/pluviation.cpp): rained from a random cloud, settled under gravity.
   double column_solid_fraction = 0.30;      // solid fraction of the cloud; sets the fall height
   double pluviation_gravity = 9.81;         // [m/s^2] along -z, while raining only
-  double settle_speed = 1e-3;               // [m/s] at rest when the rms translational speed is below
+  // At rest when the mean unbalanced force on a grain is below this fraction of its weight
+  // (PFC's "unbalanced force ratio", scaled by gravity rather than by the contact forces).
+  double settle_force_ratio = 1e-3;
+  // Grains and walls this much softer while raining (1 = the scene's stiffness): the step
+  // grows as 1/sqrt of it, and the overlaps under self-weight stay a tiny fraction of a radius.
+  double settle_stiffness_factor = 1.0;
   double settle_max_time = 3.0;             // [s] simulated; not at rest by then is an error
 };
 

@@ -118,7 +118,10 @@ Scene parse_scene(const std::string& text, const std::string& path) {
     s.column_solid_fraction = sample->in_range(
         "column_solid_fraction", sample->number("column_solid_fraction", s.column_solid_fraction), 0.01, 0.35);
     s.pluviation_gravity = sample->positive("gravity_m_s2", sample->number("gravity_m_s2", s.pluviation_gravity));
-    s.settle_speed = sample->positive("settle_speed_m_s", sample->number("settle_speed_m_s", s.settle_speed));
+    s.settle_force_ratio = sample->in_range(
+        "settle_force_ratio", sample->number("settle_force_ratio", s.settle_force_ratio), 1e-9, 0.5);
+    s.settle_stiffness_factor = sample->in_range(
+        "settle_stiffness_factor", sample->number("settle_stiffness_factor", s.settle_stiffness_factor), 1e-6, 1.0);
     s.settle_max_time = sample->positive("settle_max_time_s", sample->number("settle_max_time_s", s.settle_max_time));
   } else if (s.generator == "file") {
     auto file = sample->string("file");
