@@ -42,6 +42,7 @@ if(DEM_WITH_BONDS AND DEM_WITH_CRUSHING)
   dem_add_test(NAME dem_tests_event_sourcing SOURCES test_event_sourcing.cpp LIBS dem_sim dem_replay_lib)
   dem_add_test(NAME dem_tests_stability SOURCES test_stability.cpp LIBS dem_sim)
 endif()
+dem_add_test(NAME dem_tests_mass_scaling SOURCES test_mass_scaling.cpp LIBS dem_sim)
 dem_add_test(NAME dem_tests_pluviation SOURCES test_pluviation.cpp LIBS dem_sim)
 dem_add_test(NAME dem_tests_robust SOURCES test_robust.cpp LIBS dem_sim)
 target_compile_definitions(dem_tests_robust PRIVATE DEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -288,7 +288,11 @@ TEST_CASE("the same scene, seed and thread count give the same event log, row fo
 
 TEST_CASE("a full disk stops the run with a sound log up to its last commit, and resume finishes it",
           "[robust][disk-full][resume]") {
-  Scene scene = load_scene(kScene);
+  // Also under mass scaling: the resumed run must restore the held step and scaled inertias.
+  const std::string scene_file = GENERATE(values<std::string>(
+      {kScene, std::string(DEM_SOURCE_DIR) + "/tests/scenes/robust-small-mass-scaling.toml"}));
+  INFO(scene_file);
+  Scene scene = load_scene(scene_file);
   const std::string ref = scratch("full-ref.db"), db = scratch("full.db");
   {
     PreparedRun run = prepare_run(scene);

@@ -168,6 +168,45 @@ TEST_CASE("crushing down to the comminution limit (radius ratio 24) stays bounde
   CHECK(r_min < 2e-3 / 12);  // fragments reached at least half the way to the 1/24 limit
 }
 
+TEST_CASE("fragments under mass scaling: the step is held at its start and the run stays bounded",
+          "[stability][mass-scaling]") {
+  // The comminution case above with [timestep] mass_scaling: fragments of fragments appear,
+  // and none of them may shrink the step; the energy bound is the same.
+  Scene s = small_scene(60, 1.0, 0.7, 0.3);
+  CrushingSettings c;
+  c.mode = CrushMode::fragments;
+  c.strength = 1e6;
+  c.comminution_radius = 2e-3 / 8;
+  s.crushing = c;
+  s.timestep.mass_scaling = true;
+  PreparedRun run = prepare_run(s);
+  const EnergyBudget e0 = energy_budget(run.sim->world());
+  Simulation& sim = *run.sim;
+  World& w = sim.world();
+  const double dt0 = w.dt;
+  const double end_time = 0.3 * run.box.h0 / 1.0;
+  double dt_min = dt0, r_min = 1;
+  long steps = 0;
+  Watch watch;
+  while (w.time < end_time && steps < 60000) {
+    const Watch one = step_and_watch(run, 1);
+    watch.finite = watch.finite && one.finite;
+    watch.worst_outside = std::max(watch.worst_outside, one.worst_outside);
+    watch.ke_max = std::max(watch.ke_max, one.ke_max);
+    dt_min = std::min(dt_min, w.dt);
+    for (double r : w.particles.radius) r_min = std::min(r_min, r);
+    ++steps;
+  }
+  INFO("steps " << steps << ", particles " << w.particles.size() << ", smallest radius " << r_min);
+  CHECK(w.time >= end_time);                // it got there: the step never collapsed
+  CHECK(dt_min >= dt0 * (1 - 1e-9));
+  CHECK(r_min < 2e-3 / 12);                 // fragments of fragments, 1/27 of the mass and less
+  CHECK(added_inertial_mass(w.particles) > 0);
+  CHECK(watch.finite);
+  CHECK(watch.worst_outside < 0.1e-3);
+  CHECK(watch.ke_max <= energy_given(w, e0));
+}
+
 TEST_CASE("an input packing with large overlaps is refused with a clear message", "[stability]") {
   const std::string dir = DEM_TEST_SCRATCH;
   std::filesystem::create_directories(dir);

@@ -206,6 +206,10 @@ void Simulation::rebuild(const std::vector<std::int64_t>& remap) {
 }
 
 void Simulation::update_time_step() {
+  if (settings_.mass_scaling) {
+    if (step_floor_ == 0) step_floor_ = estimate_time_step(world_, effect_ptrs_).critical;
+    hold_time_step(world_, effect_ptrs_, step_floor_);
+  }
   estimate_ = estimate_time_step(world_, effect_ptrs_);
   world_.dt = settings_.dt_fixed ? *settings_.dt_fixed : settings_.dt_safety * estimate_.critical;
 }

@@ -28,6 +28,10 @@ struct SolverSettings {
   double local_damping = 0;        // PFC alpha; 0 is off
   double dt_safety = 0.8;          // dt = safety * critical estimate
   std::optional<double> dt_fixed;  // [s] used as given when set
+  // Mass scaling: the critical step never falls below the one of the initial state; a
+  // particle that would need less (a small fragment, a grain gaining contacts) is made
+  // heavier instead (integrate/time_step.h: hold_time_step).
+  bool mass_scaling = false;
 };
 
 // Thrown when the run goes numerically wrong; the run stops with "stopped: unstable".
@@ -88,6 +92,7 @@ class Simulation {
   SolverSettings settings_;
   VerletBuilder builder_;
   TimeStepEstimate estimate_;
+  double step_floor_ = 0;  // [s] mass scaling: the initial critical step, held from then on
   std::vector<std::unique_ptr<Effect>> effects_;
   std::vector<Effect*> effect_ptrs_;
   std::vector<events::Event> events_;

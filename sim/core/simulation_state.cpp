@@ -18,12 +18,12 @@ namespace dem {
 namespace {
 
 constexpr std::array<char, 8> kMagic = {'D', 'E', 'M', 'C', 'K', 'P', 'T', '\0'};
-constexpr std::uint32_t kStateFormat = 1;
+constexpr std::uint32_t kStateFormat = 2;  // 2: mass scaling (settings, step floor)
 
 template <class V, class S>
   requires std::is_same_v<std::remove_const_t<S>, SolverSettings>
 void visit_state(V& v, S& s) {
-  v(s.skin), v(s.local_damping), v(s.dt_safety), v(s.dt_fixed);
+  v(s.skin), v(s.local_damping), v(s.dt_safety), v(s.dt_fixed), v(s.mass_scaling);
 }
 
 template <class V, class E>
@@ -96,6 +96,7 @@ std::string Simulation::save_state() const {
   visit_state(out, world_);
   visit_state(out, builder_);
   visit_state(out, estimate_);
+  out(step_floor_);
   out(max_disp2_);
   out(static_cast<std::uint64_t>(effects_.size()));
   for (const Effect* e : effect_ptrs_) {
@@ -125,7 +126,8 @@ void Simulation::load_state(std::string_view state) {
   SolverSettings s;
   visit_state(r, s);
   if (s.skin != settings_.skin || s.local_damping != settings_.local_damping ||
-      s.dt_safety != settings_.dt_safety || s.dt_fixed != settings_.dt_fixed)
+      s.dt_safety != settings_.dt_safety || s.dt_fixed != settings_.dt_fixed ||
+      s.mass_scaling != settings_.mass_scaling)
     r.fail("saved with other solver settings");
   World w;
   visit_state(r, w);
@@ -135,6 +137,9 @@ void Simulation::load_state(std::string_view state) {
   r.require(b.reference_positions().size() == w.particles.size(), "reference positions for another particle count");
   TimeStepEstimate est;
   visit_state(r, est);
+  double step_floor = 0;
+  r(step_floor);
+  r.require(std::isfinite(step_floor) && step_floor >= 0, "a bad mass-scaling step floor");
   double max_disp2 = 0;
   r(max_disp2);
   std::uint64_t n_effects = 0;
@@ -155,6 +160,7 @@ void Simulation::load_state(std::string_view state) {
   world_ = std::move(w);
   builder_ = std::move(b);
   estimate_ = est;
+  step_floor_ = step_floor;
   max_disp2_ = max_disp2;
   events_.clear();
   for (std::size_t k = 0; k < effect_ptrs_.size(); ++k) {

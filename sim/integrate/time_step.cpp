@@ -1,5 +1,6 @@
 #include "integrate/time_step.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -14,10 +15,16 @@ std::string TimeStepEstimate::explain() const {
   return s.str();
 }
 
-TimeStepEstimate estimate_time_step(const World& w, const std::vector<Effect*>& effects) {
+namespace {
+
+// Each particle's translational and rotational stiffness: every spring that may act on it
+// before the next rebuild. A particle with nothing near still gets the stiffness of touching
+// a rigid body with its own springs, so a free particle has a finite step.
+void stiffness_sums(const World& w, const std::vector<Effect*>& effects, std::vector<double>& kt,
+                    std::vector<double>& kr) {
   const Particles& p = w.particles;
-  const std::size_t np = p.size();
-  std::vector<double> kt(np, 0.0), kr(np, 0.0);
+  kt.assign(p.size(), 0.0);
+  kr.assign(p.size(), 0.0);
   const ContactList& c = w.contacts;
   for (std::size_t k = 0; k < c.size(); ++k) {
     const double kmax = std::max(c.kn[k], c.ks[k]);
@@ -33,24 +40,59 @@ TimeStepEstimate estimate_time_step(const World& w, const std::vector<Effect*>& 
     kr[q] += wc.ks[k] * p.radius[q] * p.radius[q];
   }
   for (const Effect* e : effects) e->add_stiffness(w, kt, kr);
+  for (std::size_t q = 0; q < p.size(); ++q) {
+    kt[q] = std::max(kt[q], std::max(p.kn[q], p.ks[q]));
+    kr[q] = std::max(kr[q], p.ks[q] * p.radius[q] * p.radius[q]);
+  }
+}
 
+double particle_step(const Particles& p, std::size_t q, double kt, double kr) {
+  return std::sqrt(2.0) / std::sqrt(kt * p.inv_mass[q] + kr * p.inv_inertia[q]);
+}
+
+}  // namespace
+
+TimeStepEstimate estimate_time_step(const World& w, const std::vector<Effect*>& effects) {
+  const Particles& p = w.particles;
+  std::vector<double> kt, kr;
+  stiffness_sums(w, effects, kt, kr);
   TimeStepEstimate est;
   est.critical = std::numeric_limits<double>::infinity();
-  for (std::size_t q = 0; q < np; ++q) {
-    // A particle with nothing near still gets the step of touching a rigid body with its own
-    // stiffness, so a free particle has a finite step.
-    const double ktq = std::max(kt[q], std::max(p.kn[q], p.ks[q]));
-    const double krq = std::max(kr[q], p.ks[q] * p.radius[q] * p.radius[q]);
-    const double dt = std::sqrt(2.0) / std::sqrt(ktq * p.inv_mass[q] + krq * p.inv_inertia[q]);
+  for (std::size_t q = 0; q < p.size(); ++q) {
+    const double dt = particle_step(p, q, kt[q], kr[q]);
     if (dt < est.critical) {
       est.critical = dt;
       est.limiting_id = p.id[q];
-      est.limiting_mass = p.mass[q];
-      est.limiting_k_trans = ktq;
-      est.limiting_k_rot = krq;
+      est.limiting_mass = 1.0 / p.inv_mass[q];
+      est.limiting_k_trans = kt[q];
+      est.limiting_k_rot = kr[q];
     }
   }
   return est;
+}
+
+void hold_time_step(World& w, const std::vector<Effect*>& effects, double floor) {
+  Particles& p = w.particles;
+  std::vector<double> kt, kr;
+  stiffness_sums(w, effects, kt, kr);
+  for (std::size_t q = 0; q < p.size(); ++q) {
+    const double dt = particle_step(p, q, kt[q], kr[q]);
+    if (dt >= floor) continue;
+    // dt scales as sqrt(inertia): (dt/floor)^2 brings it to the floor (a hair above, so that
+    // rounding never leaves it below). Velocities shrink with it: momentum is kept, and
+    // kinetic energy can only fall, so scaling never feeds an instability.
+    const double lighter = (dt / floor) * (dt / floor) * (1.0 - 1e-12);
+    p.inv_mass[q] *= lighter;
+    p.inv_inertia[q] *= lighter;
+    p.v[q] *= lighter;
+    p.w[q] *= lighter;
+  }
+}
+
+double added_inertial_mass(const Particles& p) {
+  double added = 0;
+  for (std::size_t q = 0; q < p.size(); ++q) added += 1.0 / p.inv_mass[q] - p.mass[q];
+  return added;
 }
 
 }  // namespace dem

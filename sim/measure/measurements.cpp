@@ -17,7 +17,7 @@ double axial_strain(const World& w, const BoxGeometry& box) {
 double kinetic_energy(const Particles& p) {
   double e = 0;
   for (std::size_t q = 0; q < p.size(); ++q)
-    e += 0.5 * (p.mass[q] * p.v[q].squaredNorm() + p.w[q].squaredNorm() / p.inv_inertia[q]);
+    e += 0.5 * (p.v[q].squaredNorm() / p.inv_mass[q] + p.w[q].squaredNorm() / p.inv_inertia[q]);  // inertial mass
   return e;
 }
 

@@ -180,6 +180,7 @@ PreparedRun prepare_run(const Scene& scene) {
   solver.local_damping = scene.local_damping.value_or(0.0);
   solver.dt_safety = scene.timestep.safety_factor;
   solver.dt_fixed = scene.timestep.fixed;
+  solver.mass_scaling = scene.timestep.mass_scaling;
   check_against_sample(scene, pk);
   run.sim = std::make_unique<Simulation>(std::move(w), solver);
   add_scene_effects(run, scene, true);
@@ -246,6 +247,9 @@ void describe_run(const PreparedRun& run, std::ostream& out) {
       << (sc.timestep.fixed ? std::string("fixed by timestep.fixed_s")
                             : "safety factor " + num(sc.timestep.safety_factor) + " x critical")
       << "\n                 " << est.explain() << "\n";
+  if (sc.timestep.mass_scaling)
+    out << "mass scaling     on: the critical step is held at " << est.critical
+        << " s; particles that would need less (fragments) get heavier, momentum kept\n";
   if (sc.timestep.safety_factor > 1 && !sc.timestep.fixed)
     out << "warning          safety_factor > 1: the step exceeds the stability estimate\n";
   double end_time = sc.duration.value_or(0);
@@ -436,6 +440,16 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
         writer.set_run("crushing_dust_mass_kg", num(t.dust_mass));
         writer.set_run("crushing_dust_volume_m3", num(t.dust_volume));
       }
+      if (run.scene.timestep.mass_scaling) {
+        std::int64_t scaled = 0;
+        double mass = 0;
+        for (std::size_t q = 0; q < w.particles.size(); ++q) {
+          scaled += 1.0 / w.particles.inv_mass[q] > w.particles.mass[q];
+          mass += w.particles.mass[q];
+        }
+        writer.set_run("mass_scaled_particles", std::to_string(scaled));
+        writer.set_run("mass_scaling_added_fraction", num(added_inertial_mass(w.particles) / mass));
+      }
       writer.set_run("wall_seconds", num(outcome.wall_seconds));
       writer.set_run("ended_at", now_utc());
       writer.set_run("status", outcome.status);  // last: the log is marked complete only now
@@ -539,6 +553,7 @@ RunOutcome resume_run(const std::string& path, const RunOptions& opt_in, ResumeR
     // The checkpoint must be of this scene's solver settings.
     if (settings.local_damping != scene.local_damping.value_or(0.0) ||
         settings.dt_safety != scene.timestep.safety_factor || settings.dt_fixed != scene.timestep.fixed ||
+        settings.mass_scaling != scene.timestep.mass_scaling ||
         (scene.skin && settings.skin != *scene.skin))
       throw CheckpointError("checkpoint at step " + std::to_string(from) +
                             " was saved with other solver settings than run.scene gives");

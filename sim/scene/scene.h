@@ -84,6 +84,7 @@ struct CrushingSettings {
 struct TimeStepSettings {
   double safety_factor = 0.8;      // dt = safety * estimated critical step
   std::optional<double> fixed;     // [s] forces dt; refused if above the estimate
+  bool mass_scaling = false;       // hold the initial critical step; lighter particles get heavier
 };
 
 struct OutputSettings {

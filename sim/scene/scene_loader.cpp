@@ -205,6 +205,7 @@ Scene parse_scene(const std::string& text, const std::string& path) {
         ts->fail("fixed_s", "conflicts with safety_factor (a fixed step ignores the estimate); give one of them");
       sc.timestep.fixed = ts->positive("fixed_s", *f);
     }
+    if (auto m = ts->boolean("mass_scaling")) sc.timestep.mass_scaling = *m;
     ts->reject_unknown();
   }
   if (auto out = top.section("output")) {
