@@ -43,6 +43,10 @@ int make_sample(const dem::Scene& scene, const std::string& out, bool force) {
               << " m, at rest after " << info.time << " s simulated, " << info.steps << " steps (last dt "
               << info.dt << " s), unbalanced force " << info.force_ratio << " of the weight, rms speed "
               << info.rms_speed << " m/s\n";
+    if (info.unload_time > 0)
+      std::cout << "unloaded         gravity off for " << info.unload_time << " s: mean contact force "
+                << info.unloaded_contact_force << " N at the scene's stiffness (under gravity "
+                << info.weight_contact_force << " N)\n";
   } else if (s.generator == "radius_growth") {
     pk = dem::grow_packing(scene);
     std::cout << "generator        radius_growth, seed " << scene.seed << "\n";

@@ -116,6 +116,28 @@ TEST_CASE("pluviated grains settle inside the box, at rest, loose, with negligib
   CHECK(moved < 0.01);
 }
 
+TEST_CASE("a rain on softened grains is unloaded to the stress of its own weight at the scene's stiffness",
+          "[sample][pluviation]") {
+  // settle_stiffness_factor 0.01: the bed settles on contacts 100x softer, so its overlaps are
+  // 100x those of the scene's stiffness; unloaded, the saved bed carries no more than the mean
+  // contact force it carried under its own weight (0.7 N here would be 100x too much).
+  Scene scene = parse_scene(kRainScene, "rain.toml");
+  scene.sample.settle_stiffness_factor = 0.01;
+  PluviationInfo info;
+  const Packing pk = pluviate_packing(scene, &info);
+  REQUIRE(info.weight_contact_force > 0);
+  CHECK(info.unload_time > 0);
+  CHECK(info.unloaded_contact_force <= info.weight_contact_force);
+  const PackingStats st = packing_stats(pk, 0.014, 0.014);
+  CHECK(st.outside == 0);
+  CHECK(st.contacts > 60);  // unloaded contacts stay closed (overlap -> 0+), most of them
+  // Mean overlap at the scene's stiffness (2e5 N/m per contact): the mean force under gravity.
+  const double r_mean = 1.5e-3;
+  CHECK(st.mean_overlap_ratio * r_mean < 3 * info.weight_contact_force / 2e5);
+  CHECK(st.porosity > 0.40);
+  CHECK(st.porosity < 0.62);
+}
+
 TEST_CASE("the same pluviation seed gives the same packing file, bit for bit", "[sample][pluviation][determinism]") {
   // Settled less fully than above, for speed: determinism does not depend on it.
   Scene scene = parse_scene(kRainScene, "rain.toml");

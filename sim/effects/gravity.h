@@ -8,6 +8,7 @@ namespace dem {
 class Gravity final : public Effect {
  public:
   explicit Gravity(const Vec3& g) : g_(g) {}
+  void set_acceleration(const Vec3& g) { g_ = g; }
   std::string name() const override { return "gravity"; }
   void add_forces(World& w) override {
     Particles& p = w.particles;

@@ -41,6 +41,11 @@ struct PluviationInfo {
   double dt = 0;             // [s] the step in force
   double rms_speed = 0;      // [m/s] mass-weighted rms grain speed
   double force_ratio = 0;    // mean unbalanced force on a grain / mean grain weight
+  // Unloading a softened bed (settle_stiffness_factor < 1): gravity off until the mean contact
+  // force at the scene's stiffness is below the one under the bed's own weight.
+  double weight_contact_force = 0;    // [N] mean contact normal force at rest under gravity
+  double unloaded_contact_force = 0;  // [N] the same at the end, scaled to the scene's stiffness
+  double unload_time = 0;             // [s] simulated
   double wall_seconds = 0;
 };
 Packing pluviate_packing(const Scene& scene, PluviationInfo* info = nullptr,
