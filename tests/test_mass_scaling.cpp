@@ -59,6 +59,9 @@ TEST_CASE("mass scaling holds the step and gives a light newcomer the inertia th
   CHECK(p.v[1][2] == Approx(-v_in).epsilon(1e-9));
   CHECK(added_inertial_mass(p) == Approx(big_mass - small_mass).epsilon(1e-9));
   CHECK(kinetic_energy(p) == Approx(0.5 * big_mass * v_in * v_in).epsilon(1e-9));
+  // The kinetic energy the slowing took is booked: 1/2 m v0^2 (1 - 1/27).
+  CHECK(sim->world().mass_scaling_loss == Approx(0.5 * small_mass * v0 * v0 * (1 - 1.0 / 27)).epsilon(1e-9));
+  CHECK(energy_budget(sim->world()).balance() == Approx(0.5 * small_mass * v0 * v0).epsilon(1e-9));
 
   // The bounce: contact time of the scaled mass on the rigid wall, speed kept.
   long in_contact = 0;

@@ -18,7 +18,7 @@ namespace dem {
 namespace {
 
 constexpr std::array<char, 8> kMagic = {'D', 'E', 'M', 'C', 'K', 'P', 'T', '\0'};
-constexpr std::uint32_t kStateFormat = 2;  // 2: mass scaling (settings, step floor)
+constexpr std::uint32_t kStateFormat = 3;  // 2: mass scaling (settings, step floor); 3: its energy
 
 template <class V, class S>
   requires std::is_same_v<std::remove_const_t<S>, SolverSettings>

@@ -23,6 +23,7 @@ struct World {
   // Energy bookkeeping [J], accumulated over the run (see measure/measurements.h energy()).
   double damping_work = 0;       // removed by local damping
   double boundary_work = 0;      // done on the particles by moving walls
+  double mass_scaling_loss = 0;  // kinetic energy mass scaling took when it slowed particles
 };
 
 // All of it, for checkpoints (core/state_io.h): a field added above goes here too.
@@ -33,7 +34,8 @@ void visit_state(V& v, W& w) {
   v(w.walls);
   visit_state(v, w.contacts);
   visit_state(v, w.wall_contacts);
-  v(w.wall_force), v(w.step), v(w.time), v(w.dt), v(w.damping_work), v(w.boundary_work);
+  v(w.wall_force), v(w.step), v(w.time), v(w.dt), v(w.damping_work), v(w.boundary_work),
+      v(w.mass_scaling_loss);
 }
 
 }  // namespace dem

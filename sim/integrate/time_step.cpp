@@ -82,6 +82,8 @@ void hold_time_step(World& w, const std::vector<Effect*>& effects, double floor)
     // rounding never leaves it below). Velocities shrink with it: momentum is kept, and
     // kinetic energy can only fall, so scaling never feeds an instability.
     const double lighter = (dt / floor) * (dt / floor) * (1.0 - 1e-12);
+    w.mass_scaling_loss += 0.5 * (1.0 - lighter) *
+                           (p.v[q].squaredNorm() / p.inv_mass[q] + p.w[q].squaredNorm() / p.inv_inertia[q]);
     p.inv_mass[q] *= lighter;
     p.inv_inertia[q] *= lighter;
     p.v[q] *= lighter;

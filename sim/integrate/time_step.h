@@ -24,7 +24,8 @@ TimeStepEstimate estimate_time_step(const World& world, const std::vector<Effect
 
 // Mass scaling (scene [timestep] mass_scaling): every particle whose own critical step is
 // below `floor` gets a larger inertial mass and moment of inertia, by the same factor, until
-// its step is `floor`; its momentum is kept. p.mass stays the true mass (gravity, crush
+// its step is `floor`; its momentum is kept (the kinetic energy that takes is booked in
+// world.mass_scaling_loss, part of the energy balance). p.mass stays the true mass (gravity, crush
 // events, dust); the integration and the kinetic energy use 1/inv_mass. Scaling is never
 // undone, so a particle's inertia never jumps down.
 void hold_time_step(World& world, const std::vector<Effect*>& effects, double floor);

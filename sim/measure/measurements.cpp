@@ -36,6 +36,7 @@ EnergyBudget energy_budget(const World& w) {
   }
   e.friction += c.retired_slip_work + wc.retired_slip_work;
   e.damping = w.damping_work;
+  e.mass_scaling = w.mass_scaling_loss;
   e.boundary = w.boundary_work;
   return e;
 }

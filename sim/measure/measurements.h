@@ -26,7 +26,8 @@ struct EnergyBudget {
   double friction = 0;       // dissipated by sliding since the start
   double damping = 0;        // dissipated by local damping since the start
   double boundary = 0;       // work done on the particles by moving walls
-  double balance() const { return kinetic + strain + friction + damping - boundary; }
+  double mass_scaling = 0;   // kinetic energy taken by mass scaling (momentum kept, speed cut)
+  double balance() const { return kinetic + strain + friction + damping + mass_scaling - boundary; }
 };
 EnergyBudget energy_budget(const World& w);
 // Largest normal contact force on each particle, walls included [N].
