@@ -4,7 +4,6 @@ outside the 9 mm unbonded end zones, and the gap that gives the paper's 19,742 b
   scripts/bond_gap.py samples/paper-pluviated.txt"""
 import sys, math
 from collections import defaultdict
-from collections import defaultdict
 f = sys.argv[1]
 H = None; P = []
 for line in open(f):
