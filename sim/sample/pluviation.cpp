@@ -110,6 +110,13 @@ Packing pluviate_packing(const Scene& scene, PluviationInfo* info,
     pi.rms_speed = std::sqrt(e / mass);
     pi.force_ratio = unbalanced / (mass * s.pluviation_gravity);
   };
+  const auto report = [&] {
+    const auto now = std::chrono::steady_clock::now();
+    if (!progress || now - last_report < std::chrono::seconds(2)) return;
+    last_report = now;
+    pi.wall_seconds = std::chrono::duration<double>(now - t0).count();
+    progress(pi);
+  };
   for (;;) {
     for (int k = 0; k < kCheckEvery; ++k) sim.step();
     measure();
@@ -119,18 +126,14 @@ Packing pluviate_packing(const Scene& scene, PluviationInfo* info,
                        " s (rms speed " + std::to_string(pi.rms_speed) +
                        " m/s, unbalanced force ratio " + std::to_string(pi.force_ratio) +
                        "); raise settle_max_time_s or settle_force_ratio");
-    const auto now = std::chrono::steady_clock::now();
-    if (progress && now - last_report > std::chrono::seconds(2)) {
-      last_report = now;
-      pi.wall_seconds = std::chrono::duration<double>(now - t0).count();
-      progress(pi);
-    }
+    report();
   }
+
   // Softened contacts hold the self-weight with overlaps 1/soft times the scene's, which at
   // the scene's stiffness would be a pre-stress (~0.4 MPa for the paper's sample at 1e-3). So
-  // the soft bed is unloaded: gravity off, the top free, velocities halved after every step
-  // (kinetic damping: each grain creeps by its overlaps, microns, and stops where its force
-  // vanishes; nothing is launched), until the mean contact force at the scene's stiffness is
+  // the soft bed is unloaded: gravity off, the top free, velocities cut by 10 % after every
+  // step (kinetic damping: each grain creeps by its overlaps, microns, and stops where its
+  // force vanishes; nothing is launched), until the mean contact force at the scene's stiffness is
   // below the one the bed carried under its own weight. The saved sample is then no more
   // stressed than a bed pluviated at the scene's stiffness (overlaps ~1e-9 m for the paper's).
   // Bringing the stiffness back under gravity instead was tried: each step up released
@@ -153,6 +156,7 @@ Packing pluviate_packing(const Scene& scene, PluviationInfo* info,
         for (Vec3& v : wr.particles.v) v *= 0.9;
         for (Vec3& w : wr.particles.w) w *= 0.9;
       }
+      measure();
       pi.unloaded_contact_force = mean_contact_force() / soft;
       pi.unload_time = wr.time - start;
       if (pi.unloaded_contact_force <= pi.weight_contact_force) break;
@@ -161,6 +165,7 @@ Packing pluviate_packing(const Scene& scene, PluviationInfo* info,
                          " s without gravity (mean contact force " + std::to_string(pi.unloaded_contact_force) +
                          " N at the scene's stiffness, under gravity " + std::to_string(pi.weight_contact_force) +
                          " N); raise settle_max_time_s");
+      report();
     }
   }
 
