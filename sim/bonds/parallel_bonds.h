@@ -77,7 +77,7 @@ class ParallelBonds final : public Effect {
   const BondSettings& settings() const { return settings_; }
   BondSection section(std::size_t k) const { return BondSection::of(list_.radius[k]); }
   BondStiffness stiffness() const { return {settings_.normal_stiffness, settings_.shear_stiffness}; }
-  double stored_energy() const;  // [J] in all live bonds
+  double stored_energy() const override;  // [J] in all live bonds
   // Breaks found since the last call (after_step hands them to the simulation).
   void take_events(std::vector<events::Event>& out);
 
