@@ -2,7 +2,8 @@
 // one run: these machines are shared and noisy.
 //   dem-bench throughput [--packing start.txt] [--steps S] [--threads 1 2] [--variant ...] [--json]
 //   dem-bench scaling [--sizes 10000 100000 1000000] [--steps S] [--threads 1 2] [--json]
-//   dem-bench accuracy [--out DIR] [--grains N] [--threads T] [--json]
+//   dem-bench accuracy [--out DIR] [--grains N] [--end-strain E] [--short-strain E] [--sweep NAME...]
+//                      [--threads T] [--json]
 #include <omp.h>
 
 #include <CLI/CLI.hpp>
@@ -193,10 +194,14 @@ int main(int argc, char** argv) {
   sc->add_option("--variant", variants, "unbonded, bonded");
   sc->add_flag("--json", json, "one JSON object per run");
   CLI::App* ac = app.add_subcommand("accuracy", "error against the finest setting versus wall time");
-  std::string acc_out = "accuracy-out";
-  int acc_grains = 2000;
-  ac->add_option("--out", acc_out, "folder for the table (CSV) and the plot");
-  ac->add_option("--grains", acc_grains, "grains of the scaled-down bonded sandstone");
+  dem::bench::AccuracyOptions acc;
+  acc.sweeps = dem::bench::accuracy_sweep_names();
+  ac->add_option("--out", acc.out_dir, "folder for the tables (CSV), the plot and the runs' logs");
+  ac->add_option("--grains", acc.grains, "grains of the scaled-down bonded sandstone");
+  ac->add_option("--end-strain", acc.end_strain, "axial strain each run ends at");
+  ac->add_option("--short-strain", acc.short_strain, "end strain of the mass scaling off/on pair");
+  ac->add_option("--sweep", acc.sweeps, "parameters to sweep (default all)")
+      ->check(CLI::IsMember(dem::bench::accuracy_sweep_names()));
   ac->add_option("--threads", threads, "OpenMP threads (first value)");
   ac->add_flag("--json", json, "one JSON object per setting");
   CLI11_PARSE(app, argc, argv);
@@ -208,7 +213,8 @@ int main(int argc, char** argv) {
     }
     if (ac->parsed()) {
       omp_set_num_threads(threads.front());
-      return dem::bench::accuracy(acc_out, acc_grains, json);
+      acc.json = json;
+      return dem::bench::accuracy(acc);
     }
   } catch (const std::exception& e) {
     std::cerr << "dem-bench: " << e.what() << "\n";
