@@ -14,9 +14,9 @@ namespace dem::bench {
 
 struct AccuracyOptions {
   std::string out_dir = "accuracy-out";
-  int grains = 500;
-  double end_strain = 0.04;
-  double short_strain = 0.025;      // the mass scaling off/on pair: off is slow past the first crushes
+  int grains = 1000;
+  double end_strain = 0.05;
+  double short_strain = 0.022;      // the mass scaling off/on pair: off is slow past the first crushes
   std::vector<std::string> sweeps;  // names from accuracy_sweep_names()
   bool json = false;
 };
