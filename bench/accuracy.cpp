@@ -208,7 +208,8 @@ std::string now_and_load() {
 }
 
 // One parameter swept around the base Setting; the first value is the reference (the finest,
-// the slowest platen, the paper's damping, mass scaling off). short_run: to --short-strain.
+// the slowest platen, the paper's damping, mass scaling off, the default skin: the skin changes
+// no force, only when lists are rebuilt). short_run: to --short-strain.
 struct Sweep {
   const char* name;
   std::vector<double> values;
@@ -221,7 +222,7 @@ const std::vector<Sweep>& sweeps() {
       {"safety", {0.2, 0.4, 0.8, 1.0}, [](Setting& s, double v) { s.safety = v; }},
       {"mass_scaling", {0, 1}, [](Setting& s, double v) { s.mass_scaling = v != 0; }, true},
       {"macro_steps", {10, 50, 200, 1000}, [](Setting& s, double v) { s.macro_every = static_cast<int>(v); }},
-      {"skin_r_min", {0.02, 0.05, 0.2, 0.5}, [](Setting& s, double v) { s.skin_frac = v; }},
+      {"skin_r_min", {0.05, 0.02, 0.2, 0.5}, [](Setting& s, double v) { s.skin_frac = v; }},
       {"damping", {0.7, 0.3, 0.5, 0.9}, [](Setting& s, double v) { s.damping = v; }},
       {"platen_m_s", {0.025, 0.05, 0.1, 0.2}, [](Setting& s, double v) { s.platen = v; }},
   };
@@ -268,7 +269,7 @@ int accuracy(const AccuracyOptions& o) {
       const double e_peak = rel(r.peak, ref.peak), e_c1 = dif(r.crush1, ref.crush1),
                    e_cen = dif(r.centre, ref.centre) / D, e_w = dif(r.width, ref.width) / D,
                    e_fr = rel(r.front, ref.front);
-      std::fprintf(csv, "%s,%g,%g,%.4g,%s,%.4g,%ld,%ld,%.6g,%.4g,%.6g,%.4g,%.5g,%.4g,%.5g,%.4g,%.4g,%.4g,%.4g\n", sw.name,
+      std::fprintf(csv, "%s,%g,%g,%.4g,\"%s\",%.4g,%ld,%ld,%.6g,%.4g,%.6g,%.4g,%.5g,%.4g,%.5g,%.4g,%.4g,%.4g,%.4g\n", sw.name,
                    sw.values[k], s.end_strain, r.strain, r.status.c_str(), r.wall, r.steps, r.crushes, r.peak, e_peak,
                    r.crush1, e_c1, r.centre, e_cen, r.width, e_w, r.front, e_fr, r.energy);
       std::fflush(csv);
@@ -306,7 +307,7 @@ int accuracy(const AccuracyOptions& o) {
                                                 {18, "front speed / platen, relative"}};
   for (const auto& [col, label] : panels)
     g << "set ylabel '" << label << "'\nplot for [p in params] '" << csv_path << "' using (stringcolumn(1) eq p && $"
-      << col << " > 0 ? $6 : 1/0):" << col << " with linespoints title p\n";
+      << col << " > 0 ? $6 : 1/0):" << col << " with linespoints title p noenhanced\n";
   g << "unset multiplot\n";
   g.close();
   if (std::system(("gnuplot " + gp + " 2>/dev/null").c_str()) != 0)
