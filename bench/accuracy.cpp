@@ -11,7 +11,6 @@
 #include "accuracy.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
