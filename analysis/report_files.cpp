@@ -422,9 +422,14 @@ WrittenFiles write_report(const Report& r, const AnalyzeOptions& opt, const std:
   }
   std::vector<std::pair<std::string, std::string>> figs;  // name, body
   const std::string src = " (" + logname + ")";
+  // Figures against strain need strain: a log without [loading] (a sample at rest) has none,
+  // and gets only the snapshot figures (fabric, forces).
+  double xmax = 0;
   if (!r.macro.empty()) {
-    double xmax = r.rates.empty() ? r.macro.back().strain : r.rates.back().strain_hi;
+    xmax = r.rates.empty() ? r.macro.back().strain : r.rates.back().strain_hi;
     for (const auto& m : r.macro) xmax = std::max(xmax, m.strain);
+  }
+  if (xmax > 0) {
     std::ostringstream b;
     b << "set multiplot title " << gp_str("Axial stress, crush rate and bond-break rate against axial strain" + src) << "\n"
       << "set lmargin 12\nset rmargin 4\n"
