@@ -131,10 +131,12 @@ inline std::vector<events::Event> write_planted_log(const std::string& path, con
     rm.kind = EventKind::particle_remove;
     w->add_event(rm);
   }
-  Event bb;
-  bb.kind = EventKind::bond_break;
-  bb.strain = 0.07, bb.step = p.step(0.07), bb.particle = 1, bb.other = 2, bb.mode = "shear";
-  w->add_event(bb);
+  if (p.max_strain >= 0.07) {  // one bond break, inside the run's strain
+    Event bb;
+    bb.kind = EventKind::bond_break;
+    bb.strain = 0.07, bb.step = p.step(0.07), bb.particle = 1, bb.other = 2, bb.mode = "shear";
+    w->add_event(bb);
+  }
   w->set_run("status", "completed");
   w->commit();
   return out;

@@ -285,3 +285,19 @@ TEST_CASE("dem-analyze writes non-empty plots and tables whose headers name unit
 TEST_CASE("dem-analyze rejects bad logs with one message, exit 2, and writes nothing", "[analysis][tool]") {
   dem::test::check_rejects_bad_logs("dem-analyze", run_tool, scratch);
 }
+
+TEST_CASE("dem-analyze on a sample at rest (no strain) draws the snapshot figures and exits 0", "[analysis][tool]") {
+  // A log like scenes/paper/0-sample-fabric.toml's: macro rows at strain 0 and a snapshot with
+  // contacts. The figures against strain would have an empty range: they are not drawn.
+  dem::testing::PlantedRun p;
+  p.max_strain = 0;
+  p.band = false;
+  const fs::path log = scratch("at-rest.db");
+  dem::testing::write_planted_log(log.string(), p);
+  const fs::path out = scratch("at-rest-out");
+  Run r = run_tool(log.string() + " --out " + out.string() + " -q");
+  INFO(r.err);
+  CHECK(r.status == 0);
+  CHECK(fs::file_size(out / "fabric.png") > 0);
+  CHECK_FALSE(fs::exists(out / "stress_strain.png"));
+}
