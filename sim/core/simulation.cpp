@@ -206,11 +206,10 @@ void Simulation::rebuild(const std::vector<std::int64_t>& remap) {
 }
 
 void Simulation::update_time_step() {
-  if (settings_.mass_scaling) {
-    if (step_floor_ == 0) step_floor_ = estimate_time_step(world_, effect_ptrs_).critical;
-    hold_time_step(world_, effect_ptrs_, step_floor_);
-  }
-  estimate_ = estimate_time_step(world_, effect_ptrs_);
+  // Mass scaling holds the first estimate (step_floor_ is 0 until then).
+  const bool hold = settings_.mass_scaling && step_floor_ > 0;
+  estimate_ = hold ? hold_time_step(world_, effect_ptrs_, step_floor_) : estimate_time_step(world_, effect_ptrs_);
+  if (settings_.mass_scaling && step_floor_ == 0) step_floor_ = estimate_.critical;
   world_.dt = settings_.dt_fixed ? *settings_.dt_fixed : settings_.dt_safety * estimate_.critical;
 }
 

@@ -50,12 +50,8 @@ double particle_step(const Particles& p, std::size_t q, double kt, double kr) {
   return std::sqrt(2.0) / std::sqrt(kt * p.inv_mass[q] + kr * p.inv_inertia[q]);
 }
 
-}  // namespace
-
-TimeStepEstimate estimate_time_step(const World& w, const std::vector<Effect*>& effects) {
-  const Particles& p = w.particles;
-  std::vector<double> kt, kr;
-  stiffness_sums(w, effects, kt, kr);
+// The smallest per-particle step and the particle that sets it.
+TimeStepEstimate smallest_step(const Particles& p, const std::vector<double>& kt, const std::vector<double>& kr) {
   TimeStepEstimate est;
   est.critical = std::numeric_limits<double>::infinity();
   for (std::size_t q = 0; q < p.size(); ++q) {
@@ -71,7 +67,15 @@ TimeStepEstimate estimate_time_step(const World& w, const std::vector<Effect*>& 
   return est;
 }
 
-void hold_time_step(World& w, const std::vector<Effect*>& effects, double floor) {
+}  // namespace
+
+TimeStepEstimate estimate_time_step(const World& w, const std::vector<Effect*>& effects) {
+  std::vector<double> kt, kr;
+  stiffness_sums(w, effects, kt, kr);
+  return smallest_step(w.particles, kt, kr);
+}
+
+TimeStepEstimate hold_time_step(World& w, const std::vector<Effect*>& effects, double floor) {
   Particles& p = w.particles;
   std::vector<double> kt, kr;
   stiffness_sums(w, effects, kt, kr);
@@ -89,6 +93,7 @@ void hold_time_step(World& w, const std::vector<Effect*>& effects, double floor)
     p.v[q] *= lighter;
     p.w[q] *= lighter;
   }
+  return smallest_step(p, kt, kr);
 }
 
 double added_inertial_mass(const Particles& p) {

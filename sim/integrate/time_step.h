@@ -27,8 +27,8 @@ TimeStepEstimate estimate_time_step(const World& world, const std::vector<Effect
 // its step is `floor`; its momentum is kept (the kinetic energy that takes is booked in
 // world.mass_scaling_loss, part of the energy balance). p.mass stays the true mass (gravity, crush
 // events, dust); the integration and the kinetic energy use 1/inv_mass. Scaling is never
-// undone, so a particle's inertia never jumps down.
-void hold_time_step(World& world, const std::vector<Effect*>& effects, double floor);
+// undone, so a particle's inertia never jumps down. Returns the estimate after scaling.
+TimeStepEstimate hold_time_step(World& world, const std::vector<Effect*>& effects, double floor);
 // [kg] sum over particles of inertial minus true mass: what mass scaling added.
 double added_inertial_mass(const Particles& p);
 
