@@ -1,6 +1,6 @@
 // dem-bench: speed and memory figures, printed (never asserted). Compare ratios measured in
 // one run: these machines are shared and noisy.
-//   dem-bench throughput [--packing start.txt] [--steps S] [--threads 1 2] [--variant ...] [--json]
+//   dem-bench throughput [--packing start.txt] [--steps S] [--threads 1 2] [--variant ...] [--sort on off] [--json]
 //   dem-bench scaling [--sizes 10000 100000 1000000] [--steps S] [--threads 1 2] [--json]
 //   dem-bench accuracy [--out DIR] [--grains N] [--end-strain E] [--short-strain E] [--sweep NAME...]
 //                      [--threads T] [--json]
@@ -119,21 +119,25 @@ void print(const char* bench, const std::string& variant, int threads, long step
   std::fflush(stdout);
 }
 
+// `sorts`: "on" and/or "off", the spatial sort of the particles ([neighbour] spatial_sort); off
+// keeps the packing file's order (variant name + "-unsorted").
 int throughput(const std::string& packing, int grains, long steps, const std::vector<int>& threads,
-               const std::vector<std::string>& variants, bool json) {
+               const std::vector<std::string>& variants, const std::vector<std::string>& sorts, bool json) {
   for (const std::string& v : variants)
-    for (int t : threads) {
-      omp_set_num_threads(t);
-      dem::Scene scene = dem::bench::paper_variant(v, packing, grains);
-      dem::PreparedRun run;
-      try {
-        run = dem::prepare_run(scene);
-      } catch (const dem::SceneError& e) {  // a build without bonds or crushing
-        std::printf("throughput %-9s skipped: %s\n", v.c_str(), e.what());
-        continue;
+    for (const std::string& sort : sorts)
+      for (int t : threads) {
+        omp_set_num_threads(t);
+        dem::Scene scene = dem::bench::paper_variant(v, packing, grains);
+        scene.spatial_sort = sort == "on";
+        dem::PreparedRun run;
+        try {
+          run = dem::prepare_run(scene);
+        } catch (const dem::SceneError& e) {  // a build without bonds or crushing
+          std::printf("throughput %-9s skipped: %s\n", v.c_str(), e.what());
+          continue;
+        }
+        print("throughput", scene.spatial_sort ? v : v + "-unsorted", t, steps, time_run(run, steps), json);
       }
-      print("throughput", v, t, steps, time_run(run, steps), json);
-    }
   return 0;
 }
 
@@ -177,6 +181,7 @@ int main(int argc, char** argv) {
   int grains = 8943;
   std::vector<int> threads{1, 2};
   std::vector<std::string> variants{"unbonded", "bonded", "fragments"};
+  std::vector<std::string> sorts{"on"};
   std::vector<long> sizes{10'000, 100'000, 1'000'000};
   long steps = 5000;
   bool json = false;
@@ -186,6 +191,8 @@ int main(int argc, char** argv) {
   tp->add_option("--steps", steps, "timed steps");
   tp->add_option("--threads", threads, "OpenMP thread counts, e.g. --threads 1 2");
   tp->add_option("--variant", variants, "unbonded, bonded, fragments (bonded + crushing into fragments)");
+  tp->add_option("--sort", sorts, "spatial sort of the particles: on, off, or both (on off)")
+      ->check(CLI::IsMember({"on", "off"}));
   tp->add_flag("--json", json, "one JSON object per run");
   CLI::App* sc = app.add_subcommand("scaling", "time per particle-step and memory per grain against N");
   sc->add_option("--sizes", sizes, "grain counts (jittered lattices)");
@@ -206,7 +213,7 @@ int main(int argc, char** argv) {
   ac->add_flag("--json", json, "one JSON object per setting");
   CLI11_PARSE(app, argc, argv);
   try {
-    if (tp->parsed()) return throughput(packing, grains, steps, threads, variants, json);
+    if (tp->parsed()) return throughput(packing, grains, steps, threads, variants, sorts, json);
     if (sc->parsed()) {
       if (sc->count("--variant") == 0) variants = {"unbonded", "bonded"};
       return scaling(sizes, steps, threads, variants, json);

@@ -3,6 +3,7 @@ add_library(dem_sim STATIC
   core/particles.cpp
   core/simulation.cpp
   core/simulation_state.cpp
+  neighbour/spatial_order.cpp
   neighbour/verlet_builder.cpp
   walls/walls.cpp
   integrate/time_step.cpp

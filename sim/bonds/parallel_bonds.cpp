@@ -18,6 +18,14 @@ const char* failure_name(BondFailure f) {
   return "none";
 }
 
+// Every array of the bond list, history and this step's results alike: checkpoints, compact()
+// and the re-sort after a reordering go through this one list.
+template <class V, class L>
+  requires std::is_same_v<std::remove_const_t<L>, BondList>
+void visit_state(V& v, L& l) {
+  v(l.a), v(l.b), v(l.radius), v(l.state), v(l.f), v(l.ta), v(l.tb), v(l.failure), v(l.failure_stress);
+}
+
 ParallelBonds::ParallelBonds(const BondSettings& settings) : settings_(settings) {}
 
 void ParallelBonds::add_bond(const Particles& p, std::size_t a, std::size_t b) {
@@ -88,8 +96,9 @@ events::Event ParallelBonds::break_event(const Particles& p, std::size_t k, Bond
                                          double stress) const {
   events::Event e;
   e.kind = events::EventKind::bond_break;
-  e.particle = p.id[list_.a[k]];
-  e.other = p.id[list_.b[k]];
+  // The pair by id, lower first: the log does not depend on where the two sit in memory.
+  e.particle = std::min(p.id[list_.a[k]], p.id[list_.b[k]]);
+  e.other = std::max(p.id[list_.a[k]], p.id[list_.b[k]]);
   // The bond centre, where the contact point would be: on the line of centres, splitting the
   // overlap (or the gap) evenly.
   const std::uint32_t a = list_.a[k], b = list_.b[k];
@@ -202,45 +211,54 @@ void ParallelBonds::add_stiffness(const World& w, std::vector<double>& kt, std::
 }
 
 void ParallelBonds::compact(const std::vector<bool>& keep) {
-  BondList& l = list_;
-  std::size_t out = 0;
-  for (std::size_t k = 0; k < l.size(); ++k) {
-    if (!keep[k]) continue;
-    l.a[out] = l.a[k];
-    l.b[out] = l.b[k];
-    l.radius[out] = l.radius[k];
-    l.state[out] = l.state[k];
-    l.f[out] = l.f[k];
-    l.ta[out] = l.ta[k];
-    l.tb[out] = l.tb[k];
-    l.failure[out] = l.failure[k];
-    l.failure_stress[out] = l.failure_stress[k];
-    ++out;
-  }
-  l.a.resize(out);
-  l.b.resize(out);
-  l.radius.resize(out);
-  l.state.resize(out);
-  l.f.resize(out);
-  l.ta.resize(out);
-  l.tb.resize(out);
-  l.failure.resize(out);
-  l.failure_stress.resize(out);
+  auto keep_marked = [&](auto& vec) {
+    std::size_t out = 0;
+    for (std::size_t k = 0; k < vec.size(); ++k)
+      if (keep[k]) vec[out++] = vec[k];
+    vec.resize(out);
+  };
+  visit_state(keep_marked, list_);
 }
 
 void ParallelBonds::on_particles_changed(World&, const std::vector<std::int64_t>& remap) {
   if (remap.empty()) return;  // particles only appended: indices unchanged
+  BondList& l = list_;
   // A removed grain's bonds vanish with it, unlogged (see the header).
-  std::vector<bool> keep(list_.size());
-  for (std::size_t k = 0; k < list_.size(); ++k) {
-    const std::int64_t a = remap[list_.a[k]], b = remap[list_.b[k]];
+  std::vector<bool> keep(l.size());
+  bool any_gone = false;
+  for (std::size_t k = 0; k < l.size(); ++k) {
+    const std::int64_t a = remap[l.a[k]], b = remap[l.b[k]];
     keep[k] = a >= 0 && b >= 0;
-    if (keep[k]) {
-      list_.a[k] = static_cast<std::uint32_t>(a);
-      list_.b[k] = static_cast<std::uint32_t>(b);
+    any_gone |= !keep[k];
+    if (!keep[k]) continue;
+    l.a[k] = static_cast<std::uint32_t>(std::min(a, b));
+    l.b[k] = static_cast<std::uint32_t>(std::max(a, b));
+    if (a > b) {
+      // A reordering swapped the pair: the state is b's side of the bond, n runs from a to b.
+      // Fn and the twisting moment about n look the same from the other side; the shear force
+      // and the bending moment change sign (actions on the other grain), and so do the results.
+      BondState& st = l.state[k];
+      st.fs = -st.fs;
+      st.ms = -st.ms;
+      l.f[k] = -l.f[k];
+      std::swap(l.ta[k], l.tb[k]);
     }
   }
-  compact(keep);
+  if (any_gone) compact(keep);
+  // Removals keep the (a, b) order; a reordering of the particles does not.
+  std::vector<std::size_t> order(l.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  const auto before = [&l](std::size_t x, std::size_t y) {
+    return l.a[x] != l.a[y] ? l.a[x] < l.a[y] : l.b[x] < l.b[y];
+  };
+  if (std::is_sorted(order.begin(), order.end(), before)) return;
+  std::sort(order.begin(), order.end(), before);
+  auto sort_by_pair = [&](auto& vec) {
+    auto sorted = vec;
+    for (std::size_t k = 0; k < order.size(); ++k) sorted[k] = vec[order[k]];
+    vec.swap(sorted);
+  };
+  visit_state(sort_by_pair, l);
 }
 
 void ParallelBonds::release_particle(World& w, std::size_t p, std::vector<events::Event>& out) {
@@ -266,14 +284,6 @@ void ParallelBonds::fill_snapshot(const World& w, std::vector<events::SnapshotBo
     const std::int64_t a = p.id[list_.a[k]], b = p.id[list_.b[k]];
     out.push_back({std::min(a, b), std::max(a, b)});
   }
-}
-
-// The whole bond list (history and this step's results); pending_ is empty between steps
-// (after_step hands it on), and is saved anyway so a state is complete whenever it is taken.
-template <class V, class L>
-  requires std::is_same_v<std::remove_const_t<L>, BondList>
-void visit_state(V& v, L& l) {
-  v(l.a), v(l.b), v(l.radius), v(l.state), v(l.f), v(l.ta), v(l.tb), v(l.failure), v(l.failure_stress);
 }
 
 void ParallelBonds::save_state(StateWriter& out) const {

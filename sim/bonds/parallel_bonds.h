@@ -30,7 +30,7 @@
 namespace dem {
 
 // The bonds, sorted by (a, b), a < b particle indices (slots; ids for the log come from the
-// particles). Index order is id order, and compact() keeps it, so the list stays sorted.
+// particles). compact() keeps the order; a reordering of the particles re-sorts the list.
 struct BondList {
   std::vector<std::uint32_t> a, b;
   std::vector<double> radius;    // [m] bond radius, lambda * min(Ra, Rb)

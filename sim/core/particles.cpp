@@ -40,28 +40,27 @@ void compact_vector(std::vector<T>& vec, const std::vector<bool>& keep) {
     if (keep[p]) vec[out++] = vec[p];
   vec.resize(out);
 }
+template <class T>
+void permute_vector(std::vector<T>& vec, const std::vector<std::uint32_t>& order) {
+  std::vector<T> out(vec.size());
+  for (std::size_t k = 0; k < order.size(); ++k) out[k] = vec[order[k]];
+  vec.swap(out);
+}
 }  // namespace
+
+std::vector<std::int64_t> Particles::permute(const std::vector<std::uint32_t>& order) {
+  std::vector<std::int64_t> remap(size());
+  for (std::size_t k = 0; k < order.size(); ++k) remap[order[k]] = static_cast<std::int64_t>(k);
+  visit_arrays(*this, [&](auto& vec) { permute_vector(vec, order); });
+  return remap;
+}
 
 std::vector<std::int64_t> Particles::compact(const std::vector<bool>& keep) {
   std::vector<std::int64_t> remap(size(), -1);
   std::int64_t next = 0;
   for (std::size_t p = 0; p < size(); ++p)
     if (keep[p]) remap[p] = next++;
-  compact_vector(x, keep);
-  compact_vector(v, keep);
-  compact_vector(w, keep);
-  compact_vector(f, keep);
-  compact_vector(torque, keep);
-  compact_vector(radius, keep);
-  compact_vector(mass, keep);
-  compact_vector(inv_mass, keep);
-  compact_vector(inv_inertia, keep);
-  compact_vector(kn, keep);
-  compact_vector(ks, keep);
-  compact_vector(friction, keep);
-  compact_vector(id, keep);
-  compact_vector(material, keep);
-  compact_vector(status, keep);
+  visit_arrays(*this, [&](auto& vec) { compact_vector(vec, keep); });
   return remap;
 }
 

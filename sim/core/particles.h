@@ -55,17 +55,28 @@ struct Particles {
   // Removes the particles whose keep[p] is false, preserving order. Returns old index -> new
   // index (or -1 for removed ones).
   std::vector<std::int64_t> compact(const std::vector<bool>& keep);
+  // Reorders the particles: new index k holds old particle order[k] (a permutation). Returns
+  // old index -> new index.
+  std::vector<std::int64_t> permute(const std::vector<std::uint32_t>& order);
   double volume() const;  // [m^3] sum of sphere volumes
 };
 
-// Every array and counter, for checkpoints (core/state_io.h): a field added above goes here too.
-// P is Particles or const Particles (the same list writes and reads).
+// Every per-particle array: a field added above goes here too (checkpoints, compact, permute).
+// P is Particles or const Particles.
+template <class P, class F>
+  requires std::is_same_v<std::remove_const_t<P>, Particles>
+void visit_arrays(P& p, F&& f) {
+  f(p.x), f(p.v), f(p.w), f(p.f), f(p.torque);
+  f(p.radius), f(p.mass), f(p.inv_mass), f(p.inv_inertia), f(p.kn), f(p.ks), f(p.friction);
+  f(p.id), f(p.material), f(p.status);
+}
+
+// Every array and counter, for checkpoints (core/state_io.h); the same list writes and reads.
 template <class V, class P>
   requires std::is_same_v<std::remove_const_t<P>, Particles>
 void visit_state(V& v, P& p) {
-  v(p.x), v(p.v), v(p.w), v(p.f), v(p.torque);
-  v(p.radius), v(p.mass), v(p.inv_mass), v(p.inv_inertia), v(p.kn), v(p.ks), v(p.friction);
-  v(p.id), v(p.material), v(p.status), v(p.next_id);
+  visit_arrays(p, v);
+  v(p.next_id);
 }
 
 }  // namespace dem

@@ -7,6 +7,7 @@
 #include "contact/linear_contact.h"
 #include "core/parallel.h"
 #include "integrate/integrator.h"
+#include "neighbour/spatial_order.h"
 
 namespace dem {
 
@@ -174,7 +175,7 @@ void Simulation::add_effect(std::unique_ptr<Effect> e) {
 
 void Simulation::initialise() {
   world_.wall_force.assign(world_.walls.size(), Vec3::Zero());
-  rebuild({});
+  rebuild(sort_particles({}));
   evaluate_normal_forces();
 }
 
@@ -215,7 +216,22 @@ void Simulation::update_time_step() {
 
 void Simulation::particles_changed(const std::vector<std::int64_t>& remap) {
   for (Effect* e : effect_ptrs_) e->on_particles_changed(world_, remap);
-  rebuild(remap);
+  rebuild(sort_particles(remap));
+}
+
+std::vector<std::int64_t> Simulation::sort_particles(const std::vector<std::int64_t>& remap) {
+  if (!settings_.spatial_sort) return remap;
+  const std::vector<std::uint32_t> order = spatial_order(world_.particles);
+  bool identity = true;
+  for (std::size_t k = 0; k < order.size() && identity; ++k) identity = order[k] == k;
+  if (identity) return remap;
+  const std::vector<std::int64_t> moved = world_.particles.permute(order);
+  for (Effect* e : effect_ptrs_) e->on_particles_changed(world_, moved);
+  if (remap.empty()) return moved;  // the lists' indices were the current ones
+  std::vector<std::int64_t> both(remap.size());
+  for (std::size_t q = 0; q < remap.size(); ++q)
+    both[q] = remap[q] < 0 ? -1 : moved[static_cast<std::size_t>(remap[q])];
+  return both;
 }
 
 void Simulation::springs_changed() {

@@ -32,6 +32,10 @@ struct SolverSettings {
   // particle that would need less (a small fragment, a grain gaining contacts) is made
   // heavier instead (integrate/time_step.h: hold_time_step).
   bool mass_scaling = false;
+  // Keep the particles in space-filling-curve order (neighbour/spatial_order.h): sorted when the
+  // simulation starts and whenever the particle set changes. Off for the sample generators,
+  // whose callers read grain q at index q.
+  bool spatial_sort = false;
 };
 
 // Thrown when the run goes numerically wrong; the run stops with "stopped: unstable".
@@ -82,6 +86,9 @@ class Simulation {
 
  private:
   void rebuild(const std::vector<std::int64_t>& remap);
+  // With spatial_sort: reorders the particles (effects are told) and returns `remap` followed
+  // by the reordering, for the lists built before both; else returns `remap`.
+  std::vector<std::int64_t> sort_particles(const std::vector<std::int64_t>& remap);
   // Normal forces of the current overlaps, without stepping: what step 0 measures.
   void evaluate_normal_forces();
   void update_time_step();

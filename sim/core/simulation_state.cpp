@@ -7,6 +7,7 @@
 //   (name, length-prefixed block of its own save_state()).
 // Restoring checks every size and index, so a corrupt blob is refused, never trusted.
 // Bump kStateFormat whenever the layout changes (a field added to a visit_state() list).
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -18,12 +19,12 @@ namespace dem {
 namespace {
 
 constexpr std::array<char, 8> kMagic = {'D', 'E', 'M', 'C', 'K', 'P', 'T', '\0'};
-constexpr std::uint32_t kStateFormat = 3;  // 2: mass scaling (settings, step floor); 3: its energy
+constexpr std::uint32_t kStateFormat = 4;  // 2: mass scaling (settings, step floor); 3: its energy; 4: spatial sort
 
 template <class V, class S>
   requires std::is_same_v<std::remove_const_t<S>, SolverSettings>
 void visit_state(V& v, S& s) {
-  v(s.skin), v(s.local_damping), v(s.dt_safety), v(s.dt_fixed), v(s.mass_scaling);
+  v(s.skin), v(s.local_damping), v(s.dt_safety), v(s.dt_fixed), v(s.mass_scaling), v(s.spatial_sort);
 }
 
 template <class V, class E>
@@ -57,8 +58,11 @@ void check_world(const StateReader& r, const World& w) {
   for (std::size_t q = 0; q < np; ++q) {
     r.require(static_cast<int>(p.status[q]) <= 2, "an unknown particle status");
     r.require(p.id[q] >= 0 && p.id[q] < p.next_id, "a particle id not below next_id");
-    r.require(q == 0 || p.id[q] > p.id[q - 1], "particle ids out of order");
   }
+  // Ids are unique; their order is the spatial sort's, not necessarily increasing.
+  std::vector<std::int64_t> ids = p.id;
+  std::sort(ids.begin(), ids.end());
+  r.require(std::adjacent_find(ids.begin(), ids.end()) == ids.end(), "a particle id twice");
   r.require(w.walls.size() < 256, "too many walls");
   for (const Wall& wall : w.walls) r.require(wall.axis >= 0 && wall.axis < 3, "a wall axis out of range");
   r.require(w.wall_force.size() == w.walls.size(), "wall forces for another number of walls");
@@ -127,7 +131,7 @@ void Simulation::load_state(std::string_view state) {
   visit_state(r, s);
   if (s.skin != settings_.skin || s.local_damping != settings_.local_damping ||
       s.dt_safety != settings_.dt_safety || s.dt_fixed != settings_.dt_fixed ||
-      s.mass_scaling != settings_.mass_scaling)
+      s.mass_scaling != settings_.mass_scaling || s.spatial_sort != settings_.spatial_sort)
     r.fail("saved with other solver settings");
   World w;
   visit_state(r, w);

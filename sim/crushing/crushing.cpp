@@ -75,14 +75,18 @@ double Crushing::new_strength(double radius) {
 }
 
 void Crushing::on_particles_changed(World& world, const std::vector<std::int64_t>& remap) {
+  const Particles& p = world.particles;
   if (!remap.empty()) {
-    std::size_t out = 0;
-    for (std::size_t q = 0; q < remap.size() && q < strength_.size(); ++q)
-      if (remap[q] >= 0) strength_[out++] = strength_[q];
-    strength_.resize(out);
+    // Removals and/or a reordering: strengths follow their particles. The survivors take the
+    // first slots (appended particles come after them).
+    const auto survives = [](std::int64_t q) { return q >= 0; };
+    const std::size_t kept = static_cast<std::size_t>(std::count_if(remap.begin(), remap.end(), survives));
+    std::vector<double> moved(kept);
+    for (std::size_t q = 0; q < remap.size(); ++q)
+      if (remap[q] >= 0) moved[static_cast<std::size_t>(remap[q])] = strength_[q];
+    strength_.swap(moved);
   }
   // Appended particles (fragments, in insertion order) draw their own strengths.
-  const Particles& p = world.particles;
   for (std::size_t q = strength_.size(); q < p.size(); ++q) strength_.push_back(new_strength(p.radius[q]));
 }
 

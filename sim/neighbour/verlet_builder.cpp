@@ -156,8 +156,12 @@ void VerletBuilder::rebuild(const Particles& p, const std::vector<Wall>& walls, 
       b = remap[b];
       if (a < 0 || b < 0) continue;
     }
-    if (c.fn[k] > 0 || c.fs[k].squaredNorm() > 0)
+    if (!(c.fn[k] > 0 || c.fs[k].squaredNorm() > 0)) continue;
+    // A reordering may swap the pair: fs is the shear force on i, so it changes sign.
+    if (a < b)
       old_pairs.push_back({key(static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b)), c.fs[k], c.fn[k]});
+    else
+      old_pairs.push_back({key(static_cast<std::uint32_t>(b), static_cast<std::uint32_t>(a)), -c.fs[k], c.fn[k]});
   }
   std::vector<Carried> old_walls;
   for (std::size_t k = 0; k < wc.size(); ++k) {
@@ -166,6 +170,10 @@ void VerletBuilder::rebuild(const Particles& p, const std::vector<Wall>& walls, 
     if (wc.fn[k] > 0 || wc.fs[k].squaredNorm() > 0)
       old_walls.push_back({key(static_cast<std::uint32_t>(a), wc.wall[k]), wc.fs[k], wc.fn[k]});
   }
+  // Removals keep the order; a reordering of the particles does not.
+  const auto by_key = [](const Carried& x, const Carried& y) { return x.key < y.key; };
+  for (std::vector<Carried>* v : {&old_pairs, &old_walls})
+    if (!std::is_sorted(v->begin(), v->end(), by_key)) std::sort(v->begin(), v->end(), by_key);
 
   // Ball-ball pairs, with the history of those that survive.
   const std::vector<std::uint64_t> pairs = find_pairs(p, skin_);

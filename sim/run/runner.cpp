@@ -181,6 +181,7 @@ PreparedRun prepare_run(const Scene& scene) {
   solver.dt_safety = scene.timestep.safety_factor;
   solver.dt_fixed = scene.timestep.fixed;
   solver.mass_scaling = scene.timestep.mass_scaling;
+  solver.spatial_sort = scene.spatial_sort;
   check_against_sample(scene, pk);
   run.sim = std::make_unique<Simulation>(std::move(w), solver);
   add_scene_effects(run, scene, true);
@@ -553,7 +554,7 @@ RunOutcome resume_run(const std::string& path, const RunOptions& opt_in, ResumeR
     // The checkpoint must be of this scene's solver settings.
     if (settings.local_damping != scene.local_damping.value_or(0.0) ||
         settings.dt_safety != scene.timestep.safety_factor || settings.dt_fixed != scene.timestep.fixed ||
-        settings.mass_scaling != scene.timestep.mass_scaling ||
+        settings.mass_scaling != scene.timestep.mass_scaling || settings.spatial_sort != scene.spatial_sort ||
         (scene.skin && settings.skin != *scene.skin))
       throw CheckpointError("checkpoint at step " + std::to_string(from) +
                             " was saved with other solver settings than run.scene gives");

@@ -196,6 +196,7 @@ Scene parse_scene(const std::string& text, const std::string& path) {
     top.fail("run", "nothing ends the run: give [loading] end_strain or [run] duration_s");
   if (auto nb = top.section("neighbour")) {
     if (auto skin = nb->number("skin_m")) sc.skin = nb->positive("skin_m", *skin);
+    if (auto sort = nb->boolean("spatial_sort")) sc.spatial_sort = *sort;
     nb->reject_unknown();
   }
   if (auto ts = top.section("timestep")) {

@@ -1,0 +1,53 @@
+#include "neighbour/spatial_order.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace dem {
+
+namespace {
+
+// The lowest 21 bits of v, spread to every third bit.
+std::uint64_t spread_bits(std::uint64_t v) {
+  v &= 0x1fffff;
+  v = (v | v << 32) & 0x1f00000000ffffULL;
+  v = (v | v << 16) & 0x1f0000ff0000ffULL;
+  v = (v | v << 8) & 0x100f00f00f00f00fULL;
+  v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+  v = (v | v << 2) & 0x1249249249249249ULL;
+  return v;
+}
+
+}  // namespace
+
+std::vector<std::uint32_t> spatial_order(const Particles& p) {
+  const std::size_t n = p.size();
+  std::vector<std::uint32_t> order(n);
+  if (n == 0) return order;
+  Vec3 lo = p.x[0];
+  double r_max = 0;
+  for (std::size_t q = 0; q < n; ++q) {
+    lo = lo.cwiseMin(p.x[q]);
+    r_max = std::max(r_max, p.radius[q]);
+  }
+  const double inv_cell = r_max > 0 ? 1.0 / (2 * r_max) : 1.0;
+  struct Keyed {
+    std::uint64_t key;
+    std::uint32_t index;
+  };
+  std::vector<Keyed> keyed(n);
+  for (std::size_t q = 0; q < n; ++q) {
+    std::uint64_t key = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double c = std::floor((p.x[q][a] - lo[a]) * inv_cell);
+      key |= spread_bits(c >= 0 ? static_cast<std::uint64_t>(std::min(c, 2097151.0)) : 0) << a;
+    }
+    keyed[q] = {key, static_cast<std::uint32_t>(q)};
+  }
+  std::sort(keyed.begin(), keyed.end(),
+            [](const Keyed& a, const Keyed& b) { return a.key != b.key ? a.key < b.key : a.index < b.index; });
+  for (std::size_t k = 0; k < n; ++k) order[k] = keyed[k].index;
+  return order;
+}
+
+}  // namespace dem
