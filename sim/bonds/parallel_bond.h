@@ -98,12 +98,15 @@ struct ParallelBond {
     b.ms -= (kb.kn * s.I) * dth_s;
   }
 
-  // Upper bounds of the tensile and shear stresses, without square roots (|v| <= |x|+|y|+|z|):
-  // nearly every bond of a sample is far from its strength, and this settles it cheaply.
-  static void stress_bounds(const BondState& b, const BondSection& s, double& tensile, double& shear) {
-    const double bend = b.ms.cwiseAbs().sum() * s.R / s.I;
-    tensile = std::abs(b.fn) / s.A + bend;
-    shear = b.fs.cwiseAbs().sum() / s.A + std::abs(b.mn) * s.R / s.J;
+  // True when the bond is certainly below both strengths (sigma: the tensile strength, or the
+  // compressive one if lower; tau: the shear strength), from upper bounds of its stresses
+  // without square roots (|v| <= |x|+|y|+|z|) or divisions (I = A R^2/4, J = A R^2/2, so each
+  // bound times A R is R |F| + 4 |Ms| or R |Fs| + 2 |Mn|): nearly every bond of a sample is far
+  // from its strength, and this settles it cheaply.
+  static bool surely_intact(const BondState& b, const BondSection& s, double sigma, double tau) {
+    const double AR = s.A * s.R;
+    return s.R * std::abs(b.fn) + 4 * b.ms.cwiseAbs().sum() < sigma * AR &&
+           s.R * b.fs.cwiseAbs().sum() + 2 * std::abs(b.mn) < tau * AR;
   }
 
   static BondStresses stresses(const BondState& b, const BondSection& s) {

@@ -123,6 +123,9 @@ void ParallelBonds::add_forces(World& w) {
   const BondStiffness kb = stiffness();
   const double inv_sigma_t = 1.0 / settings_.tensile_strength, inv_tau_c = 1.0 / settings_.shear_strength;
   const double inv_sigma_c = settings_.compressive_strength ? 1.0 / *settings_.compressive_strength : 0.0;
+  // The tensile and compressive stresses share one bound: it is checked against the lower strength.
+  const double sigma_bound = std::min(settings_.tensile_strength,
+                                      settings_.compressive_strength.value_or(settings_.tensile_strength));
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(l.size());
   int broken = 0;
 
@@ -153,10 +156,7 @@ void ParallelBonds::add_forces(World& w) {
     l.ta[k] = -la * nxfs - m_b;
     l.tb[k] = -lb * nxfs + m_b;
 
-    // Nearly all bonds are far from breaking: a bound without square roots settles them.
-    double bound_t, bound_s;
-    ParallelBond::stress_bounds(st, s, bound_t, bound_s);
-    if (bound_t * inv_sigma_t < 1.0 && bound_s * inv_tau_c < 1.0 && bound_t * inv_sigma_c < 1.0) {
+    if (ParallelBond::surely_intact(st, s, sigma_bound, settings_.shear_strength)) {
       l.failure[k] = 0;
       continue;
     }
