@@ -19,32 +19,43 @@
 #include <vector>
 
 #include "accuracy.h"
+#include "bonds/parallel_bonds.h"
 #include "bench_scene.h"
 #include "run/runner.h"
 
 namespace {
 
-// Bytes held by the solver's arrays per particle (capacity, so what is really allocated).
-template <class T>
-std::size_t bytes(const std::vector<T>& v) { return v.capacity() * sizeof(T); }
+// Bytes the solver's arrays hold (capacity: what is really allocated), counted through the
+// lists the checkpoints use (visit_state), so a new array is counted without touching this.
+struct ByteCount {
+  double bytes = 0;
+  template <class T>
+  void operator()(const std::vector<T>& v) { bytes += static_cast<double>(v.capacity() * sizeof(T)); }
+  template <class T>
+  void operator()(const T&) {}  // counters and scalars
+};
 
-double solver_bytes(const dem::World& w) {
-  const dem::Particles& p = w.particles;
-  std::size_t b = bytes(p.x) + bytes(p.v) + bytes(p.w) + bytes(p.f) + bytes(p.torque) + bytes(p.radius) +
-                  bytes(p.mass) + bytes(p.inv_mass) + bytes(p.inv_inertia) + bytes(p.kn) + bytes(p.ks) +
-                  bytes(p.friction) + bytes(p.id) + bytes(p.material) + bytes(p.status);
-  const dem::ContactList& c = w.contacts;
-  b += bytes(c.i) + bytes(c.j) + bytes(c.kn) + bytes(c.ks) + bytes(c.mu) + bytes(c.fs) + bytes(c.slip_work) +
-       bytes(c.fn) + bytes(c.f) + bytes(c.nxfs) + bytes(c.half_overlap) + bytes(c.first) + bytes(c.entry);
-  const dem::WallContactList& wc = w.wall_contacts;
-  b += bytes(wc.particle) + bytes(wc.wall) + bytes(wc.kn) + bytes(wc.ks) + bytes(wc.mu) + bytes(wc.fs) +
-       bytes(wc.slip_work) + bytes(wc.fn) + bytes(wc.f) + bytes(wc.t);
-  return static_cast<double>(b) / static_cast<double>(p.size());
+// Per particle: the world (particles, both contact lists, walls) and the Verlet reference
+// positions.
+double solver_bytes(const dem::Simulation& sim) {
+  ByteCount count;
+  visit_state(count, sim.world());
+  count(sim.reference_positions());
+  return count.bytes / static_cast<double>(sim.world().particles.size());
 }
 
-// A bond's share: BondList's a, b, radius, state (fn, fs, mn, ms, length), f, ta, tb, failure,
-// failure_stress.
-constexpr double kBondBytes = 4 + 4 + 8 + (8 + 24 + 8 + 24 + 8) + 24 + 24 + 24 + 1 + 8;
+// A bond's share: one element of each array of the bond list.
+struct ElementBytes {
+  double bytes = 0;
+  template <class T>
+  void operator()(const std::vector<T>&) { bytes += sizeof(T); }
+};
+double bond_bytes() {
+  ElementBytes count;
+  const dem::BondList empty;
+  visit_state(count, empty);
+  return count.bytes;
+}
 
 long rss_kib() {
   std::ifstream in("/proc/self/status");
@@ -84,13 +95,13 @@ Figures time_run(dem::PreparedRun& run, long steps) {
   const double strain = dem::axial_strain(sim.world(), run.box) - strain0;
   f.pss = static_cast<double>(f.particles) * static_cast<double>(steps) / f.secs;
   f.s_per_strain = f.secs / (strain / 0.001);
-  f.bytes = solver_bytes(sim.world());
+  f.bytes = solver_bytes(sim);
   for (const dem::Effect* e : sim.effects())  // the bonds' list, when on
     if (e->name() == "bonds") {
       dem::events::MacroRow m;
       e->fill_macro(sim.world(), m);
       f.bonds = static_cast<std::size_t>(m.bonds);
-      f.bytes += static_cast<double>(f.bonds) * kBondBytes / static_cast<double>(f.particles);
+      f.bytes += static_cast<double>(f.bonds) * bond_bytes() / static_cast<double>(f.particles);
     }
   f.rss = rss_kib();
   f.rebuilds = sim.neighbour_builds() - builds0;

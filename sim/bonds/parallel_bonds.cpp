@@ -18,14 +18,6 @@ const char* failure_name(BondFailure f) {
   return "none";
 }
 
-// Every array of the bond list, history and this step's results alike: checkpoints, compact()
-// and the re-sort after a reordering go through this one list.
-template <class V, class L>
-  requires std::is_same_v<std::remove_const_t<L>, BondList>
-void visit_state(V& v, L& l) {
-  v(l.a), v(l.b), v(l.radius), v(l.state), v(l.f), v(l.ta), v(l.tb), v(l.failure), v(l.failure_stress);
-}
-
 ParallelBonds::ParallelBonds(const BondSettings& settings) : settings_(settings) {}
 
 void ParallelBonds::add_bond(const Particles& p, std::size_t a, std::size_t b) {
@@ -76,6 +68,9 @@ BondInstallReport ParallelBonds::install(const Particles& p, double z_bottom, do
     const double gap = (p.x[b] - p.x[a]).norm() - p.radius[a] - p.radius[b];
     if (gap <= settings_.install_gap + tol) add_bond(p, a, b);
   }
+  // Bonds were inserted one by one: give back the vectors' growth slack (up to half of it).
+  auto fit = [](auto& vec) { vec.shrink_to_fit(); };
+  visit_state(fit, list_);
   rep.bonds = list_.size();
   return rep;
 }

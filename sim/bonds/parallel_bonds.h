@@ -21,6 +21,7 @@
 #pragma once
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 #include <vector>
 
 #include "bonds/parallel_bond.h"
@@ -43,6 +44,14 @@ struct BondList {
 
   std::size_t size() const { return a.size(); }
 };
+
+// Every array of the bond list, history and this step's results alike: checkpoints, compact()
+// and the re-sort after a reordering go through this one list.
+template <class V, class L>
+  requires std::is_same_v<std::remove_const_t<L>, BondList>
+void visit_state(V& v, L& l) {
+  v(l.a), v(l.b), v(l.radius), v(l.state), v(l.f), v(l.ta), v(l.tb), v(l.failure), v(l.failure_stress);
+}
 
 enum class BondFailure : std::uint8_t { none = 0, tension = 1, shear = 2, compression = 3 };
 const char* failure_name(BondFailure f);

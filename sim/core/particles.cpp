@@ -48,6 +48,10 @@ void permute_vector(std::vector<T>& vec, const std::vector<std::uint32_t>& order
 }
 }  // namespace
 
+void Particles::reserve(std::size_t n) {
+  visit_arrays(*this, [n](auto& vec) { vec.reserve(n); });
+}
+
 std::vector<std::int64_t> Particles::permute(const std::vector<std::uint32_t>& order) {
   std::vector<std::int64_t> remap(size());
   for (std::size_t k = 0; k < order.size(); ++k) remap[order[k]] = static_cast<std::int64_t>(k);

@@ -48,6 +48,8 @@ struct Particles {
 
   std::size_t size() const { return x.size(); }
 
+  // Room for n particles without reallocation (a sample's grains are added one by one).
+  void reserve(std::size_t n);
   // Appends a particle and returns its index.
   std::size_t add(const ParticleSpec& s);
   // Sets radius and density-derived mass/inertia of particle p.

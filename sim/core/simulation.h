@@ -69,6 +69,8 @@ class Simulation {
   // Events the checks produced since the last take_events().
   std::vector<events::Event> take_events();
   int neighbour_builds() const { return builder_.builds(); }
+  // Positions at the last neighbour rebuild (one per particle; memory accounting, tests).
+  const std::vector<Vec3>& reference_positions() const { return builder_.reference_positions(); }
 
   // Checkpoints (core/simulation_state.cpp): the complete dynamic state as bytes - world,
   // Verlet list with its reference positions, time-step estimate and every effect's state -

@@ -178,11 +178,13 @@ void VerletBuilder::rebuild(const Particles& p, const std::vector<Wall>& walls, 
   // Ball-ball pairs, with the history of those that survive.
   const std::vector<std::uint64_t> pairs = find_pairs(p, skin_);
   const std::size_t n = pairs.size();
-  c.i.resize(n);
-  c.j.resize(n);
-  c.kn.resize(n);
-  c.ks.resize(n);
-  c.mu.resize(n);
+  // assign, not resize: a vector that grows by resize doubles its capacity, and pair counts
+  // creep up at every rebuild while a sample compacts (up to twice the list's memory held).
+  c.i.assign(n, 0);
+  c.j.assign(n, 0);
+  c.kn.assign(n, 0.0);
+  c.ks.assign(n, 0.0);
+  c.mu.assign(n, 0.0);
   c.fs.assign(n, Vec3::Zero());
   c.slip_work.assign(n, 0.0);
   c.fn.assign(n, 0.0);
@@ -207,7 +209,7 @@ void VerletBuilder::rebuild(const Particles& p, const std::vector<Wall>& walls, 
     ++c.first[c.j[k] + 1];
   }
   for (std::size_t q = 0; q < np; ++q) c.first[q + 1] += c.first[q];
-  c.entry.resize(2 * n);
+  c.entry.assign(2 * n, 0);
   std::vector<std::uint32_t> fill(c.first.begin(), c.first.end() - 1);
   for (std::size_t k = 0; k < n; ++k) {
     c.entry[fill[c.i[k]]++] = static_cast<std::uint32_t>(k << 1);
@@ -224,9 +226,9 @@ void VerletBuilder::rebuild(const Particles& p, const std::vector<Wall>& walls, 
         wc.wall.push_back(static_cast<std::uint8_t>(w));
       }
   const std::size_t nw = wc.size();
-  wc.kn.resize(nw);
-  wc.ks.resize(nw);
-  wc.mu.resize(nw);
+  wc.kn.assign(nw, 0.0);
+  wc.ks.assign(nw, 0.0);
+  wc.mu.assign(nw, 0.0);
   wc.fs.assign(nw, Vec3::Zero());
   wc.slip_work.assign(nw, 0.0);
   wc.fn.assign(nw, 0.0);

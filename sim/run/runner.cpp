@@ -164,6 +164,7 @@ PreparedRun prepare_run(const Scene& scene) {
   w.walls = BoxWalls::make(run.box.lx, run.box.ly, pk.height, scene.walls.kn, scene.walls.ks,
                            scene.walls.friction, v_platen);
   double r_min = pk.radius[0];
+  w.particles.reserve(pk.centre.size());
   for (std::size_t q = 0; q < pk.centre.size(); ++q) {
     ParticleSpec spec;
     spec.position = pk.centre[q];
