@@ -291,7 +291,9 @@ void Simulation::step() {
     else
       s << "unstable: a particle moved " << std::sqrt(r.max_step2) << " m in one step at step "
         << w.step << ", more than half the Verlet skin (" << builder_.skin()
-        << " m); the time step " << w.dt << " s is too large for this scene";
+        << " m); the time step " << w.dt << " s is too large for this scene, or (fragments"
+        << " released under mass scaling) the particles are faster than the skin allows: raise"
+        << " [neighbour] skin_m";
     throw InstabilityError(s.str());
   }
   max_disp2_ = r.max_disp2;
