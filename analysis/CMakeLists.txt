@@ -3,6 +3,7 @@
 add_library(dem_analysis_lib STATIC
   stats.cpp
   stress_drops.cpp
+  crushed_radius.cpp
   band.cpp
   front.cpp
   elastic.cpp

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <set>
 #include <stdexcept>
+#include <unordered_set>
 
 namespace dem::analysis {
 namespace {
@@ -70,11 +71,15 @@ Report analyze(const events::LogReader& log, const AnalyzeOptions& opt) {
   }
   if (auto v = run_number(log, "box_x")) info.box_x = *v;
   if (auto v = run_number(log, "box_y")) info.box_y = *v;
+  if (auto v = run_number(log, "crushing_comminution_radius_m")) info.comminution_radius = *v;
 
-  // Events.
+  // Events. A fragment's insertion comes before its crush, so its id is known by then.
+  std::unordered_set<std::int64_t> fragment_ids;
   for (const events::Event& e : log.events()) {
     if (e.kind == events::EventKind::crush)
-      r.crushes.push_back(CrushPoint{e.step, e.particle, e.strain, e.x, e.y, e.z, e.radius, e.value});
+      r.crushes.push_back(CrushPoint{e.step, e.particle, e.strain, e.x, e.y, e.z, e.radius, e.value,
+                                     fragment_ids.count(e.particle) > 0});
+    else if (e.kind == events::EventKind::fragment_insert) fragment_ids.insert(e.particle);
     else if (e.kind == events::EventKind::bond_break) {
       r.bond_break_strains.push_back(e.strain);
       if (!r.first_bond_break.found)
@@ -147,6 +152,9 @@ Report analyze(const events::LogReader& log, const AnalyzeOptions& opt) {
     r.window_label = (opt.from_strain > 0 || std::isfinite(opt.to_strain)) ? "strain window" : "all crushes";
   }
   r.window_crushes = in_strain_window(r.crushes, r.window_from, r.window_to);
+  r.crushed_radii = crushed_radii(r.crushes, r.drops,
+                                  opt.drop > 0 ? static_cast<std::size_t>(opt.drop) : largest_drop(r.drops),
+                                  opt.radius_bin);
   BandOptions bo;
   bo.bin = info.mean_diameter > 0 ? info.mean_diameter : 0.003;
   bo.z_top = info.H0 > 0 ? info.H0 : 0;

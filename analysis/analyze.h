@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "band.h"
+#include "crushed_radius.h"
 #include "crushes.h"
 #include "elastic.h"
 #include "fabric.h"
@@ -22,6 +23,7 @@ struct AnalyzeOptions {
   double from_strain = 0;
   double to_strain = std::numeric_limits<double>::infinity();
   int drop = 0;                     // 1-based index of a stress drop; 0 = use the strain window
+                                    // (and split the crushed radii at the largest drop)
   double drop_threshold_rel = 0.02; // a drop must exceed this fraction of the peak stress...
   double drop_threshold_abs = 0;    // ...and this [Pa]
   double rate_bin = 0.001;          // strain interval of the crush and bond-break rates
@@ -33,6 +35,7 @@ struct AnalyzeOptions {
   std::size_t nucleus_count = 10;
   double end_zone = 0.009;          // [m] skipped at each platen for force statistics
   std::size_t radius_classes = 5;
+  double radius_bin = 1e-4;         // [m] bin width of the crushed-radius pdfs
   double force_pdf_bin = 0.1;
   double k0_lo = 0.1, k0_hi = 0.9;
   std::vector<std::int64_t> snapshot_steps;  // empty: chosen automatically
@@ -41,6 +44,7 @@ struct AnalyzeOptions {
 struct RunInfo {
   std::string status, crushing_mode, effects, program_version;
   double H0 = 0, v_platen = 0, mean_diameter = 0, box_x = 0, box_y = 0;
+  double comminution_radius = 0;  // [m] particles below it no longer crush; 0 = no limit
   bool incomplete = false;
 };
 
@@ -77,6 +81,7 @@ struct Report {
   Peak peak;
   double drop_threshold = 0;               // [Pa]
   std::vector<StressDrop> drops;
+  CrushedRadii crushed_radii;              // split at drop --drop N, else at the largest
   std::vector<RateBin> rates;
   double window_from = 0, window_to = 0;   // strain window of the band analysis
   std::string window_label;

@@ -12,6 +12,7 @@ struct CrushPoint {
   double x = 0, y = 0, z = 0;  // [m], z above the bottom platen
   double radius = 0;           // [m]
   double sigma = 0;            // [Pa] characteristic stress at the crush
+  bool fragment = false;       // the particle was inserted by an earlier crush (fragments mode)
 };
 
 // The crushes with from <= strain <= to, order kept.

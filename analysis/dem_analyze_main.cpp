@@ -27,7 +27,9 @@ int main(int argc, char** argv) {
   app.add_option("--out", out_dir, "output directory (created if missing)")->required();
   app.add_option("--from-strain", opt.from_strain, "band analysis: only crushes at strain >= this [-]");
   app.add_option("--to-strain", to_strain, "band analysis: only crushes at strain <= this [-]");
-  app.add_option("--drop", opt.drop, "band analysis: only the crushes during stress drop N (1 = first; see drops.csv)")
+  app.add_option("--drop", opt.drop,
+                 "band analysis: only the crushes during stress drop N (1 = first; see drops.csv); "
+                 "crushed radii: split at drop N instead of the largest")
       ->check(CLI::PositiveNumber);
   app.add_option("--drop-threshold", opt.drop_threshold_rel,
                  "a stress drop must exceed this fraction of the peak stress [-]")->capture_default_str();
@@ -43,6 +45,8 @@ int main(int argc, char** argv) {
   app.add_option("--nucleus-crushes", opt.nucleus_count, "nucleus: centroid of this many first band crushes")->capture_default_str();
   app.add_option("--end-zone", opt.end_zone, "force statistics skip this distance at each platen [m]")->capture_default_str();
   app.add_option("--radius-classes", opt.radius_classes, "radius classes for the mean maximal force")->capture_default_str();
+  app.add_option("--radius-bin", opt.radius_bin, "bin width of the crushed-radius pdfs [m]")
+      ->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--snapshot", opt.snapshot_steps,
                  "snapshot steps for fabric and forces (repeatable; default: the first snapshot and "
                  "those nearest 1/3, 2/3 and 3/3 of the peak stress)");

@@ -3,6 +3,7 @@
 // stops on a plot with no points.
 #include "report_files.h"
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -137,6 +138,19 @@ std::string gp_str(const std::string& s) {  // a single-quoted gnuplot string
   return q + "'";
 }
 
+// The crushed-radius sets in the order of their columns in crushed_radius.csv.
+struct NamedRadiusSet {
+  const char* name;
+  const RadiusSet& set;
+};
+std::array<NamedRadiusSet, 3> radius_sets(const CrushedRadii& c) {
+  return {{{"before", c.before}, {"during", c.during}, {"after", c.after}}};
+}
+
+std::string split_label(const CrushedRadii& c, const AnalyzeOptions& opt) {
+  return "stress drop " + std::to_string(c.drop) + (opt.drop > 0 ? "" : " (the largest)");
+}
+
 }  // namespace
 
 WrittenFiles write_report(const Report& r, const AnalyzeOptions& opt, const std::string& dir,
@@ -170,6 +184,17 @@ WrittenFiles write_report(const Report& r, const AnalyzeOptions& opt, const std:
             100 * d.size() / d.stress_start, d.crushes);
     }
     f.write("drops.csv", c.str());
+  }
+  {
+    Csv c("radius_lo_m,radius_hi_m,radius_mid_m,pdf_before_per_m,pdf_during_per_m,pdf_after_per_m,"
+          "crushes_before,crushes_during,crushes_after");
+    const CrushedRadii& cr = r.crushed_radii;
+    const Histogram& h = cr.before.pdf;  // the sets share their bins
+    for (std::size_t i = 0; i < h.counts.size(); ++i)
+      c.row(h.bin_lo(i), h.bin_hi(i), h.bin_mid(i), cr.before.pdf.counts[i], cr.during.pdf.counts[i],
+            cr.after.pdf.counts[i], cr.before.counts.counts[i], cr.during.counts.counts[i],
+            cr.after.counts.counts[i]);
+    f.write("crushed_radius.csv", c.str());
   }
   {
     Csv c("step,strain,particle,x_m,y_m,z_m,z_over_D,radius_m,sigma_ch_Pa,in_window,in_band");
@@ -236,6 +261,7 @@ WrittenFiles write_report(const Report& r, const AnalyzeOptions& opt, const std:
     j.field("mean_diameter_m", r.info.mean_diameter);
     j.field("box_x_m", r.info.box_x);
     j.field("box_y_m", r.info.box_y);
+    j.field("comminution_radius_m", r.info.comminution_radius);
     j.end();
     j.begin_array("warnings");
     for (const auto& w : r.warnings) j.value(w);
@@ -275,6 +301,23 @@ WrittenFiles write_report(const Report& r, const AnalyzeOptions& opt, const std:
       j.field("stress_end_Pa", d.stress_end);
       j.field("drop_Pa", d.size());
       j.field("crushes", d.crushes);
+      j.end();
+    }
+    j.end();
+    j.begin_object("crushed_radius");
+    const CrushedRadii& cr = r.crushed_radii;
+    j.field("split_at_drop", cr.drop);
+    if (cr.drop > 0) {
+      j.field("drop_strain_start", r.drops[cr.drop - 1].strain_start);
+      j.field("drop_strain_end", r.drops[cr.drop - 1].strain_end);
+    }
+    j.field("bin_m", opt.radius_bin);
+    for (const auto& [name, s] : radius_sets(cr)) {
+      j.begin_object(name);
+      j.field("crushes", s.crushes);
+      j.field("mean_radius_m", s.mean_radius);
+      j.field("fragments", s.fragments);
+      j.field("fragment_share", s.crushes > 0 ? static_cast<double>(s.fragments) / static_cast<double>(s.crushes) : NAN);
       j.end();
     }
     j.end();
@@ -379,6 +422,15 @@ WrittenFiles write_report(const Report& r, const AnalyzeOptions& opt, const std:
         << mpa(d.stress_start) << " -> " << mpa(d.stress_end) << " (drop " << mpa(d.size()) << "), "
         << d.crushes << " crushes during it\n";
     }
+    const CrushedRadii& cr = r.crushed_radii;
+    t << "\ncrushed radius (Fig. 6): ";
+    if (cr.drop > 0)
+      t << "split at " << split_label(cr, opt) << ", strain " << txt(r.drops[cr.drop - 1].strain_start)
+        << " .. " << txt(r.drops[cr.drop - 1].strain_end) << "\n";
+    else t << "no stress drop, so every crush counts as before\n";
+    for (const auto& [name, s] : radius_sets(cr))
+      t << "  " << name << ": " << s.crushes << " crushes, mean radius " << txt(s.mean_radius) << " m, "
+        << s.fragments << " of them fragments\n";
     t << "\nband (" << r.window_label << ", " << r.window_crushes.size() << " crushes):";
     if (r.band.found) {
       t << " z = " << txt(r.band.lo) << " .. " << txt(r.band.hi) << " m, centre " << txt(r.band.centre)
@@ -496,6 +548,30 @@ WrittenFiles write_report(const Report& r, const AnalyzeOptions& opt, const std:
                   lbl(r.front.ratio_to_platen) + " x platen speed");
     }
     figs.emplace_back("crush_heights", b.str());
+  }
+  if (!r.crushed_radii.before.pdf.counts.empty()) {  // empty without a crushed radius > 0
+    const CrushedRadii& cr = r.crushed_radii;
+    std::ostringstream b;
+    b << "set title " << gp_str("Radius of the crushed particles, "
+                                + (cr.drop > 0 ? "around " + split_label(cr, opt) : "no stress drop") + src)
+      << "\nset grid\nset key top right\nset xrange [0:*]\nset offsets 0,0,graph 0.2,0\n"  // room for the key
+      << "set xlabel 'radius of the crushed particle [mm]'\nset ylabel 'probability density [1/mm]'\n";
+    if (r.info.comminution_radius > 0) {
+      const std::string c = num(r.info.comminution_radius * 1e3);
+      b << "set arrow 1 from " << c << ",graph 0 to " << c << ",graph 1 nohead dt 2 lc rgb '#888888'\n"
+        << "set label 1 'comminution limit' at " << c << ",graph 0.95 offset 0.5,0\n";
+    }
+    const char* colours[] = {"#999999", "#c0392b", "#1f4e9c"};
+    const auto sets = radius_sets(cr);
+    std::string sep = "plot ";
+    for (std::size_t k = 0; k < sets.size(); ++k) {
+      if (sets[k].set.crushes == 0) continue;  // an all-zero line would only hide the axis
+      const std::string what = cr.drop > 0 ? std::string(sets[k].name) + " the drop" : "every crush";
+      b << sep << "'crushed_radius.csv' skip 1 u ($3*1e3):($" << 4 + k << "/1e3) w histeps lw 2 lc rgb '"
+        << colours[k] << "' t " << gp_str(what + " (" + std::to_string(sets[k].set.crushes) + " crushes)");
+      sep = ", ";
+    }
+    figs.emplace_back("crushed_radius", b.str());
   }
   if (r.band.found) {
     std::ostringstream b;

@@ -47,6 +47,12 @@ std::vector<StressDrop> find_drops(const std::vector<double>& strain,
   return out;
 }
 
+std::size_t largest_drop(const std::vector<StressDrop>& drops) {
+  auto it = std::max_element(drops.begin(), drops.end(),
+                             [](const StressDrop& a, const StressDrop& b) { return a.size() < b.size(); });
+  return it == drops.end() ? 0 : static_cast<std::size_t>(it - drops.begin()) + 1;
+}
+
 void count_crushes(std::vector<StressDrop>& drops, const std::vector<double>& crush_strains) {
   for (StressDrop& d : drops) {
     d.crushes = 0;

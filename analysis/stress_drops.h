@@ -29,6 +29,9 @@ struct StressDrop {
 std::vector<StressDrop> find_drops(const std::vector<double>& strain,
                                    const std::vector<double>& stress, double threshold);
 
+// The 1-based index of the largest drop, 0 if there is none (the numbering of --drop).
+std::size_t largest_drop(const std::vector<StressDrop>& drops);
+
 // Fills StressDrop::crushes from the strains of the crushes (any order).
 void count_crushes(std::vector<StressDrop>& drops, const std::vector<double>& crush_strains);
 

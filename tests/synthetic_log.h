@@ -1,6 +1,7 @@
 // Synthetic run logs with planted features (a band of known centre and width, a front of known
-// velocity, a known stress drop and K0), written with LogWriter so the tools read them exactly
-// as they would read a solver's log. Shared by the analysis and replay tests.
+// velocity, a known stress drop and K0, crushes of known radii), written with LogWriter so the
+// tools read them exactly as they would read a solver's log. Shared by the analysis and replay
+// tests.
 #pragma once
 #include <cmath>
 #include <random>
@@ -32,6 +33,13 @@ struct PlantedRun {
   bool front = false;             // ... or a front: z = front_z0 + front_slope * (strain - 0.05)
   double front_slope = 0.8, front_z0 = 0.010, front_noise = 0.002;
   int front_crushes = 600;
+  // crushes of a given radius at given strains besides the band and front ones; a fragment gets a
+  // fragment_insert event before its crush, as in fragments mode
+  struct Crush {
+    double strain, radius;
+    bool fragment = false;
+  };
+  std::vector<Crush> planted_crushes;
   unsigned seed = 5;
 
   double stress(double s) const {
@@ -89,8 +97,14 @@ inline std::vector<events::Event> write_planted_log(const std::string& path, con
     }
   w->add_snapshot(SnapshotInfo{0, 0, 0, p.H0, static_cast<std::int64_t>(ps.size())}, ps, cs, {});
 
-  struct C { double s, x, y, z; };
+  struct C {
+    double s, x, y, z;
+    double radius = 0.0015;
+    bool fragment = false;
+  };
   std::vector<C> crushes;
+  for (const PlantedRun::Crush& c : p.planted_crushes)
+    crushes.push_back(C{c.strain, 0.5 * p.box, 0.5 * p.box, 0.5 * p.H0, c.radius, c.fragment});
   if (p.band) {
     crushes.push_back(C{p.first_crush_strain, 0.02, 0.02, 0.05});
     for (int i = 1; i < p.early_crushes; ++i)
@@ -123,8 +137,15 @@ inline std::vector<events::Event> write_planted_log(const std::string& path, con
     e.time = c.s * p.H0 / p.v;
     e.particle = id++;
     e.x = c.x, e.y = c.y, e.z = c.z;
-    e.radius = 0.0015;
+    e.radius = c.radius;
     e.value = 4e7;
+    if (c.fragment) {
+      Event ins = e;
+      ins.kind = EventKind::fragment_insert;
+      ins.other = 0;  // a grain of the snapshot
+      ins.value = 0;
+      w->add_event(ins);
+    }
     w->add_event(e);
     out.push_back(e);
     Event rm = e;

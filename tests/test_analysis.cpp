@@ -77,6 +77,10 @@ TEST_CASE("stress drops: wiggles below the threshold are ignored, a large drop i
   count_crushes(drops, crush);
   CHECK(drops[0].crushes >= 3);
   CHECK(find_peak(s, sig).stress == Approx(5e7).margin(2e5));
+  CHECK(largest_drop({}) == 0);
+  std::vector<StressDrop> three(3);
+  for (std::size_t i = 0; i < 3; ++i) three[i].stress_start = 5e6, three[i].stress_end = (i == 1 ? 1e6 : 4e6);
+  CHECK(largest_drop(three) == 2);  // 1-based, like --drop
 }
 
 TEST_CASE("the band of a planted uniform layer is found within one diameter", "[analysis]") {
@@ -228,6 +232,55 @@ TEST_CASE("analyze --drop 1 restricts the band to the crushes of that drop", "[a
   CHECK_THROWS_AS(analyze(reader, o), std::invalid_argument);
 }
 
+TEST_CASE("crushed radii: planted crushes land in their set and bin, each pdf integrates to 1", "[analysis]") {
+  // Grains before the drop (peak 0.06 -> 0.065), grains and fragments during it, fragments after.
+  dem::testing::PlantedRun p;
+  p.band = false;
+  auto plant = [&](int n, double from, double every, double radius, bool fragment) {
+    for (int i = 0; i < n; ++i) p.planted_crushes.push_back({from + every * i, radius, fragment});
+  };
+  plant(5, 0.030, 0.005, 1.45e-3, false);
+  plant(4, 0.061, 0.001, 0.65e-3, true);
+  plant(3, 0.0615, 0.001, 1.85e-3, false);
+  plant(11, 0.070, 0.004, 0.35e-3, true);
+  const bool has_drop = GENERATE(true, false);
+  if (!has_drop) p.drop_end_stress = p.modulus * p.peak_strain;  // flat instead of a drop
+  const fs::path log = scratch("radii.db");
+  dem::testing::write_planted_log(log.string(), p);
+  dem::events::LogReader reader(log.string());
+  const CrushedRadii c = analyze(reader, AnalyzeOptions{}).crushed_radii;
+  for (const RadiusSet* s : {&c.before, &c.during, &c.after}) {
+    REQUIRE(s->pdf.counts.size() == 19);  // 0.1 mm bins up to the largest radius, 1.85 mm
+    double integral = 0;
+    for (double d : s->pdf.counts) integral += d * s->pdf.width;
+    if (s->crushes > 0) CHECK(integral == Approx(1).epsilon(0).margin(1e-9));
+  }
+  if (!has_drop) {
+    CHECK(c.drop == 0);
+    CHECK(c.before.crushes == 23);  // no drop has come: every crush is before it
+    CHECK(c.during.crushes + c.after.crushes == 0);
+    CHECK(c.before.fragments == 15);
+    return;
+  }
+  CHECK(c.drop == 1);
+  CHECK(c.before.crushes == 5);
+  CHECK(c.during.crushes == 7);
+  CHECK(c.after.crushes == 11);
+  CHECK(c.before.fragments == 0);
+  CHECK(c.during.fragments == 4);
+  CHECK(c.after.fragments == 11);
+  CHECK(c.before.mean_radius == Approx(1.45e-3));
+  CHECK(c.during.mean_radius == Approx((4 * 0.65e-3 + 3 * 1.85e-3) / 7));
+  CHECK(c.after.mean_radius == Approx(0.35e-3));
+  CHECK(c.after.pdf.bin_lo(3) == Approx(0.3e-3));  // 0.35 mm is in bin 3, [0.3, 0.4) mm
+  CHECK(c.after.counts.counts[3] == 11);
+  CHECK(c.after.pdf.counts[3] == Approx(1 / 1e-4));
+  CHECK(c.before.counts.counts[14] == 5);
+  CHECK(c.during.counts.counts[6] == 4);
+  CHECK(c.during.counts.counts[18] == 3);
+  CHECK(c.during.pdf.counts[6] == Approx(4.0 / 7 / 1e-4));
+}
+
 TEST_CASE("analyze recovers a planted crushing front and Olsson's prediction", "[analysis]") {
   dem::testing::PlantedRun p;
   p.band = false;
@@ -258,20 +311,21 @@ TEST_CASE("dem-analyze writes non-empty plots and tables whose headers name unit
   CHECK(fs::exists(out / "notes.txt"));
   for (const char* f : {"summary.json", "summary.txt", "stress_strain.csv", "rates.csv", "drops.csv",
                         "crushes.csv", "crush_mean_height.csv", "band_histogram.csv", "band_growth.csv",
-                        "fabric_phi_step0.csv", "force_pdf_step0.csv", "force_by_radius_step0.csv"}) {
+                        "crushed_radius.csv", "fabric_phi_step0.csv", "force_pdf_step0.csv", "force_by_radius_step0.csv"}) {
     INFO(f);
     CHECK(fs::file_size(out / f) > 0);
   }
   CHECK(first_line(out / "stress_strain.csv").find("stress_zz_Pa") != std::string::npos);
   CHECK(first_line(out / "crushes.csv").find("z_m") != std::string::npos);
   CHECK(first_line(out / "drops.csv").find("drop_Pa") != std::string::npos);
+  CHECK(first_line(out / "crushed_radius.csv").find("pdf_after_per_m") != std::string::npos);
   CHECK(first_line(out / "fabric_phi_step0.csv").find("phi_mid_deg") != std::string::npos);
   if (!gnuplot_available()) {
     WARN("gnuplot missing: plots not checked");
     return;
   }
   for (const char* f : {"stress_strain", "crush_heights", "band_histogram", "band_growth_xy", "porosity",
-                        "k0", "fabric", "force_pdf", "force_by_radius"})
+                        "k0", "crushed_radius", "fabric", "force_pdf", "force_by_radius"})
     for (const char* ext : {".png", ".svg"}) {
       INFO(std::string(f) + ext);
       REQUIRE(fs::exists(out / (std::string(f) + ext)));
@@ -284,6 +338,18 @@ TEST_CASE("dem-analyze writes non-empty plots and tables whose headers name unit
 
 TEST_CASE("dem-analyze rejects bad logs with one message, exit 2, and writes nothing", "[analysis][tool]") {
   dem::test::check_rejects_bad_logs("dem-analyze", run_tool, scratch);
+}
+
+TEST_CASE("dem-analyze draws the crushed radii of a run without a stress drop and exits 0", "[analysis][tool]") {
+  dem::testing::PlantedRun p;
+  p.drop_end_stress = p.modulus * p.peak_strain;  // flat instead of a drop
+  const fs::path log = scratch("no-drop.db");
+  dem::testing::write_planted_log(log.string(), p);
+  const fs::path out = scratch("no-drop-out");
+  Run r = run_tool(log.string() + " --out " + out.string() + " -q");
+  INFO(r.err);
+  CHECK(r.status == 0);
+  if (gnuplot_available()) CHECK(fs::file_size(out / "crushed_radius.png") > 1000);
 }
 
 TEST_CASE("dem-analyze on a sample at rest (no strain) draws the snapshot figures and exits 0", "[analysis][tool]") {
@@ -300,4 +366,6 @@ TEST_CASE("dem-analyze on a sample at rest (no strain) draws the snapshot figure
   CHECK(r.status == 0);
   CHECK(fs::file_size(out / "fabric.png") > 0);
   CHECK_FALSE(fs::exists(out / "stress_strain.png"));
+  CHECK(fs::exists(out / "crushed_radius.csv"));  // no crushes: no bins, and no figure
+  CHECK_FALSE(fs::exists(out / "crushed_radius.png"));
 }
