@@ -245,6 +245,18 @@ def main():
                 mpa(d2["drop_Pa"]), mpa(d1["drop_Pa"]), 100 * (d2["drop_Pa"] / d1["drop_Pa"] - 1), d2["strain_start"], d1["strain_start"])
     row("fragments instead of remove (Fig. 5, 6)", "instability at the same point and place; stress drop 7 % smaller; later crushing stays in the band (fragments crush)",
         (basic("2-sandstone-fragments") + cmp) if s2 else status(R["2-sandstone-fragments"]), P("2-sandstone-fragments", "stress_strain.png", "crush_heights.png", "band_growth.gif"))
+    def radii(n):
+        c = g(sm(n), "crushed_radius")
+        if not c:
+            return status(R[n])
+        if not c.get("split_at_drop"):
+            return "no stress drop to split at"
+        part = lambda k: "%s %d crushes, mean radius %.2f mm, %.0f %% fragments" % (
+            k, c[k]["crushes"], 1e3 * (c[k]["mean_radius_m"] or 0), 100 * (c[k]["fragment_share"] or 0))
+        return "split at drop %d (strain %.4f-%.4f): %s" % (
+            c["split_at_drop"], c["drop_strain_start"], c["drop_strain_end"], "; ".join(part(k) for k in ("before", "during", "after")))
+    row("crushed-radius distribution, fragments (Fig. 6)", "during and after the drop fragments crush, down to the 0.25 mm comminution limit",
+        radii("2-sandstone-fragments") if sm("2-sandstone-fragments") else status(R["2-sandstone-fragments"]), P("2-sandstone-fragments", "crushed_radius.png"))
     s3 = sm("3-sandstone-soften")
     fr = ""
     if s3 and g(s3, "front", "found"):
