@@ -88,7 +88,8 @@ struct Report {
   std::vector<CrushPoint> window_crushes;
   Band band;
   std::vector<MeanHeight> mean_heights;
-  Front front;
+  Front front;                             // all crushes
+  HalfFront front_lower, front_upper;      // the crushes below / above half the current height
   K0Result k0;
   std::vector<SnapshotStats> snapshots;
 };

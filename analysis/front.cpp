@@ -56,4 +56,25 @@ Front fit_front(const std::vector<CrushPoint>& c, const FrontOptions& opt, doubl
   return f;
 }
 
+HalfFront fit_half_front(const std::vector<CrushPoint>& c, Half half, const FrontOptions& opt, double bin,
+                         double H0, double v_platen, const std::vector<double>& macro_strain,
+                         const std::vector<double>& macro_porosity) {
+  HalfFront h;
+  if (!(H0 > 0)) return h;
+  // Half the current height, not H0 / 2: the top platen comes down 15 % over a run, and with it
+  // the upper front; H0 / 2 would count the last upper crushes as lower ones.
+  std::vector<CrushPoint> in_half;
+  for (const CrushPoint& p : c)
+    if ((p.z < 0.5 * H0 * (1 - p.strain)) == (half == Half::lower)) in_half.push_back(p);
+  h.mean_heights = mean_height_per_interval(in_strain_window(in_half, opt.start, opt.end), bin);
+  h.front = fit_front(in_half, opt, H0, v_platen, macro_strain, macro_porosity);
+  h.found = h.front.ok && h.mean_heights.size() >= 2;
+  if (!h.found) return h;
+  // The top platen is at H = H0 (1 - strain), so H - z changes by -H0 - dz/dstrain.
+  h.away_dz_dstrain = half == Half::lower ? h.front.dz_dstrain : -H0 - h.front.dz_dstrain;
+  h.away_ratio_to_platen = h.away_dz_dstrain / H0;
+  h.away_dz_dt = h.away_ratio_to_platen * v_platen;
+  return h;
+}
+
 }  // namespace dem::analysis

@@ -147,6 +147,18 @@ std::array<NamedRadiusSet, 3> radius_sets(const CrushedRadii& c) {
   return {{{"before", c.before}, {"during", c.during}, {"after", c.after}}};
 }
 
+// The fronts of the two halves in the order of their summary entries, with the platen each
+// grows from.
+struct NamedHalfFront {
+  const char* half;    // "lower" or "upper": summary.json front_HALF, crush_mean_height_HALF.csv
+  const char* platen;
+  const HalfFront& front;
+};
+std::array<NamedHalfFront, 2> half_fronts(const Report& r) {
+  return {{{"lower", "bottom", r.front_lower}, {"upper", "top", r.front_upper}}};
+}
+const char* direction(const Front& f) { return f.dz_dstrain >= 0 ? "up" : "down"; }
+
 std::string split_label(const CrushedRadii& c, const AnalyzeOptions& opt) {
   return "stress drop " + std::to_string(c.drop) + (opt.drop > 0 ? "" : " (the largest)");
 }
@@ -205,11 +217,14 @@ WrittenFiles write_report(const Report& r, const AnalyzeOptions& opt, const std:
     }
     f.write("crushes.csv", c.str());
   }
-  {
+  auto write_mean_heights = [&](const std::string& name, const std::vector<MeanHeight>& heights) {
     Csv c("strain_lo,strain_hi,strain_mid,mean_z_m,crushes");
-    for (const auto& m : r.mean_heights) c.row(m.strain_lo, m.strain_hi, m.strain_mid(), m.mean_z, m.crushes);
-    f.write("crush_mean_height.csv", c.str());
-  }
+    for (const auto& m : heights) c.row(m.strain_lo, m.strain_hi, m.strain_mid(), m.mean_z, m.crushes);
+    f.write(name, c.str());
+  };
+  write_mean_heights("crush_mean_height.csv", r.mean_heights);
+  for (const auto& [half, platen, h] : half_fronts(r))
+    write_mean_heights("crush_mean_height_" + std::string(half) + ".csv", h.mean_heights);
   {
     Csv c("z_lo_over_D,z_hi_over_D,z_mid_over_D,z_lo_m,z_hi_m,above_band_bottom_over_D,crushes,in_band");
     const Histogram& h = r.band.hist;
@@ -349,24 +364,41 @@ WrittenFiles write_report(const Report& r, const AnalyzeOptions& opt, const std:
       }
     }
     j.end();
+    auto front_fit = [&](const Front& fr) {
+      j.field("strain_from", fr.strain_from);
+      j.field("strain_to", fr.strain_to);
+      j.field("crushes_fitted", fr.fit.n);
+      j.field("dz_dstrain_m", fr.dz_dstrain);
+      j.field("dz_dstrain_stderr_m", fr.fit.slope_stderr);
+      j.field("intercept_m", fr.fit.intercept);
+      j.field("r2", fr.fit.r2);
+      j.field("velocity_m_per_s", fr.dz_dt);
+      j.field("ratio_to_platen_speed", fr.ratio_to_platen);
+    };
     j.begin_object("front");
     j.field("found", r.front.ok);
     j.field("fit_from_strain_option", opt.front.start);
     if (r.front.ok) {
-      j.field("strain_from", r.front.strain_from);
-      j.field("strain_to", r.front.strain_to);
-      j.field("crushes_fitted", r.front.fit.n);
-      j.field("dz_dstrain_m", r.front.dz_dstrain);
-      j.field("dz_dstrain_stderr_m", r.front.fit.slope_stderr);
-      j.field("intercept_m", r.front.fit.intercept);
-      j.field("r2", r.front.fit.r2);
-      j.field("velocity_m_per_s", r.front.dz_dt);
-      j.field("ratio_to_platen_speed", r.front.ratio_to_platen);
+      front_fit(r.front);
       j.field("porosity_before", r.front.porosity_before);
       j.field("porosity_after", r.front.porosity_after);
       j.field("olsson_eq3_ratio", r.front.olsson_ratio);
     }
     j.end();
+    for (const auto& [half, platen, h] : half_fronts(r)) {
+      j.begin_object("front_" + std::string(half));
+      j.field("found", h.found);
+      j.field("from_platen", platen);
+      j.field("bins", h.mean_heights.size());
+      if (h.found) {
+        front_fit(h.front);
+        j.field("direction", direction(h.front));
+        j.field("away_from_platen_dz_dstrain_m", h.away_dz_dstrain);
+        j.field("away_from_platen_velocity_m_per_s", h.away_dz_dt);
+        j.field("away_from_platen_ratio_to_platen_speed", h.away_ratio_to_platen);
+      }
+      j.end();
+    }
     j.begin_object("K0");
     j.field("found", r.k0.ok);
     j.field("value", r.k0.K0);
@@ -442,16 +474,29 @@ WrittenFiles write_report(const Report& r, const AnalyzeOptions& opt, const std:
           << txt(100 * r.band.share_after_onset) << " % inside; nucleus at (x, y, z) = ("
           << txt(r.band.nucleus_x) << ", " << txt(r.band.nucleus_y) << ", " << txt(r.band.nucleus_z) << ") m\n";
     } else t << " none\n";
+    auto front_fit = [&](const Front& fr) {
+      t << " dz/dstrain = " << txt(fr.dz_dstrain) << " m (+- " << txt(fr.fit.slope_stderr) << "), r2 = "
+        << txt(fr.fit.r2) << ", over strain " << txt(fr.strain_from) << " .. " << txt(fr.strain_to) << " ("
+        << fr.fit.n << " crushes";
+    };
     t << "\ncrushing front (fit for strain >= " << txt(opt.front.start) << "):";
     if (r.front.ok) {
-      t << " dz/dstrain = " << txt(r.front.dz_dstrain) << " m (+- " << txt(r.front.fit.slope_stderr)
-        << "), r2 = " << txt(r.front.fit.r2) << ", over strain " << txt(r.front.strain_from) << " .. "
-        << txt(r.front.strain_to) << " (" << r.front.fit.n << " crushes)\n";
-      t << "  front velocity " << txt(r.front.dz_dt) << " m/s = " << txt(r.front.ratio_to_platen)
+      front_fit(r.front);
+      t << ")\n  front velocity " << txt(r.front.dz_dt) << " m/s = " << txt(r.front.ratio_to_platen)
         << " x platen speed\n";
       t << "  Olsson Eq. 3: porosity " << txt(r.front.porosity_before) << " -> " << txt(r.front.porosity_after)
         << " predicts " << txt(r.front.olsson_ratio) << " x platen speed\n";
     } else t << " too few crushes\n";
+    for (const auto& [half, platen, h] : half_fronts(r)) {
+      t << "  " << half << " half (from the " << platen << " platen):";
+      if (h.found) {
+        front_fit(h.front);
+        t << ", " << h.mean_heights.size() << " intervals of " << txt(opt.front_bin) << ")\n    moves "
+          << direction(h.front) << "; away from the " << platen << " platen "
+          << txt(h.away_dz_dstrain) << " m per strain, " << txt(h.away_dz_dt) << " m/s = "
+          << txt(h.away_ratio_to_platen) << " x platen speed\n";
+      } else t << " none (crushes in " << h.mean_heights.size() << " strain intervals, 2 needed)\n";
+    }
     t << "\nK0 (elastic range, " << r.k0.rows << " rows, stress_zz " << mpa(r.k0.stress_from) << " .. "
       << mpa(r.k0.stress_to) << "): " << txt(r.k0.K0) << "\n";
     for (const auto& s : r.snapshots)
@@ -535,17 +580,33 @@ WrittenFiles write_report(const Report& r, const AnalyzeOptions& opt, const std:
   if (!r.crushes.empty()) {
     std::ostringstream b;
     b << "set title " << gp_str("Height of every crush against axial strain" + src) << "\nset grid\n"
-      << "set key top left opaque\nset xlabel 'axial strain [-]'\n"
+      << "set key below Left reverse\nset xlabel 'axial strain [-]'\n"  // below: the fronts fill the plot
       << "set ylabel 'crush height z above the bottom platen [mm]'\n";
     if (r.info.H0 > 0) b << "set yrange [0:" << num(r.info.H0 * 1e3) << "]\n";
     b << "plot 'crushes.csv' skip 1 u 2:($6*1e3) w p pt 7 ps 0.35 lc rgb '#999999' t 'a crush'"
       << ", 'crush_mean_height.csv' skip 1 u 3:($4*1e3) w lp pt 5 ps 0.7 lw 2 lc rgb '#1f4e9c' t "
       << gp_str("mean height per " + lbl(opt.front_bin) + " strain");
-    if (r.front.ok) {
-      b << ", (x >= " << num(r.front.strain_from) << " && x <= " << num(r.front.strain_to) << ") ? 1e3*("
-        << num(r.front.fit.intercept) << " + " << num(r.front.fit.slope) << "*x) : 1/0 w l lw 3 lc rgb '#c0392b' t "
-        << gp_str("fit: dz/dstrain = " + lbl(r.front.dz_dstrain) + " m, " + lbl(r.front.dz_dt) + " m/s = " +
-                  lbl(r.front.ratio_to_platen) + " x platen speed");
+    auto plot_fit = [&](const Front& fr, const char* colour, const std::string& title) {
+      b << ", (x >= " << num(fr.strain_from) << " && x <= " << num(fr.strain_to) << ") ? 1e3*("
+        << num(fr.fit.intercept) << " + " << num(fr.fit.slope) << "*x) : 1/0 w l lw 3 lc rgb '" << colour
+        << "' t " << gp_str(title);
+    };
+    if (r.front.ok)
+      plot_fit(r.front, "#c0392b", "fit to all crushes: dz/dstrain = " + lbl(r.front.dz_dstrain) + " m, " +
+                                       lbl(r.front.dz_dt) + " m/s = " + lbl(r.front.ratio_to_platen) + " x platen speed");
+    if (r.info.H0 > 0)
+      b << ", 1e3*" << num(0.5 * r.info.H0) << "*(1-x) w l dt 3 lw 2 lc rgb '#666666' t 'H/2: lower | upper half'";
+    const char* half_colours[] = {"#1e8449", "#8e44ad"};
+    const auto halves = half_fronts(r);
+    for (std::size_t k = 0; k < halves.size(); ++k) {
+      const auto& [half, platen, h] = halves[k];
+      if (h.mean_heights.empty()) continue;  // gnuplot stops on a file without points
+      b << ", 'crush_mean_height_" << half << ".csv' skip 1 u 3:($4*1e3) w lp pt 4 ps 0.7 lw 1 lc rgb '"
+        << half_colours[k] << "' t " << gp_str(std::string(half) + " half: mean height");
+      if (h.found)
+        plot_fit(h.front, half_colours[k],
+                 std::string(half) + " half fit: dz/dstrain = " + lbl(h.front.dz_dstrain) + " m; away from the " +
+                     platen + " platen " + lbl(h.away_dz_dt) + " m/s = " + lbl(h.away_ratio_to_platen) + " x platen speed");
     }
     figs.emplace_back("crush_heights", b.str());
   }
@@ -634,7 +695,8 @@ WrittenFiles write_report(const Report& r, const AnalyzeOptions& opt, const std:
   bool all_ok = true;
   for (const auto& [name, body] : figs) {
     const std::string script = "gnuplot/" + name + ".gp";
-    f.write(script, gnuplot_two_terminals(name, body, name == "fabric" ? 1200 : 900, 650));
+    f.write(script, gnuplot_two_terminals(name, body, name == "fabric" ? 1200 : 900,
+                                          name == "crush_heights" ? 800 : 650));  // its key is below
     bool ok = run_gnuplot(dir, script, "gnuplot/" + name + ".log");
     for (const char* ext : {".png", ".svg"}) {
       std::error_code ec;

@@ -261,9 +261,27 @@ def main():
     fr = ""
     if s3 and g(s3, "front", "found"):
         f = s3["front"]
-        fr = "; front fit over strain %.3f-%.3f (%d crushes): dz/d(strain) %.2f m (r2 %.2f), %.2f m/s, %.1f x platen; Olsson Eq. 3 with porosity %.3f -> %.3f gives %.1f" % (
+        fr = "; one front fitted to all crushes over strain %.3f-%.3f (%d crushes): dz/d(strain) %.2f m (r2 %.2f), %.2f m/s, %.1f x platen; Olsson Eq. 3 with porosity %.3f -> %.3f gives %.1f" % (
             f["strain_from"], f["strain_to"], f["crushes_fitted"], f["dz_dstrain_m"], f["r2"], f["velocity_m_per_s"], f["ratio_to_platen_speed"],
             f["porosity_before"], f["porosity_after"], f["olsson_eq3_ratio"])
+
+    def half_front(half):
+        """One half's front (dem-analyze front_lower / front_upper), its speed away from its own platen beside the lab-frame one."""
+        f = g(s3, "front_" + half)
+        if not f:
+            return "%s half: — (summary.json from a dem-analyze without the half fronts)" % half
+        if not f["found"]:
+            return "%s half: no front (crushes in %d strain intervals)" % (half, f["bins"])
+        t = "%s half (from the %s platen) over strain %.3f-%.3f (%d crushes): dz/d(strain) %.3f m (r2 %.2f), %.3f m/s, %.2f x platen" % (
+            half, f["from_platen"], f["strain_from"], f["strain_to"], f["crushes_fitted"], f["dz_dstrain_m"], f["r2"],
+            f["velocity_m_per_s"], f["ratio_to_platen_speed"])
+        if f["from_platen"] == "top":  # the lower front's lab-frame numbers already are its speed from the bottom
+            t += "; away from the top platen %.3f m, %.3f m/s, %.2f x platen" % (
+                f["away_from_platen_dz_dstrain_m"], f["away_from_platen_velocity_m_per_s"], f["away_from_platen_ratio_to_platen_speed"])
+        return t
+
+    if s3:
+        fr += " <br> two fronts, split at half the current height: " + " <br> ".join(half_front(h) for h in ("lower", "upper"))
     row("soften instead of remove (Fig. 5, 7)", "no large drop, small drops only; crushing front: dz/d(strain) ~0.8 m for strain > 0.05, 1.2 m/s, 12 x platen; Olsson's Eq. 3 gives 24",
         (basic("3-sandstone-soften") + fr) if s3 else status(R["3-sandstone-soften"]), P("3-sandstone-soften", "stress_strain.png", "crush_heights.png", "porosity.png"))
     sweep = []

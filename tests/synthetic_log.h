@@ -1,7 +1,7 @@
-// Synthetic run logs with planted features (a band of known centre and width, a front of known
-// velocity, a known stress drop and K0, crushes of known radii), written with LogWriter so the
-// tools read them exactly as they would read a solver's log. Shared by the analysis and replay
-// tests.
+// Synthetic run logs with planted features (a band of known centre and width, one or two fronts
+// of known velocity, a known stress drop and K0, crushes of known radii), written with LogWriter
+// so the tools read them exactly as they would read a solver's log. Shared by the analysis and
+// replay tests.
 #pragma once
 #include <cmath>
 #include <random>
@@ -33,6 +33,8 @@ struct PlantedRun {
   bool front = false;             // ... or a front: z = front_z0 + front_slope * (strain - 0.05)
   double front_slope = 0.8, front_z0 = 0.010, front_noise = 0.002;
   int front_crushes = 600;
+  bool upper_front = false;       // a second front, from the top: the same with these
+  double upper_front_slope = -0.5, upper_front_z0 = 0.060;
   // crushes of a given radius at given strains besides the band and front ones; a fragment gets a
   // fragment_insert event before its crush, as in fragments mode
   struct Crush {
@@ -63,7 +65,7 @@ inline std::vector<events::Event> write_planted_log(const std::string& path, con
   w->set_run("box_y", n(p.box));
   w->set_run("platen_velocity", n(p.v));
   w->set_run("mean_diameter", n(p.D));
-  w->set_run("crushing_mode", p.front ? "soften" : "remove");
+  w->set_run("crushing_mode", p.front || p.upper_front ? "soften" : "remove");
   w->set_run("effects", "bonds,crushing,platen");
   std::mt19937 rng(p.seed);
   std::uniform_real_distribution<double> u(0, 1);
@@ -119,13 +121,15 @@ inline std::vector<events::Event> write_planted_log(const std::string& path, con
       crushes.push_back(C{s, x, y, z});
     }
   }
-  if (p.front) {
+  auto plant_front = [&](double z0, double slope) {
     for (int i = 0; i < p.front_crushes; ++i) {
       double s = 0.05 + 0.05 * (i + 0.5) / p.front_crushes;
-      double z = p.front_z0 + p.front_slope * (s - 0.05) + p.front_noise * (2 * u(rng) - 1);
+      double z = z0 + slope * (s - 0.05) + p.front_noise * (2 * u(rng) - 1);
       crushes.push_back(C{s, p.box * u(rng), p.box * u(rng), z});
     }
-  }
+  };
+  if (p.front) plant_front(p.front_z0, p.front_slope);
+  if (p.upper_front) plant_front(p.upper_front_z0, p.upper_front_slope);
   std::sort(crushes.begin(), crushes.end(), [](const C& a, const C& b) { return a.s < b.s; });
   std::vector<Event> out;
   std::int64_t id = 1000;

@@ -298,6 +298,52 @@ TEST_CASE("analyze recovers a planted crushing front and Olsson's prediction", "
   CHECK(r.front.olsson_ratio == Approx((1 - after) / (before - after)).epsilon(1e-4));
 }
 
+TEST_CASE("analyze fits the front rising from the bottom and the one descending from the top apart", "[analysis]") {
+  // The upper front ends at 35 mm, between H/2 (32.4 mm at strain 0.1) and H0/2 (36 mm): the
+  // split must be at half the current height.
+  dem::testing::PlantedRun p;
+  p.band = false;
+  p.front = true;
+  p.front_slope = 0.2;  // 10 -> 20 mm over strain 0.05 .. 0.1
+  p.upper_front = true;
+  p.upper_front_slope = -0.5;  // 60 -> 35 mm
+  const fs::path log = scratch("two-fronts.db");
+  dem::testing::write_planted_log(log.string(), p);
+  dem::events::LogReader reader(log.string());
+  Report r = analyze(reader, AnalyzeOptions{});
+  const HalfFront& lower = r.front_lower;
+  const HalfFront& upper = r.front_upper;
+  REQUIRE(lower.found);
+  REQUIRE(upper.found);
+  CHECK(lower.front.fit.n == std::size_t(p.front_crushes));  // each planted crush in its own half
+  CHECK(upper.front.fit.n == std::size_t(p.front_crushes));
+  CHECK(lower.mean_heights.size() == 20);  // strain 0.05 .. 0.1 in intervals of 0.0025
+  CHECK(upper.mean_heights.size() == 20);
+  // +-2 mm noise on 600 crushes: the slopes' standard error is about 0.003 m
+  CHECK(lower.front.dz_dstrain == Approx(p.front_slope).margin(0.01));
+  CHECK(upper.front.dz_dstrain == Approx(p.upper_front_slope).margin(0.01));
+  CHECK(lower.front.fit.r2 > 0.8);
+  CHECK(upper.front.fit.r2 > 0.8);
+  // away from its platen: the lower front as it moves, the upper one relative to the top platen
+  CHECK(lower.away_dz_dstrain == lower.front.dz_dstrain);
+  CHECK(upper.away_dz_dstrain == Approx(-p.H0 - p.upper_front_slope).margin(0.01));
+  CHECK(upper.away_ratio_to_platen == Approx(upper.away_dz_dstrain / p.H0));
+  CHECK(upper.away_dz_dt == Approx(upper.away_dz_dstrain * p.v / p.H0));
+  CHECK(lower.front.ratio_to_platen == Approx(lower.front.dz_dstrain / p.H0));
+}
+
+TEST_CASE("a half front needs crushes in two strain intervals", "[analysis]") {
+  std::vector<CrushPoint> c;  // the lower half only, within one interval of 0.0025
+  for (int i = 0; i < 10; ++i) c.push_back(CrushPoint{i, i, 0.0501 + 0.0002 * i, 0, 0, 0.01 + 0.0001 * i});
+  REQUIRE(fit_front(c, FrontOptions{}, 0.07, 0.1, {}, {}).ok);  // a line fits, but over one interval
+  const HalfFront lower = fit_half_front(c, Half::lower, FrontOptions{}, 0.0025, 0.07, 0.1, {}, {});
+  CHECK_FALSE(lower.found);
+  CHECK(lower.mean_heights.size() == 1);
+  CHECK_FALSE(fit_half_front(c, Half::upper, FrontOptions{}, 0.0025, 0.07, 0.1, {}, {}).found);
+  c.push_back(CrushPoint{10, 10, 0.0526, 0, 0, 0.012});
+  CHECK(fit_half_front(c, Half::lower, FrontOptions{}, 0.0025, 0.07, 0.1, {}, {}).found);
+}
+
 TEST_CASE("dem-analyze writes non-empty plots and tables whose headers name units", "[analysis][tool]") {
   dem::testing::PlantedRun p;
   const fs::path log = scratch("tool.db");
@@ -310,7 +356,8 @@ TEST_CASE("dem-analyze writes non-empty plots and tables whose headers name unit
   REQUIRE(r.status == 0);
   CHECK(fs::exists(out / "notes.txt"));
   for (const char* f : {"summary.json", "summary.txt", "stress_strain.csv", "rates.csv", "drops.csv",
-                        "crushes.csv", "crush_mean_height.csv", "band_histogram.csv", "band_growth.csv",
+                        "crushes.csv", "crush_mean_height.csv", "crush_mean_height_lower.csv",
+                        "crush_mean_height_upper.csv", "band_histogram.csv", "band_growth.csv",
                         "crushed_radius.csv", "fabric_phi_step0.csv", "force_pdf_step0.csv", "force_by_radius_step0.csv"}) {
     INFO(f);
     CHECK(fs::file_size(out / f) > 0);
