@@ -249,3 +249,23 @@ TEST_CASE("a time step forced above the stable one stops the run with stopped: u
   CHECK(out.status.rfind("stopped: unstable", 0) == 0);
   CHECK(out.status.find("time step") != std::string::npos);
 }
+
+TEST_CASE("a blow-up the per-step guard cannot see is stopped by the energy balance", "[stability]") {
+  // A too-large step (10 x the estimate, which a 1 cm skin lowers: it counts every spring that
+  // may act before the next rebuild) with local damping, and a skin so wide that no particle
+  // moves half of it in one step: the per-step guard cannot fire. The integrator makes energy
+  // that damping and friction spend at once; the books (held + dissipated - supplied) show it.
+  Scene s = small_scene(60, 0.1, 0.7);
+  s.timestep.safety_factor = 10.0;
+  s.skin = 1e-2;
+  PreparedRun run = prepare_run(s);
+  const std::string dir = DEM_TEST_SCRATCH;
+  std::filesystem::create_directories(dir);
+  RunOptions opt;
+  opt.out = dir + "/unstable-energy.db";
+  opt.overwrite = true;
+  const RunOutcome out = execute_run(run, opt);
+  INFO(out.status);
+  CHECK(out.status.rfind("stopped: unstable: the energy balance gained", 0) == 0);
+  CHECK(out.status.find("time step") != std::string::npos);
+}

@@ -42,8 +42,8 @@ std::string num(double v) {
   return s.str();
 }
 
-// A run whose particles hold more energy than this many times all it was given is blowing up.
-constexpr double kEnergyGrowthLimit = 100;
+// A run whose energy balance gains more than this share of all it was given is blowing up.
+constexpr double kMadeEnergyLimit = 0.5;
 
 double mean_diameter(const Particles& p) {
   double sum = 0;
@@ -345,11 +345,20 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
 
   const double end_time = sc.loading ? sc.loading->end_strain * run.box.h0 / sc.loading->platen_velocity
                                      : *sc.duration;
-  // Energy-growth check at each macro row: what the particles hold (kinetic + springs) can only
-  // come from their start, the walls' work and gravity. A step just above the stable limit makes a
-  // mode oscillate with growing amplitude long before any particle jumps half the skin (a single
-  // oscillator at 2.05 sqrt(m/k) only saturates), so the per-step detector alone misses it.
+  // Energy check at each macro row, on the books: held (kinetic, contact springs, the effects'
+  // stores such as bonds) plus dissipated (friction, damping, mass scaling) minus supplied (the
+  // start, the walls' work, gravity's at most m g H0). No event adds to them (a crush, a bond
+  // break or a removal takes energy out; fragments go in with no more overlap than their parent
+  // had), so beyond the integration error (~1e-3 of the boundary work) energy the books gain
+  // was made by the integrator: a step above the stable limit, which makes a mode oscillate
+  // with growing amplitude long before any particle moves far in one step.
+  const auto books = [&sim](const World& wd) {
+    double stored = 0;
+    for (const Effect* e : sim.effects()) stored += e->stored_energy();
+    return energy_budget(wd).balance() + stored;
+  };
   const EnergyBudget e0 = energy_budget(w);
+  const double books0 = books(w), held0 = books0 - e0.balance() + e0.kinetic + e0.strain;
   double gravity_scale = 0;
   if (sc.gravity) {
     double mass = 0;
@@ -357,13 +366,12 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
     gravity_scale = mass * sc.gravity->norm() * std::max(run.box.h0, 1e-3);
   }
   auto check_energy = [&](const World& wd) {
-    const EnergyBudget b = energy_budget(wd);
-    const double source = e0.kinetic + e0.strain + std::abs(b.boundary) + gravity_scale;
-    const double held = b.kinetic + b.strain;
-    if (!(held <= kEnergyGrowthLimit * source + 1e-12)) {
+    const double made = books(wd) - books0 - gravity_scale;
+    const double supplied = held0 + std::abs(energy_budget(wd).boundary) + gravity_scale;
+    if (!(made <= kMadeEnergyLimit * supplied + 1e-12)) {
       std::ostringstream m;
-      m << "unstable: the particles' energy " << held << " J at step " << wd.step << " exceeds "
-        << kEnergyGrowthLimit << " x what the start, the walls and gravity supplied (" << source
+      m << "unstable: the energy balance gained " << made << " J by step " << wd.step << ", more than "
+        << kMadeEnergyLimit << " of what the start, the walls and gravity supplied (" << supplied
         << " J); the time step " << wd.dt << " s is too large for this scene";
       throw InstabilityError(m.str());
     }
