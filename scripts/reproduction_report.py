@@ -9,7 +9,7 @@ is made up. Standard library only.
 
   reproduction_report.py --runs out/paper --sample samples/paper-pluviated.txt --report docs/REPRODUCTION.md
 """
-import argparse, json, os, shutil, sqlite3, datetime
+import argparse, json, os, shutil, sqlite3, subprocess, datetime
 
 SCENES = [
     ("0-sample-fabric", "the sample at rest (fabric, coordination)", "Fig. 1, 2"),
@@ -116,6 +116,24 @@ def main():
         frames = os.path.join(r["dir"], "replay", "band_growth.gif")
         if os.path.exists(frames):
             shutil.copy(frames, os.path.join(plotroot, n, "band_growth.gif"))
+
+    def overlay(name, title, curves):
+        """Stress-strain curves of several scenes on one figure (the paper's Fig. 5 and 8), from
+        each run's analysis/stress_strain.csv; returns the report link, or None without data or
+        gnuplot."""
+        have = [(n, label) for n, label in curves
+                if os.path.exists(os.path.join(R[n]["dir"], "analysis", "stress_strain.csv"))]
+        if not have or shutil.which("gnuplot") is None:
+            return None
+        png = os.path.join(plotroot, name + ".png")
+        plots = ", ".join("'%s' u 3:($4/1e6) every ::1 w l lw 2 t '%s'" % (
+            os.path.join(R[n]["dir"], "analysis", "stress_strain.csv"), label) for n, label in have)
+        script = ("set terminal pngcairo size 900,600; set output '%s'; set datafile separator ',';"
+                  "set title '%s'; set xlabel 'axial strain [-]'; set ylabel 'axial stress [MPa]';"
+                  "set key top left; set grid; plot %s\n") % (png, title, plots)
+        if subprocess.run(["gnuplot"], input=script, text=True).returncode != 0:
+            return None
+        return "[%s](reproduction/%s.png)" % (name, name)
 
     def plot(n, p):
         f = os.path.join(plotroot, n, p)
@@ -243,8 +261,12 @@ def main():
         if d1 and d2:
             cmp = "; drop %s vs %s with remove (%+.0f %%); drop starts at strain %.4f vs %.4f" % (
                 mpa(d2["drop_Pa"]), mpa(d1["drop_Pa"]), 100 * (d2["drop_Pa"] / d1["drop_Pa"] - 1), d2["strain_start"], d1["strain_start"])
+    fig5 = overlay("fig5_stress_strain", "Fig. 5: post-breakage modes, 400 MPa bonds",
+                   [("1-sandstone-remove", "remove"), ("2-sandstone-fragments", "8 fragments"), ("3-sandstone-soften", "stiffness / 2")])
+    fig8 = overlay("fig8_stress_strain", "Fig. 8: bond strength, 8 fragments",
+                   [("2-sandstone-fragments", "400 MPa"), ("4-sandstone-fragments-bond100", "100 MPa"), ("4-sandstone-fragments-bond25", "25 MPa")])
     row("fragments instead of remove (Fig. 5, 6)", "instability at the same point and place; stress drop 7 % smaller; later crushing stays in the band (fragments crush)",
-        (basic("2-sandstone-fragments") + cmp) if s2 else status(R["2-sandstone-fragments"]), P("2-sandstone-fragments", "stress_strain.png", "crush_heights.png", "band_growth.gif"))
+        (basic("2-sandstone-fragments") + cmp) if s2 else status(R["2-sandstone-fragments"]), [fig5] + P("2-sandstone-fragments", "stress_strain.png", "crush_heights.png", "band_growth.gif"))
     def radii(n):
         c = g(sm(n), "crushed_radius")
         if not c:
@@ -294,7 +316,7 @@ def main():
         else:
             sweep.append("%d MPa: %s" % (mp, status(R[n])))
     row("bond strength sweep, fragments (Fig. 8)", "lower bond strength: more ductile, smaller and less abrupt drop, lower peak; more bonds broken before crushing",
-        " <br> ".join(sweep), P("4-sandstone-fragments-bond100", "stress_strain.png") + P("4-sandstone-fragments-bond25", "stress_strain.png"))
+        " <br> ".join(sweep), [fig8] + P("4-sandstone-fragments-bond100", "stress_strain.png") + P("4-sandstone-fragments-bond25", "stress_strain.png"))
     row("force network (Fig. 9)", "pdf of fmax/mean nearly the same for sand and sandstone; mean fmax per size class grows linearly with radius, independent of stress",
         "see the plots (dem-analyze force_pdf and force_by_radius at the snapshots nearest 1/3, 2/3, 3/3 of the peak)" if (s1 or sm("5-sand-remove-endzones")) else "—",
         P("1-sandstone-remove", "force_pdf.png", "force_by_radius.png") + P("5-sand-remove-endzones", "force_pdf.png", "force_by_radius.png"))
