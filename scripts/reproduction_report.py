@@ -22,7 +22,7 @@ SCENES = [
     ("6-sand-remove-everywhere", "sand, remove, crushing everywhere", "§5"),
 ]
 PLOTS = ["stress_strain.png", "crush_heights.png", "band_histogram.png", "band_growth_xy.png",
-         "porosity.png", "k0.png", "fabric.png", "force_pdf.png", "force_by_radius.png"]
+         "porosity.png", "k0.png", "fabric.png", "force_pdf.png", "force_by_radius.png", "crushed_radius.png"]
 
 
 def load(runs, name):
