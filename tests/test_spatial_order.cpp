@@ -15,22 +15,13 @@
 #include "crushing/crushing.h"
 #include "neighbour/spatial_order.h"
 #include "sample/packing.h"
+#include "sim_fixtures.h"
 
 using namespace dem;
 
 namespace {
 
 constexpr double kR = 1e-3;
-
-ParticleSpec grain(const Vec3& x) {
-  ParticleSpec s;
-  s.position = x;
-  s.radius = kR;
-  s.density = 2650;
-  s.kn = s.ks = 4e6;
-  s.friction = 0.5;
-  return s;
-}
 
 // n^3 grains of 1 mm on a simple cubic lattice 1e-8 m tighter than touching, added in a random
 // order, each with a random velocity (so contacts slide and bonds shear, bend and twist).
@@ -43,9 +34,8 @@ Particles shuffled_lattice(int n, std::uint64_t seed, double speed) {
   for (std::size_t q = x.size() - 1; q > 0; --q) std::swap(x[q], x[rng.next() % (q + 1)]);
   Particles p;
   for (const Vec3& xq : x) {
-    ParticleSpec s = grain(xq);
-    s.velocity = Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)) * speed;
-    p.add(s);
+    const Vec3 v = Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)) * speed;
+    p.add(test::ball(xq, kR, v, 4e6, 0.5, 2650));  // Table 1's grain
   }
   return p;
 }

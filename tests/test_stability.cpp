@@ -35,6 +35,17 @@ Scene small_scene(int n, double v_platen, double alpha, double end_strain = 0.02
   return s;
 }
 
+// The scene run by the runner into a log in the test's scratch folder.
+RunOutcome run_logged(const Scene& s, const std::string& log) {
+  PreparedRun run = prepare_run(s);
+  const std::string dir = DEM_TEST_SCRATCH;
+  std::filesystem::create_directories(dir);
+  RunOptions opt;
+  opt.out = dir + "/" + log;
+  opt.overwrite = true;
+  return execute_run(run, opt);
+}
+
 struct Watch {
   double ke_max = 0;
   double worst_outside = 0;  // [m] farthest a centre got outside its walls
@@ -238,13 +249,7 @@ TEST_CASE("a time step forced above the stable one stops the run with stopped: u
   // with 'stopped: unstable' and say why, not run on with a blown-up state.
   Scene s = small_scene(60, 0.1, 0.0);
   s.timestep.safety_factor = 3.0;
-  PreparedRun run = prepare_run(s);
-  const std::string dir = DEM_TEST_SCRATCH;
-  std::filesystem::create_directories(dir);
-  RunOptions opt;
-  opt.out = dir + "/unstable.db";
-  opt.overwrite = true;
-  const RunOutcome out = execute_run(run, opt);
+  const RunOutcome out = run_logged(s, "unstable.db");
   INFO(out.status);
   CHECK(out.status.rfind("stopped: unstable", 0) == 0);
   CHECK(out.status.find("time step") != std::string::npos);
@@ -258,13 +263,7 @@ TEST_CASE("a blow-up the per-step guard cannot see is stopped by the energy bala
   Scene s = small_scene(60, 0.1, 0.7);
   s.timestep.safety_factor = 10.0;
   s.skin = 1e-2;
-  PreparedRun run = prepare_run(s);
-  const std::string dir = DEM_TEST_SCRATCH;
-  std::filesystem::create_directories(dir);
-  RunOptions opt;
-  opt.out = dir + "/unstable-energy.db";
-  opt.overwrite = true;
-  const RunOutcome out = execute_run(run, opt);
+  const RunOutcome out = run_logged(s, "unstable-energy.db");
   INFO(out.status);
   CHECK(out.status.rfind("stopped: unstable: the energy balance gained", 0) == 0);
   CHECK(out.status.find("time step") != std::string::npos);
