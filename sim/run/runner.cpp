@@ -352,13 +352,13 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
   // had), so beyond the integration error (~1e-3 of the boundary work) energy the books gain
   // was made by the integrator: a step above the stable limit, which makes a mode oscillate
   // with growing amplitude long before any particle moves far in one step.
-  const auto books = [&sim](const World& wd) {
+  const auto books = [&sim](const EnergyBudget& b) {
     double stored = 0;
     for (const Effect* e : sim.effects()) stored += e->stored_energy();
-    return energy_budget(wd).balance() + stored;
+    return b.balance() + stored;
   };
   const EnergyBudget e0 = energy_budget(w);
-  const double books0 = books(w), held0 = books0 - e0.balance() + e0.kinetic + e0.strain;
+  const double books0 = books(e0), held0 = books0 - e0.balance() + e0.kinetic + e0.strain;
   double gravity_scale = 0;
   if (sc.gravity) {
     double mass = 0;
@@ -366,8 +366,9 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
     gravity_scale = mass * sc.gravity->norm() * std::max(run.box.h0, 1e-3);
   }
   auto check_energy = [&](const World& wd) {
-    const double made = books(wd) - books0 - gravity_scale;
-    const double supplied = held0 + std::abs(energy_budget(wd).boundary) + gravity_scale;
+    const EnergyBudget b = energy_budget(wd);
+    const double made = books(b) - books0 - gravity_scale;
+    const double supplied = held0 + std::abs(b.boundary) + gravity_scale;
     if (!(made <= kMadeEnergyLimit * supplied + 1e-12)) {
       std::ostringstream m;
       m << "unstable: the energy balance gained " << made << " J by step " << wd.step << ", more than "
