@@ -44,19 +44,6 @@ double solver_bytes(const dem::Simulation& sim) {
   return count.bytes / static_cast<double>(sim.world().particles.size());
 }
 
-// A bond's share: one element of each array of the bond list.
-struct ElementBytes {
-  double bytes = 0;
-  template <class T>
-  void operator()(const std::vector<T>&) { bytes += sizeof(T); }
-};
-double bond_bytes() {
-  ElementBytes count;
-  const dem::BondList empty;
-  visit_state(count, empty);
-  return count.bytes;
-}
-
 long rss_kib() {
   std::ifstream in("/proc/self/status");
   std::string key;
@@ -96,12 +83,10 @@ Figures time_run(dem::PreparedRun& run, long steps) {
   f.pss = static_cast<double>(f.particles) * static_cast<double>(steps) / f.secs;
   f.s_per_strain = f.secs / (strain / 0.001);
   f.bytes = solver_bytes(sim);
-  for (const dem::Effect* e : sim.effects())  // the bonds' list, when on
-    if (e->name() == "bonds") {
-      dem::events::MacroRow m;
-      e->fill_macro(sim.world(), m);
-      f.bonds = static_cast<std::size_t>(m.bonds);
-      f.bytes += static_cast<double>(f.bonds) * bond_bytes() / static_cast<double>(f.particles);
+  for (const dem::Effect* e : sim.effects())  // the bonds' list and index, when on
+    if (const auto* bonds = dynamic_cast<const dem::ParallelBonds*>(e)) {
+      f.bonds = bonds->bonds().size();
+      f.bytes += bonds->memory_bytes() / static_cast<double>(f.particles);
     }
   f.rss = rss_kib();
   f.rebuilds = sim.neighbour_builds() - builds0;

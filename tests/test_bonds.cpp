@@ -78,7 +78,7 @@ struct DrivenPair {
     ++w.step;
   }
   bool intact() const { return bonds.bonds().size() == 1; }
-  const BondState& state() const { return bonds.bonds().state[0]; }
+  BondState state() const { return bonds.bonds().state(0); }
 };
 
 const BondSection kSection = BondSection::of(1e-3);
@@ -256,7 +256,7 @@ TEST_CASE("a rigid 90-degree rotation of a bonded pair loads the bond by less th
     for (int q = 0; q < 2; ++q) pair.w.particles.x[q][0] -= 1e-3;  // centre at the origin
     for (int n = 1; n <= steps; ++n) rotate_to(pair, n * dth, 1e-3);
     REQUIRE(pair.intact());
-    const BondState& s = pair.state();
+    const BondState s = pair.state();
     CHECK(std::abs(s.fn) < 1e-6 * kBreakForce);
     CHECK(s.fs.norm() < 1e-6 * kBreakForce);
     const double break_moment = 1e7 * kSection.I / 1e-3;  // bending moment at sigma_c
@@ -280,7 +280,7 @@ TEST_CASE("a rigid 90-degree rotation of a bonded pair loads the bond by less th
     const Vec3 mid = 0.5 * (p.x[0] + p.x[1]);
     for (int q = 0; q < 2; ++q) pair.w.particles.x[q] -= mid;
     for (int n = 1; n <= steps; ++n) rotate_to(pair, th0 + n * dth, half);
-    const BondState& after = pair.state();
+    const BondState after = pair.state();
     CHECK_THAT(after.fn, WithinRel(before.fn, 1e-6));
     CHECK_THAT(after.fs.norm(), WithinRel(before.fs.norm(), 1e-6));
     // The shear force on b pointed along -y; turned by 90 degrees about z it points along +x.

@@ -6,9 +6,9 @@
 #pragma once
 #include <cmath>
 #include <cstdint>
-#include <type_traits>
 #include <numbers>
 
+#include "core/tangent_plane.h"
 #include "core/vec.h"
 
 namespace dem {
@@ -31,8 +31,8 @@ struct BondStiffness {
 };
 
 // What a bond carries, in its current frame (normal n from grain a towards grain b). Every field
-// is the bond's action on grain b; grain a receives the opposite. Kept together (array of
-// structs) because every step reads and writes all of it for each bond.
+// is the bond's action on grain b; grain a receives the opposite. One bond's value: the bond
+// list keeps one array per field (BondList::state(k) puts them together).
 struct BondState {
   double fn = 0;              // [N] normal force, > 0 in compression (pushes b away from a)
   Vec3 fs = Vec3::Zero();     // [N] shear force on b, normal to n
@@ -41,20 +41,14 @@ struct BondState {
   double length = 0;          // [m] centre distance at the last update
 };
 
-// For checkpoints (core/state_io.h).
-template <class V, class S>
-  requires std::is_same_v<std::remove_const_t<S>, BondState>
-void visit_state(V& v, S& s) {
-  v(s.fn), v(s.fs), v(s.mn), v(s.ms), v(s.length);
-}
-
-// Geometry and relative motion of the two grains this step.
+// Geometry and relative motion of the two grains this step, on plain scalars (the bond sweep
+// runs several bonds at once in SIMD lanes).
 struct BondKinematics {
-  Vec3 n;          // unit normal from a towards b
-  double length;   // [m] centre distance
-  Vec3 v_rel;      // [m/s] velocity of b's point at the bond minus a's (lever arms included)
-  Vec3 w_rel;      // [rad/s] w_b - w_a
-  double spin_n;   // [rad/s] mean spin of the pair about n (rigid twist of the bond frame)
+  double nx, ny, nz;  // unit normal from a towards b
+  double length;      // [m] centre distance
+  double vx, vy, vz;  // [m/s] velocity of b's point at the bond minus a's (lever arms included)
+  double wx, wy, wz;  // [rad/s] w_b - w_a
+  double spin_n;      // [rad/s] mean spin of the pair about n (rigid twist of the bond frame)
 };
 
 // The largest stresses in the bond's cross-section (beam theory at its rim).
@@ -65,48 +59,46 @@ struct BondStresses {
 };
 
 struct ParallelBond {
-  // Brings the stored vector v (normal to the old n) into the plane normal to the new n and
-  // turns it with the pair's twist, keeping its size: a rigid motion of the pair must not load
-  // the bond (objectivity).
-  static void to_new_frame(Vec3& v, const Vec3& n, double twist) {
-    const double size2 = v.squaredNorm();
-    if (size2 == 0) return;
-    v -= v.dot(n) * n;
-    v += twist * n.cross(v);
-    const double new2 = v.squaredNorm();
-    if (new2 > 0) v *= std::sqrt(size2 / new2);
-  }
-
   // One step dt of the incremental update (P&C 2004 eqs. 5-6):
-  //   dFn = kn A dUn, dFs = -ks A dUs, dMn = -ks J dthn, dMs = -kn I dths.
-  // The normal increment dUn is the change of the centre distance since the last step. That is
-  // the exact integral of the normal relative velocity (the lever terms w x r have no normal
-  // part), so a rigid rotation leaves Fn untouched instead of drifting by O(d (w dt)^2) a step.
-  static void update(const BondKinematics& k, const BondSection& s, const BondStiffness& kb,
-                     double dt, BondState& b) {
+  //   dFn = kn A dUn, dFs = -ks A dUs, dMn = -ks J dthn, dMs = -kn I dths,
+  // after the stored shear force and bending moment are carried into the new bond plane and
+  // turned with the pair's twist (objectivity). The normal increment dUn is the change of the
+  // centre distance since the last step. That is the exact integral of the normal relative
+  // velocity (the lever terms w x r have no normal part), so a rigid rotation leaves Fn
+  // untouched instead of drifting by O(d (w dt)^2) a step. Selects only, no branches.
+  // On plain scalars: fn, (fx, fy, fz) = Fs, mn, (mx, my, mz) = Ms and length are a BondState's
+  // fields, which the caller keeps.
+  static inline void update(const BondKinematics& k, const BondSection& s, const BondStiffness& kb,
+                            double dt, double& fn, double& fx, double& fy, double& fz, double& mn,
+                            double& mx, double& my, double& mz, double& length) {
     const double twist = k.spin_n * dt;
-    to_new_frame(b.fs, k.n, twist);
-    to_new_frame(b.ms, k.n, twist);
+    carry_into_plane(k.nx, k.ny, k.nz, twist, fx, fy, fz);
+    carry_into_plane(k.nx, k.ny, k.nz, twist, mx, my, mz);
 
-    b.fn += kb.kn * s.A * (b.length - k.length);
-    b.length = k.length;
-    const Vec3 v_t = k.v_rel - k.v_rel.dot(k.n) * k.n;
-    b.fs -= (kb.ks * s.A * dt) * v_t;
-    const double dth_n = k.w_rel.dot(k.n) * dt;
-    const Vec3 dth_s = k.w_rel * dt - dth_n * k.n;
-    b.mn -= kb.ks * s.J * dth_n;
-    b.ms -= (kb.kn * s.I) * dth_s;
+    fn += kb.kn * s.A * (length - k.length);
+    length = k.length;
+    const double vdn = k.vx * k.nx + k.vy * k.ny + k.vz * k.nz;
+    const double ksa_dt = kb.ks * s.A * dt;
+    fx -= ksa_dt * (k.vx - vdn * k.nx);
+    fy -= ksa_dt * (k.vy - vdn * k.ny);
+    fz -= ksa_dt * (k.vz - vdn * k.nz);
+    const double wdn = k.wx * k.nx + k.wy * k.ny + k.wz * k.nz;
+    mn -= kb.ks * s.J * wdn * dt;
+    const double kni_dt = kb.kn * s.I * dt;
+    mx -= kni_dt * (k.wx - wdn * k.nx);
+    my -= kni_dt * (k.wy - wdn * k.ny);
+    mz -= kni_dt * (k.wz - wdn * k.nz);
   }
 
   // True when the bond is certainly below both strengths (sigma: the tensile strength, or the
   // compressive one if lower; tau: the shear strength), from upper bounds of its stresses
   // without square roots (|v| <= |x|+|y|+|z|) or divisions (I = A R^2/4, J = A R^2/2, so each
   // bound times A R is R |F| + 4 |Ms| or R |Fs| + 2 |Mn|): nearly every bond of a sample is far
-  // from its strength, and this settles it cheaply.
-  static bool surely_intact(const BondState& b, const BondSection& s, double sigma, double tau) {
+  // from its strength, and this settles it cheaply. Selects only (& rather than &&).
+  static inline bool surely_intact(const BondSection& s, double sigma, double tau, double fn,
+                                   double fs1, double mn, double ms1) {
     const double AR = s.A * s.R;
-    return s.R * std::abs(b.fn) + 4 * b.ms.cwiseAbs().sum() < sigma * AR &&
-           s.R * b.fs.cwiseAbs().sum() + 2 * std::abs(b.mn) < tau * AR;
+    return (s.R * std::abs(fn) + 4 * ms1 < sigma * AR) & (s.R * fs1 + 2 * std::abs(mn) < tau * AR);
   }
 
   static BondStresses stresses(const BondState& b, const BondSection& s) {

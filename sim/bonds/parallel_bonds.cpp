@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/pair_index.h"
+#include "core/parallel.h"
 #include "core/state_io.h"
 #include "neighbour/verlet_builder.h"
 
@@ -13,7 +15,8 @@ const char* failure_name(BondFailure f) {
     case BondFailure::tension: return "tension";
     case BondFailure::shear: return "shear";
     case BondFailure::compression: return "compression";
-    case BondFailure::none: break;
+    case BondFailure::none:
+    case BondFailure::suspect: break;
   }
   return "none";
 }
@@ -34,12 +37,16 @@ void ParallelBonds::add_bond(const Particles& p, std::size_t a, std::size_t b) {
   l.radius.insert(at(l.radius), settings_.radius_ratio * std::min(p.radius[a], p.radius[b]));
   BondState s;
   s.length = (p.x[b] - p.x[a]).norm();
-  l.state.insert(at(l.state), s);
+  l.fn.insert(at(l.fn), s.fn);
+  l.fs.insert(at(l.fs), s.fs);
+  l.mn.insert(at(l.mn), s.mn);
+  l.ms.insert(at(l.ms), s.ms);
+  l.length.insert(at(l.length), s.length);
   l.f.insert(at(l.f), Vec3::Zero());
   l.ta.insert(at(l.ta), Vec3::Zero());
   l.tb.insert(at(l.tb), Vec3::Zero());
-  l.failure.insert(at(l.failure), 0);
-  l.failure_stress.insert(at(l.failure_stress), 0.0);
+  l.failure.insert(at(l.failure), BondFailure::none);
+  index_stale_ = true;
 }
 
 BondInstallReport ParallelBonds::install(const Particles& p, double z_bottom, double z_top) {
@@ -71,6 +78,7 @@ BondInstallReport ParallelBonds::install(const Particles& p, double z_bottom, do
   // Bonds were inserted one by one: give back the vectors' growth slack (up to half of it).
   auto fit = [](auto& vec) { vec.shrink_to_fit(); };
   visit_state(fit, list_);
+  index_stale_ = true;
   rep.bonds = list_.size();
   return rep;
 }
@@ -78,7 +86,7 @@ BondInstallReport ParallelBonds::install(const Particles& p, double z_bottom, do
 double ParallelBonds::stored_energy() const {
   double e = 0;
   for (std::size_t k = 0; k < list_.size(); ++k)
-    e += ParallelBond::energy(list_.state[k], section(k), stiffness());
+    e += ParallelBond::energy(list_.state(k), section(k), stiffness());
   return e;
 }
 
@@ -106,86 +114,163 @@ events::Event ParallelBonds::break_event(const Particles& p, std::size_t k, Bond
   e.z = c[2];
   e.radius = list_.radius[k];
   e.value = stress;
-  e.force = list_.state[k].fn;
+  e.force = list_.fn[k];
   e.mode = mode == BondFailure::none ? "soften" : failure_name(mode);
   return e;
 }
 
+namespace {
+
+// Step 1: the bond law over every bond, on plain scalars with selects only, so that the compiler
+// runs several bonds at once in SIMD lanes (as the contact sweep). Writes each bond's state, its
+// force and the two moments, and marks it suspect unless surely intact.
+void update_bonds(const Particles& p, BondList& l, const BondStiffness& kb, double dt, double sigma,
+                  double tau) {
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(l.size());
+  const double* __restrict X = p.x.data()->data();
+  const double* __restrict V = p.v.data()->data();
+  const double* __restrict W = p.w.data()->data();
+  const double* __restrict R = p.radius.data();
+  const std::uint32_t* __restrict IA = l.a.data();
+  const std::uint32_t* __restrict IB = l.b.data();
+  const double* __restrict RB = l.radius.data();
+  double* __restrict FN = l.fn.data();
+  double* __restrict FS = l.fs.data()->data();
+  double* __restrict MN = l.mn.data();
+  double* __restrict MS = l.ms.data()->data();
+  double* __restrict LEN = l.length.data();
+  double* __restrict F = l.f.data()->data();
+  double* __restrict TA = l.ta.data()->data();
+  double* __restrict TB = l.tb.data()->data();
+  BondFailure* __restrict FAIL = l.failure.data();
+#pragma omp parallel for simd schedule(static) if (n > kParallelMinItems)
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    const std::size_t a = 3 * std::size_t(IA[k]), b = 3 * std::size_t(IB[k]);
+    const double dx = X[b] - X[a], dy = X[b + 1] - X[a + 1], dz = X[b + 2] - X[a + 2];
+    const double dist = std::sqrt(dx * dx + dy * dy + dz * dz);
+    const bool apart_centres = dist > 0;
+    const double inv = apart_centres ? 1.0 / dist : 0.0;
+    BondKinematics kin;
+    kin.nx = dx * inv, kin.ny = dy * inv, kin.nz = apart_centres ? dz * inv : 1.0;
+    kin.length = dist;
+    // The bond sits where the contact point would: on the line of centres, splitting the
+    // overlap (or the gap) evenly. Velocity of b's point minus a's: dv - (la w_a + lb w_b) x n.
+    const double ra = R[IA[k]], rb = R[IB[k]];
+    const double h = 0.5 * (ra + rb - dist);
+    const double la = ra - h, lb = rb - h;
+    const double ax = W[a], ay = W[a + 1], az = W[a + 2];
+    const double bx = W[b], by = W[b + 1], bz = W[b + 2];
+    const double sx = la * ax + lb * bx, sy = la * ay + lb * by, sz = la * az + lb * bz;
+    kin.vx = (V[b] - V[a]) - (sy * kin.nz - sz * kin.ny);
+    kin.vy = (V[b + 1] - V[a + 1]) - (sz * kin.nx - sx * kin.nz);
+    kin.vz = (V[b + 2] - V[a + 2]) - (sx * kin.ny - sy * kin.nx);
+    kin.wx = bx - ax, kin.wy = by - ay, kin.wz = bz - az;
+    kin.spin_n = 0.5 * ((ax + bx) * kin.nx + (ay + by) * kin.ny + (az + bz) * kin.nz);
+    const BondSection s = BondSection::of(RB[k]);
+    double fn = FN[k], fsx = FS[3 * k], fsy = FS[3 * k + 1], fsz = FS[3 * k + 2];
+    double mn = MN[k], msx = MS[3 * k], msy = MS[3 * k + 1], msz = MS[3 * k + 2];
+    ParallelBond::update(kin, s, kb, dt, fn, fsx, fsy, fsz, mn, msx, msy, msz, LEN[k]);
+    FN[k] = fn, FS[3 * k] = fsx, FS[3 * k + 1] = fsy, FS[3 * k + 2] = fsz;
+    MN[k] = mn, MS[3 * k] = msx, MS[3 * k + 1] = msy, MS[3 * k + 2] = msz;
+
+    // Force on b: fn n + fs; moment on b: mn n + ms; each side adds the lever of the shear force.
+    F[3 * k] = fn * kin.nx + fsx;
+    F[3 * k + 1] = fn * kin.ny + fsy;
+    F[3 * k + 2] = fn * kin.nz + fsz;
+    const double cx = kin.ny * fsz - kin.nz * fsy, cy = kin.nz * fsx - kin.nx * fsz,
+                 cz = kin.nx * fsy - kin.ny * fsx;  // n x fs
+    const double mx = mn * kin.nx + msx, my = mn * kin.ny + msy, mz = mn * kin.nz + msz;
+    TA[3 * k] = -la * cx - mx;
+    TA[3 * k + 1] = -la * cy - my;
+    TA[3 * k + 2] = -la * cz - mz;
+    TB[3 * k] = -lb * cx + mx;
+    TB[3 * k + 1] = -lb * cy + my;
+    TB[3 * k + 2] = -lb * cz + mz;
+    const double fs1 = std::abs(fsx) + std::abs(fsy) + std::abs(fsz);
+    const double ms1 = std::abs(msx) + std::abs(msy) + std::abs(msz);
+    FAIL[k] = ParallelBond::surely_intact(s, sigma, tau, fn, fs1, mn, ms1) ? BondFailure::none
+                                                                         : BondFailure::suspect;
+  }
+}
+
+}  // namespace
+
 void ParallelBonds::add_forces(World& w) {
   Particles& p = w.particles;
-  BondList& l = list_;
-  const double dt = w.dt;
-  const BondStiffness kb = stiffness();
-  const double inv_sigma_t = 1.0 / settings_.tensile_strength, inv_tau_c = 1.0 / settings_.shear_strength;
-  const double inv_sigma_c = settings_.compressive_strength ? 1.0 / *settings_.compressive_strength : 0.0;
   // The tensile and compressive stresses share one bound: it is checked against the lower strength.
   const double sigma_bound = std::min(settings_.tensile_strength,
                                       settings_.compressive_strength.value_or(settings_.tensile_strength));
-  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(l.size());
-  int broken = 0;
+  update_bonds(p, list_, stiffness(), w.dt, sigma_bound, settings_.shear_strength);
+  const std::size_t broken = judge_suspects(p);
+  if (index_stale_ || by_grain_first_.size() != p.size() + 1) index_by_grain(p.size());
+  apply_intact(p);
+  if (broken) {
+    std::vector<bool> keep(list_.size());
+    for (std::size_t k = 0; k < list_.size(); ++k) keep[k] = list_.failure[k] == BondFailure::none;
+    compact(keep);
+  }
+}
 
-  // 1-2: update every bond and judge it; each writes only its own entry.
-#pragma omp parallel for schedule(static) reduction(+ : broken) if (n > 512)
-  for (std::ptrdiff_t k = 0; k < n; ++k) {
-    const std::uint32_t a = l.a[k], b = l.b[k];
-    const Vec3 d = p.x[b] - p.x[a];
-    const double dist = d.norm();
-    BondKinematics kin;
-    kin.n = dist > 0 ? Vec3(d / dist) : Vec3::UnitZ();
-    kin.length = dist;
-    // The bond sits where the contact point would: on the line of centres, splitting the
-    // overlap (or the gap) evenly.
-    const double half_overlap = 0.5 * (p.radius[a] + p.radius[b] - dist);
-    const double la = p.radius[a] - half_overlap, lb = p.radius[b] - half_overlap;
-    kin.v_rel = (p.v[b] - lb * p.w[b].cross(kin.n)) - (p.v[a] + la * p.w[a].cross(kin.n));
-    kin.w_rel = p.w[b] - p.w[a];
-    kin.spin_n = 0.5 * (p.w[a] + p.w[b]).dot(kin.n);
-    const BondSection s = BondSection::of(l.radius[k]);
-    BondState& st = l.state[k];
-    ParallelBond::update(kin, s, kb, dt, st);
-
-    const Vec3 f_b = st.fn * kin.n + st.fs;
-    const Vec3 m_b = st.mn * kin.n + st.ms;
-    const Vec3 nxfs = kin.n.cross(st.fs);
-    l.f[k] = f_b;
-    l.ta[k] = -la * nxfs - m_b;
-    l.tb[k] = -lb * nxfs + m_b;
-
-    if (ParallelBond::surely_intact(st, s, sigma_bound, settings_.shear_strength)) {
-      l.failure[k] = 0;
-      continue;
-    }
+std::size_t ParallelBonds::judge_suspects(const Particles& p) {
+  BondList& l = list_;
+  const double inv_sigma_t = 1.0 / settings_.tensile_strength, inv_tau_c = 1.0 / settings_.shear_strength;
+  const double inv_sigma_c = settings_.compressive_strength ? 1.0 / *settings_.compressive_strength : 0.0;
+  std::size_t broken = 0;
+  for (std::size_t k = 0; k < l.size(); ++k) {
+    if (l.failure[k] != BondFailure::suspect) continue;
     // The mode that exceeds its strength by the largest ratio breaks it (ties: tension first).
-    const BondStresses sg = ParallelBond::stresses(st, s);
+    const BondStresses sg = ParallelBond::stresses(l.state(k), section(k));
     const double ratio[3] = {sg.tensile * inv_sigma_t, sg.shear * inv_tau_c, sg.compressive * inv_sigma_c};
     const double value[3] = {sg.tensile, sg.shear, sg.compressive};
     int worst = 0;
     for (int m = 1; m < 3; ++m)
       if (ratio[m] > ratio[worst]) worst = m;
     const BondFailure mode = ratio[worst] >= 1.0 ? static_cast<BondFailure>(worst + 1) : BondFailure::none;
-    l.failure[k] = static_cast<std::uint8_t>(mode);
-    l.failure_stress[k] = value[worst];
-    broken += mode != BondFailure::none;
+    l.failure[k] = mode;
+    if (mode == BondFailure::none) continue;
+    pending_.push_back(break_event(p, k, mode, value[worst]));
+    ++broken;
   }
+  return broken;
+}
 
-  // 3: apply the survivors in bond order; log and drop the broken ones.
-  for (std::ptrdiff_t k = 0; k < n; ++k) {
-    if (l.failure[k]) {
-      pending_.push_back(break_event(p, static_cast<std::size_t>(k),
-                                     static_cast<BondFailure>(l.failure[k]), l.failure_stress[k]));
-      continue;
+void ParallelBonds::index_by_grain(std::size_t np) {
+  index_pairs_by_particle(np, list_.a, list_.b, by_grain_first_, by_grain_entry_);
+  index_stale_ = false;
+}
+
+void ParallelBonds::apply_intact(Particles& p) {
+  const std::ptrdiff_t np = static_cast<std::ptrdiff_t>(p.size());
+  const Vec3* __restrict bf = list_.f.data();
+  const Vec3* __restrict ta = list_.ta.data();
+  const Vec3* __restrict tb = list_.tb.data();
+  const BondFailure* __restrict failed = list_.failure.data();
+  const std::uint32_t* __restrict first = by_grain_first_.data();
+  const std::uint32_t* __restrict entry = by_grain_entry_.data();
+#pragma omp parallel for schedule(static) if (np > kParallelMinItems)
+  for (std::ptrdiff_t q = 0; q < np; ++q) {
+    Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+    for (std::uint32_t e = first[q]; e < first[q + 1]; ++e) {
+      const std::uint32_t k = entry[e] >> 1;
+      if (failed[k] != BondFailure::none) continue;
+      const bool is_b = entry[e] & 1u;  // b receives +f and tb, a -f and ta
+      f += is_b ? bf[k] : Vec3(-bf[k]);
+      t += is_b ? tb[k] : ta[k];
     }
-    const std::uint32_t a = l.a[k], b = l.b[k];
-    p.f[a] -= l.f[k];
-    p.f[b] += l.f[k];
-    p.torque[a] += l.ta[k];
-    p.torque[b] += l.tb[k];
+    p.f[q] += f;
+    p.torque[q] += t;
   }
-  if (broken) {
-    std::vector<bool> keep(l.size());
-    for (std::size_t k = 0; k < l.size(); ++k) keep[k] = l.failure[k] == 0;
-    compact(keep);
-  }
+}
+
+double ParallelBonds::memory_bytes() const {
+  double bytes = 0;
+  auto count = [&bytes](const auto& vec) {
+    bytes += static_cast<double>(vec.capacity() * sizeof(vec[0]));
+  };
+  visit_state(count, list_);
+  count(by_grain_first_);
+  count(by_grain_entry_);
+  return bytes;
 }
 
 void ParallelBonds::add_stiffness(const World& w, std::vector<double>& kt, std::vector<double>& kr) const {
@@ -213,9 +298,11 @@ void ParallelBonds::compact(const std::vector<bool>& keep) {
     vec.resize(out);
   };
   visit_state(keep_marked, list_);
+  index_stale_ = true;
 }
 
 void ParallelBonds::on_particles_changed(World&, const std::vector<std::int64_t>& remap) {
+  index_stale_ = true;        // the particle count changed, at least
   if (remap.empty()) return;  // particles only appended: indices unchanged
   BondList& l = list_;
   // A removed grain's bonds vanish with it, unlogged (see the header).
@@ -232,9 +319,8 @@ void ParallelBonds::on_particles_changed(World&, const std::vector<std::int64_t>
       // A reordering swapped the pair: the state is b's side of the bond, n runs from a to b.
       // Fn and the twisting moment about n look the same from the other side; the shear force
       // and the bending moment change sign (actions on the other grain), and so do the results.
-      BondState& st = l.state[k];
-      st.fs = -st.fs;
-      st.ms = -st.ms;
+      l.fs[k] = -l.fs[k];
+      l.ms[k] = -l.ms[k];
       l.f[k] = -l.f[k];
       std::swap(l.ta[k], l.tb[k]);
     }
@@ -291,8 +377,8 @@ void ParallelBonds::load_state(StateReader& in, const World& w) {
   BondList l;
   visit_state(in, l);
   const std::size_t n = l.size(), np = w.particles.size();
-  for (std::size_t m : {l.b.size(), l.radius.size(), l.state.size(), l.f.size(), l.ta.size(), l.tb.size(),
-                        l.failure.size(), l.failure_stress.size()})
+  for (std::size_t m : {l.b.size(), l.radius.size(), l.fn.size(), l.fs.size(), l.mn.size(), l.ms.size(), l.length.size(), l.f.size(), l.ta.size(), l.tb.size(),
+                        l.failure.size()})
     in.require(m == n, "bond arrays of different lengths");
   for (std::size_t k = 0; k < n; ++k) {
     in.require(l.a[k] < l.b[k] && l.b[k] < np, "a bond between particles out of range");
@@ -304,6 +390,7 @@ void ParallelBonds::load_state(StateReader& in, const World& w) {
   in(pending);
   in.require(pending == 0, "bond breaks pending");
   list_ = std::move(l);
+  index_stale_ = true;
   pending_.clear();
 }
 

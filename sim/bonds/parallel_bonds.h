@@ -3,13 +3,15 @@
 // [bonds] never builds it, so the contact loop knows nothing of bonds and pays nothing.
 //
 // Step (add_forces, after contact and wall forces are in):
-//   1. every bond's force and moment are updated from this step's positions and velocities
-//      (parallel, each bond writes only its own entry);
-//   2. every bond whose stress reached its strength is marked broken; a broken bond applies no
+//   1. every bond's force and moment are updated from this step's positions and velocities, and
+//      a cheap bound clears nearly every bond as surely intact (a parallel SIMD sweep, each bond
+//      writing only its own entry);
+//   2. the few bonds the bound could not clear are judged in bond order; those whose stress
+//      reached a strength are marked broken and logged (bond_break). A broken bond applies no
 //      force this step, to either grain, so a break is symmetric whatever the order
 //      (VERIFICATION.md hazard 5);
-//   3. the surviving bonds' forces are added to the grains serially in bond order, and the broken
-//      ones are logged (bond_break) and dropped, in bond order: results and event order do not
+//   3. each grain adds its surviving bonds' forces in the fixed order of a per-grain index (in
+//      parallel over grains), and the broken bonds are dropped: results and event order do not
 //      depend on the thread count.
 // A broken bond is gone for good; the contact it sat on, if any, carries on as a plain contact.
 //
@@ -30,19 +32,32 @@
 
 namespace dem {
 
+// How a bond failed. `suspect` marks, inside one step only, a bond the cheap stress bound could
+// not clear and that add_forces still has to judge.
+enum class BondFailure : std::uint8_t { none = 0, tension = 1, shear = 2, compression = 3, suspect = 0xff };
+
 // The bonds, sorted by (a, b), a < b particle indices (slots; ids for the log come from the
 // particles). compact() keeps the order; a reordering of the particles re-sorts the list.
 struct BondList {
   std::vector<std::uint32_t> a, b;
   std::vector<double> radius;    // [m] bond radius, lambda * min(Ra, Rb)
-  std::vector<BondState> state;  // history
+  // History, one array per field of BondState (arrays, not structs: the SIMD sweep loads each
+  // field of several bonds at once).
+  std::vector<double> fn;        // [N] normal force, > 0 in compression
+  std::vector<Vec3> fs;          // [N] shear force on b
+  std::vector<double> mn;        // [N m] twisting moment on b
+  std::vector<Vec3> ms;          // [N m] bending moment on b
+  std::vector<double> length;    // [m] centre distance at the last update
   // Results of this step.
   std::vector<Vec3> f;           // [N] force on b (on a: -f)
   std::vector<Vec3> ta, tb;      // [N m] total moments on a and on b (bond moment + lever of f)
-  std::vector<std::uint8_t> failure;  // 0 intact, else the mode that broke it (BondFailure)
-  std::vector<double> failure_stress; // [Pa] the stress that broke it
+  std::vector<BondFailure> failure;   // none while intact, else the mode that broke it
 
   std::size_t size() const { return a.size(); }
+  BondState state(std::size_t k) const { return {fn[k], fs[k], mn[k], ms[k], length[k]}; }
+  void set_state(std::size_t k, const BondState& s) {
+    fn[k] = s.fn, fs[k] = s.fs, mn[k] = s.mn, ms[k] = s.ms, length[k] = s.length;
+  }
 };
 
 // Every array of the bond list, history and this step's results alike: checkpoints, compact()
@@ -50,10 +65,9 @@ struct BondList {
 template <class V, class L>
   requires std::is_same_v<std::remove_const_t<L>, BondList>
 void visit_state(V& v, L& l) {
-  v(l.a), v(l.b), v(l.radius), v(l.state), v(l.f), v(l.ta), v(l.tb), v(l.failure), v(l.failure_stress);
+  v(l.a), v(l.b), v(l.radius), v(l.fn), v(l.fs), v(l.mn), v(l.ms), v(l.length), v(l.f), v(l.ta), v(l.tb), v(l.failure);
 }
 
-enum class BondFailure : std::uint8_t { none = 0, tension = 1, shear = 2, compression = 3 };
 const char* failure_name(BondFailure f);
 
 // What installation found, for `dem-sim check` and the run table.
@@ -83,6 +97,8 @@ class ParallelBonds final : public Effect {
   void add_bond(const Particles& p, std::size_t a, std::size_t b);
 
   const BondList& bonds() const { return list_; }
+  // [B] what the bonds hold in memory: the list and the per-grain index.
+  double memory_bytes() const;
   const BondSettings& settings() const { return settings_; }
   BondSection section(std::size_t k) const { return BondSection::of(list_.radius[k]); }
   BondStiffness stiffness() const { return {settings_.normal_stiffness, settings_.shear_stiffness}; }
@@ -105,10 +121,21 @@ class ParallelBonds final : public Effect {
  private:
   // Keeps the bonds whose keep[k] is true, in order.
   void compact(const std::vector<bool>& keep);
+  // Step 2: judges the bonds step 1 left as suspects, in bond order; logs the broken ones.
+  // Returns how many broke.
+  std::size_t judge_suspects(const Particles& p);
+  // Step 3: every grain adds its intact bonds' forces and moments (by_grain_ order).
+  void apply_intact(Particles& p);
+  // The per-grain index of the bonds, rebuilt when the list or the particle count changed.
+  void index_by_grain(std::size_t np);
   events::Event break_event(const Particles& p, std::size_t k, BondFailure mode, double stress) const;
 
   BondSettings settings_;
   BondList list_;
+  // Per grain q its bonds are by_grain_entry_[by_grain_first_[q] .. by_grain_first_[q+1]), each
+  // (bond << 1) | (q is b). Derived from the list, so not part of a checkpoint.
+  std::vector<std::uint32_t> by_grain_first_, by_grain_entry_;
+  bool index_stale_ = true;
   std::vector<events::Event> pending_;
 };
 

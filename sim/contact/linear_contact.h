@@ -5,6 +5,8 @@
 #pragma once
 #include <cmath>
 
+#include "core/tangent_plane.h"
+
 namespace dem {
 
 struct LinearContact {
@@ -18,20 +20,10 @@ struct LinearContact {
                              double vz, double spin_n, double kn, double ks, double mu, double dt,
                              double& fx, double& fy, double& fz, double& slip_work) {
     const double fn = kn * overlap;
-    // Carry the old shear force into the current tangent plane: drop its normal part keeping
-    // its size (objectivity under a tilt of the plane), and turn it with the pair's twist.
-    const double old2 = fx * fx + fy * fy + fz * fz;
-    const double fdn = fx * nx + fy * ny + fz * nz;
-    double px = fx - fdn * nx, py = fy - fdn * ny, pz = fz - fdn * nz;
-    const double new2 = px * px + py * py + pz * pz;
-    const double scale = new2 > 0 ? std::sqrt(old2 / new2) : 1.0;
-    px *= scale;
-    py *= scale;
-    pz *= scale;
-    const double tw = spin_n * dt;  // twist: fs += tw n x fs
-    double sx = px + tw * (ny * pz - nz * py);
-    double sy = py + tw * (nz * px - nx * pz);
-    double sz = pz + tw * (nx * py - ny * px);
+    // Carry the old shear force into the current tangent plane, keeping its size, turned with
+    // the pair's twist.
+    double sx = fx, sy = fy, sz = fz;
+    carry_into_plane(nx, ny, nz, spin_n * dt, sx, sy, sz);
     // j's surface moving by v_t relative to i drags i along +v_t.
     const double vdn = vx * nx + vy * ny + vz * nz;
     const double ksdt = ks * dt;

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <omp.h>
 
+#include "core/pair_index.h"
 #include "core/parallel.h"
 
 namespace dem {
@@ -202,19 +203,7 @@ void VerletBuilder::rebuild(const Particles& p, const std::vector<Wall>& walls, 
     }
   }
 
-  // Per-particle index of pairs, in pair order.
-  c.first.assign(np + 1, 0);
-  for (std::size_t k = 0; k < n; ++k) {
-    ++c.first[c.i[k] + 1];
-    ++c.first[c.j[k] + 1];
-  }
-  for (std::size_t q = 0; q < np; ++q) c.first[q + 1] += c.first[q];
-  c.entry.assign(2 * n, 0);
-  std::vector<std::uint32_t> fill(c.first.begin(), c.first.end() - 1);
-  for (std::size_t k = 0; k < n; ++k) {
-    c.entry[fill[c.i[k]]++] = static_cast<std::uint32_t>(k << 1);
-    c.entry[fill[c.j[k]]++] = static_cast<std::uint32_t>((k << 1) | 1u);
-  }
+  index_pairs_by_particle(np, c.i, c.j, c.first, c.entry);
 
   // Particle-wall pairs.
   wc.particle.clear();
