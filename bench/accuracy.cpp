@@ -88,7 +88,7 @@ Sample grow_sample(const std::string& out_dir, int grains) {
 double energy_residual(const Simulation& sim) {
   EnergyBudget b = energy_budget(sim.world());
   double stored = 0;
-  for (const Effect* e : sim.effects()) stored += e->stored_energy();
+  for (const Effect* e : sim.effects()) stored += e->stored_energy(sim.world());
   return std::abs(b.balance() + stored) / std::max(b.boundary, 1e-30);
 }
 

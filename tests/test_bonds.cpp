@@ -450,7 +450,7 @@ TEST_CASE("bonds are installed at every contact of a lattice and at none in the 
     CHECK(r.bonds == 224);
     CHECK(r.grains == 96);
     CHECK(r.bonded_zone_grains == 96);
-    CHECK_THAT(b.bonds().radius[0], WithinRel(0.4e-3, 1e-12));
+    CHECK_THAT(b.bond_radius(p, 0), WithinRel(0.4e-3, 1e-12));
     for (std::size_t k = 1; k < b.bonds().size(); ++k)  // sorted by (a, b)
       CHECK((b.bonds().a[k - 1] < b.bonds().a[k] ||
              (b.bonds().a[k - 1] == b.bonds().a[k] && b.bonds().b[k - 1] < b.bonds().b[k])));

@@ -670,8 +670,8 @@ class EnergyProbe final : public Effect {
 };
 
 TEST_CASE("a dense sample under load stays bounded when fragments go in", "[crushing]") {
-  // 250 grains, 40 MPa, loaded at the paper's 0.1 m/s, damping 0.7, followed for 3 ms after
-  // the first crush (several crushes, fragments of fragments). Stated bounds:
+  // 250 grains, 40 MPa, loaded at the paper's 0.1 m/s, damping 0.7, followed for at least 3 ms
+  // after the first crush and 6 crushes (fragments of fragments among them). Stated bounds:
   //  - a crush never adds energy: right after the insertion both the kinetic energy and the
   //    stored spring energy are at most what they were just before (the probe effect reads
   //    them at the same stage, before crushing acts). For the kinetic energy this is exact:
@@ -704,7 +704,7 @@ TEST_CASE("a dense sample under load stays bounded when fragments go in", "[crus
   int crushes = 0, fragments = 0, refragmented = 0;
   std::set<std::int64_t> fragment_ids;
   double ke = kinetic_energy(w.particles);
-  for (int n = 1; n <= 100000; ++n) {
+  for (int n = 1; n <= 250000; ++n) {
     const double ke_prev = ke;
     REQUIRE_NOTHROW(sim.step());  // throws on a non-finite state or a jump past half the skin
     const std::vector<Event> ev = sim.take_events();
@@ -742,11 +742,13 @@ TEST_CASE("a dense sample under load stays bounded when fragments go in", "[crus
       v_max = std::max(v_max, w.particles.v[q].norm());
     }
     REQUIRE(finite);
-    if (w.time - t_first > 3e-3 && !recovering) break;
-    if (w.time - t_first > 8e-3) break;
+    // At least 3 ms and 6 crushes: which grain breaks when is chaotic, and rounding (an FMA
+    // build) moves the sixth crush past 3 ms.
+    if (w.time - t_first > 3e-3 && !recovering && crushes >= 6) break;
+    if (w.time - t_first > 8e-3) break;  // the step cap above covers 8 ms at the fragments' step
   }
   REQUIRE(t_first > 0);
-  INFO("crushes " << crushes << " (" << refragmented << " of fragments), fragments " << fragments << ", fastest " << v_max << " m/s, bound "
+  INFO("after " << w.time - t_first << " s, step " << w.step << ", crushes " << crushes << " (" << refragmented << " of fragments), fragments " << fragments << ", fastest " << v_max << " m/s, bound "
                   << v_bound << " m/s, " << recoveries << " recoveries, slowest " << slowest_recovery
                   << " s, " << late << " late");
   CHECK(crushes >= 6);

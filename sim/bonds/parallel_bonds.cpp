@@ -34,7 +34,6 @@ void ParallelBonds::add_bond(const Particles& p, std::size_t a, std::size_t b) {
   auto at = [k](auto& v) { return v.begin() + static_cast<std::ptrdiff_t>(k); };
   l.a.insert(at(l.a), static_cast<std::uint32_t>(a));
   l.b.insert(at(l.b), static_cast<std::uint32_t>(b));
-  l.radius.insert(at(l.radius), settings_.radius_ratio * std::min(p.radius[a], p.radius[b]));
   BondState s;
   s.length = (p.x[b] - p.x[a]).norm();
   l.fn.insert(at(l.fn), s.fn);
@@ -83,10 +82,10 @@ BondInstallReport ParallelBonds::install(const Particles& p, double z_bottom, do
   return rep;
 }
 
-double ParallelBonds::stored_energy() const {
+double ParallelBonds::stored_energy(const World& w) const {
   double e = 0;
   for (std::size_t k = 0; k < list_.size(); ++k)
-    e += ParallelBond::energy(list_.state(k), section(k), stiffness());
+    e += ParallelBond::energy(list_.state(k), section(w.particles, k), stiffness());
   return e;
 }
 
@@ -112,7 +111,7 @@ events::Event ParallelBonds::break_event(const Particles& p, std::size_t k, Bond
   e.x = c[0];
   e.y = c[1];
   e.z = c[2];
-  e.radius = list_.radius[k];
+  e.radius = bond_radius(p, k);
   e.value = stress;
   e.force = list_.fn[k];
   e.mode = mode == BondFailure::none ? "soften" : failure_name(mode);
@@ -124,8 +123,8 @@ namespace {
 // Step 1: the bond law over every bond, on plain scalars with selects only, so that the compiler
 // runs several bonds at once in SIMD lanes (as the contact sweep). Writes each bond's state, its
 // force and the two moments, and marks it suspect unless surely intact.
-void update_bonds(const Particles& p, BondList& l, const BondStiffness& kb, double dt, double sigma,
-                  double tau) {
+void update_bonds(const Particles& p, BondList& l, const BondStiffness& kb, double radius_ratio, double dt,
+                  double sigma, double tau) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(l.size());
   const double* __restrict X = p.x.data()->data();
   const double* __restrict V = p.v.data()->data();
@@ -133,7 +132,6 @@ void update_bonds(const Particles& p, BondList& l, const BondStiffness& kb, doub
   const double* __restrict R = p.radius.data();
   const std::uint32_t* __restrict IA = l.a.data();
   const std::uint32_t* __restrict IB = l.b.data();
-  const double* __restrict RB = l.radius.data();
   double* __restrict FN = l.fn.data();
   double* __restrict FS = l.fs.data()->data();
   double* __restrict MN = l.mn.data();
@@ -166,7 +164,7 @@ void update_bonds(const Particles& p, BondList& l, const BondStiffness& kb, doub
     kin.vz = (V[b + 2] - V[a + 2]) - (sx * kin.ny - sy * kin.nx);
     kin.wx = bx - ax, kin.wy = by - ay, kin.wz = bz - az;
     kin.spin_n = 0.5 * ((ax + bx) * kin.nx + (ay + by) * kin.ny + (az + bz) * kin.nz);
-    const BondSection s = BondSection::of(RB[k]);
+    const BondSection s = BondSection::of(radius_ratio * std::min(ra, rb));
     double fn = FN[k], fsx = FS[3 * k], fsy = FS[3 * k + 1], fsz = FS[3 * k + 2];
     double mn = MN[k], msx = MS[3 * k], msy = MS[3 * k + 1], msz = MS[3 * k + 2];
     ParallelBond::update(kin, s, kb, dt, fn, fsx, fsy, fsz, mn, msx, msy, msz, LEN[k]);
@@ -200,7 +198,7 @@ void ParallelBonds::add_forces(World& w) {
   // The tensile and compressive stresses share one bound: it is checked against the lower strength.
   const double sigma_bound = std::min(settings_.tensile_strength,
                                       settings_.compressive_strength.value_or(settings_.tensile_strength));
-  update_bonds(p, list_, stiffness(), w.dt, sigma_bound, settings_.shear_strength);
+  update_bonds(p, list_, stiffness(), settings_.radius_ratio, w.dt, sigma_bound, settings_.shear_strength);
   const std::size_t broken = judge_suspects(p);
   if (index_stale_ || by_grain_first_.size() != p.size() + 1) index_by_grain(p.size());
   apply_intact(p);
@@ -219,7 +217,7 @@ std::size_t ParallelBonds::judge_suspects(const Particles& p) {
   for (std::size_t k = 0; k < l.size(); ++k) {
     if (l.failure[k] != BondFailure::suspect) continue;
     // The mode that exceeds its strength by the largest ratio breaks it (ties: tension first).
-    const BondStresses sg = ParallelBond::stresses(l.state(k), section(k));
+    const BondStresses sg = ParallelBond::stresses(l.state(k), section(p, k));
     const double ratio[3] = {sg.tensile * inv_sigma_t, sg.shear * inv_tau_c, sg.compressive * inv_sigma_c};
     const double value[3] = {sg.tensile, sg.shear, sg.compressive};
     int worst = 0;
@@ -279,7 +277,7 @@ void ParallelBonds::add_stiffness(const World& w, std::vector<double>& kt, std::
   const Particles& p = w.particles;
   const BondStiffness kb = stiffness();
   for (std::size_t k = 0; k < list_.size(); ++k) {
-    const BondSection s = section(k);
+    const BondSection s = section(p, k);
     const std::uint32_t a = list_.a[k], b = list_.b[k];
     const double kA = std::max(kb.kn, kb.ks) * s.A;
     const double k_rot = std::max(kb.kn * s.I, kb.ks * s.J);
@@ -377,14 +375,13 @@ void ParallelBonds::load_state(StateReader& in, const World& w) {
   BondList l;
   visit_state(in, l);
   const std::size_t n = l.size(), np = w.particles.size();
-  for (std::size_t m : {l.b.size(), l.radius.size(), l.fn.size(), l.fs.size(), l.mn.size(), l.ms.size(), l.length.size(), l.f.size(), l.ta.size(), l.tb.size(),
+  for (std::size_t m : {l.b.size(), l.fn.size(), l.fs.size(), l.mn.size(), l.ms.size(), l.length.size(), l.f.size(), l.ta.size(), l.tb.size(),
                         l.failure.size()})
     in.require(m == n, "bond arrays of different lengths");
   for (std::size_t k = 0; k < n; ++k) {
     in.require(l.a[k] < l.b[k] && l.b[k] < np, "a bond between particles out of range");
     in.require(k == 0 || l.a[k - 1] < l.a[k] || (l.a[k - 1] == l.a[k] && l.b[k - 1] < l.b[k]),
                "bonds out of order");
-    in.require(l.radius[k] > 0, "a bond radius that is not positive");
   }
   std::uint64_t pending = 0;
   in(pending);

@@ -21,6 +21,7 @@
 // a removed grain's bonds with it. release_particle() (soften mode) is different: the grain
 // stays, its bonds are deleted, and each is logged as bond_break with mode "soften".
 #pragma once
+#include <algorithm>
 #include <cstdint>
 #include <limits>
 #include <type_traits>
@@ -40,7 +41,6 @@ enum class BondFailure : std::uint8_t { none = 0, tension = 1, shear = 2, compre
 // particles). compact() keeps the order; a reordering of the particles re-sorts the list.
 struct BondList {
   std::vector<std::uint32_t> a, b;
-  std::vector<double> radius;    // [m] bond radius, lambda * min(Ra, Rb)
   // History, one array per field of BondState (arrays, not structs: the SIMD sweep loads each
   // field of several bonds at once).
   std::vector<double> fn;        // [N] normal force, > 0 in compression
@@ -65,7 +65,7 @@ struct BondList {
 template <class V, class L>
   requires std::is_same_v<std::remove_const_t<L>, BondList>
 void visit_state(V& v, L& l) {
-  v(l.a), v(l.b), v(l.radius), v(l.fn), v(l.fs), v(l.mn), v(l.ms), v(l.length), v(l.f), v(l.ta), v(l.tb), v(l.failure);
+  v(l.a), v(l.b), v(l.fn), v(l.fs), v(l.mn), v(l.ms), v(l.length), v(l.f), v(l.ta), v(l.tb), v(l.failure);
 }
 
 const char* failure_name(BondFailure f);
@@ -100,9 +100,14 @@ class ParallelBonds final : public Effect {
   // [B] what the bonds hold in memory: the list and the per-grain index.
   double memory_bytes() const;
   const BondSettings& settings() const { return settings_; }
-  BondSection section(std::size_t k) const { return BondSection::of(list_.radius[k]); }
+  // A bond's radius is lambda min(Ra, Rb) of the grains it joins, taken from their radii (which
+  // do not change while they are bonded) rather than stored.
+  double bond_radius(const Particles& p, std::size_t k) const {
+    return settings_.radius_ratio * std::min(p.radius[list_.a[k]], p.radius[list_.b[k]]);
+  }
+  BondSection section(const Particles& p, std::size_t k) const { return BondSection::of(bond_radius(p, k)); }
   BondStiffness stiffness() const { return {settings_.normal_stiffness, settings_.shear_stiffness}; }
-  double stored_energy() const override;  // [J] in all live bonds
+  double stored_energy(const World& w) const override;  // [J] in all live bonds
   // Breaks found since the last call (after_step hands them to the simulation).
   void take_events(std::vector<events::Event>& out);
 

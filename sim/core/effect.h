@@ -33,7 +33,7 @@ class Effect {
   // appending an event for each (bond_break with mode "soften").
   virtual void release_particle(World&, std::size_t /*p*/, std::vector<events::Event>&) {}
   // Elastic energy held in this effect's own springs [J] (the bonds'), for an energy budget.
-  virtual double stored_energy() const { return 0; }
+  virtual double stored_energy(const World&) const { return 0; }
   // Measurements for the log.
   virtual void fill_macro(const World&, events::MacroRow&) const {}
   virtual void fill_snapshot(const World&, std::vector<events::SnapshotBond>&) const {}

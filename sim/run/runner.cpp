@@ -354,7 +354,7 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
   // with growing amplitude long before any particle moves far in one step.
   const auto books = [&sim](const EnergyBudget& b) {
     double stored = 0;
-    for (const Effect* e : sim.effects()) stored += e->stored_energy();
+    for (const Effect* e : sim.effects()) stored += e->stored_energy(sim.world());
     return b.balance() + stored;
   };
   const EnergyBudget e0 = energy_budget(w);
