@@ -31,8 +31,26 @@ else()
 endif()
 target_include_directories(dem_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dem_sim PUBLIC dem_events Eigen3::Eigen OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus)
-set(DEM_MARCH "x86-64-v2" CACHE STRING "Target CPU for the solver (-march); x86-64-v2 runs on any x86-64 machine of the last 15 years")
-target_compile_options(dem_sim PUBLIC -march=${DEM_MARCH})
+# The sweeps are SIMD loops, so the vector width matters (bench/README.md: x86-64-v4, AVX-512,
+# runs the paper scene 1.1-1.5x faster than x86-64-v2 on this project's machines). auto picks the
+# highest x86-64 level the build machine runs, as GROMACS picks its SIMD by default; a binary
+# meant for other machines is built with -DDEM_MARCH=x86-64-v2 (any x86-64 of the last 15
+# years) or the target's own level. -march=native is not the default: on AVX-512 processors
+# GCC then prefers 256-bit vectors, which measured slower than v2 here.
+set(DEM_MARCH "auto" CACHE STRING "Target CPU for the solver (-march=...); auto: the build machine's x86-64 level")
+if(DEM_MARCH STREQUAL "auto")
+  try_run(dem_x86_level dem_x86_level_compiled ${CMAKE_BINARY_DIR}/x86_level
+          ${PROJECT_SOURCE_DIR}/cmake/x86_level.cpp)
+  if(dem_x86_level_compiled AND dem_x86_level GREATER_EQUAL 2 AND dem_x86_level LESS_EQUAL 4)
+    set(dem_march "x86-64-v${dem_x86_level}")
+  else()
+    set(dem_march "native")  # not an x86-64 processor, or a compiler without the level test
+  endif()
+  message(STATUS "DEM_MARCH=auto: -march=${dem_march}")
+else()
+  set(dem_march "${DEM_MARCH}")
+endif()
+target_compile_options(dem_sim PUBLIC -march=${dem_march})
 # sqrt without errno and no trap semantics: lets the pair sweep run in SIMD lanes (omp simd).
 # Neither changes a computed value (IEEE results are the same; only errno and FP flags differ).
 target_compile_options(dem_sim PRIVATE -fno-math-errno -fno-trapping-math)
