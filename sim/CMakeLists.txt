@@ -53,7 +53,10 @@ endif()
 target_compile_options(dem_sim PUBLIC -march=${dem_march})
 # sqrt without errno and no trap semantics: lets the pair sweep run in SIMD lanes (omp simd).
 # Neither changes a computed value (IEEE results are the same; only errno and FP flags differ).
-target_compile_options(dem_sim PRIVATE -fno-math-errno -fno-trapping-math)
+# No fused multiply-adds: GCC fuses differently in a loop's SIMD body and its scalar remainder,
+# and where a thread's share of a sweep starts decides which pairs fall in which, so with FMA a
+# run on 2 threads drifts from the same run on 1 at rounding level (tests/test_bonds.cpp).
+target_compile_options(dem_sim PRIVATE -fno-math-errno -fno-trapping-math -ffp-contract=off)
 
 add_executable(dem-sim main.cpp)
 target_link_libraries(dem-sim PRIVATE dem_sim CLI11::CLI11)

@@ -13,6 +13,7 @@
 #include <numbers>
 
 #include "bonds/parallel_bonds.h"
+#include "core/parallel.h"
 #include "core/simulation.h"
 #include "integrate/time_step.h"
 #include "log_reader.h"
@@ -613,12 +614,13 @@ TEST_CASE("a bonded run reports its bonds in check and in the log", "[bonds][run
 }
 
 TEST_CASE("a bonded sample gives bit-identical results and break events on 1 and 2 threads", "[bonds]") {
-  // 1000 grains, 2700 bonds (enough for the bond loop to run in parallel), shaken so that some
-  // bonds break.
+  // 4913 grains, 14,000 bonds: above kParallelMinItems (core/parallel.h), so the bond sweep, the
+  // per-grain gather and the contact loops all run on both threads; shaken so that some bonds
+  // break.
   auto run = [](int threads) {
     omp_set_num_threads(threads);
     World w;
-    w.particles = lattice(10, 10, 10, 2e-3 - 1e-8);
+    w.particles = lattice(17, 17, 17, 2e-3 - 1e-8);
     Random rng(7);
     for (auto& v : w.particles.v) v = Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)) * 0.3;
     BondSettings s = table_settings();
@@ -626,6 +628,8 @@ TEST_CASE("a bonded sample gives bit-identical results and break events on 1 and
     s.tensile_strength = s.shear_strength = 4e5;
     auto bonds = std::make_unique<ParallelBonds>(s);
     bonds->install(w.particles);
+    REQUIRE(static_cast<std::ptrdiff_t>(w.particles.size()) > kParallelMinItems);
+    REQUIRE(static_cast<std::ptrdiff_t>(bonds->bonds().size()) > kParallelMinItems);
     SolverSettings ss;
     ss.skin = 5e-5;
     ss.local_damping = 0.7;
@@ -643,7 +647,7 @@ TEST_CASE("a bonded sample gives bit-identical results and break events on 1 and
   omp_set_num_threads(1);
   INFO("breaks: " << one.second.size());
   REQUIRE(one.second.size() > 10);
-  REQUIRE(one.second.size() < 2700);
+  REQUIRE(one.second.size() < 14000);
   REQUIRE(one.second.size() == two.second.size());
   for (std::size_t k = 0; k < one.second.size(); ++k) {
     CHECK(one.second[k].particle == two.second[k].particle);
