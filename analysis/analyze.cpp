@@ -153,7 +153,7 @@ Report analyze(const events::LogReader& log, const AnalyzeOptions& opt) {
   }
   r.window_crushes = in_strain_window(r.crushes, r.window_from, r.window_to);
   r.crushed_radii = crushed_radii(r.crushes, r.drops,
-                                  opt.drop > 0 ? static_cast<std::size_t>(opt.drop) : largest_drop(r.drops),
+                                  opt.drop > 0 ? static_cast<std::size_t>(opt.drop) : instability_drop(r.drops),
                                   opt.radius_bin);
   BandOptions bo;
   bo.bin = info.mean_diameter > 0 ? info.mean_diameter : 0.003;

@@ -23,7 +23,7 @@ struct AnalyzeOptions {
   double from_strain = 0;
   double to_strain = std::numeric_limits<double>::infinity();
   int drop = 0;                     // 1-based index of a stress drop; 0 = use the strain window
-                                    // (and split the crushed radii at the largest drop)
+                                    // (and split the crushed radii at the instability drop)
   double drop_threshold_rel = 0.02; // a drop must exceed this fraction of the peak stress...
   double drop_threshold_abs = 0;    // ...and this [Pa]
   double rate_bin = 0.001;          // strain interval of the crush and bond-break rates
@@ -81,7 +81,7 @@ struct Report {
   Peak peak;
   double drop_threshold = 0;               // [Pa]
   std::vector<StressDrop> drops;
-  CrushedRadii crushed_radii;              // split at drop --drop N, else at the largest
+  CrushedRadii crushed_radii;              // split at drop --drop N, else at the instability
   std::vector<RateBin> rates;
   double window_from = 0, window_to = 0;   // strain window of the band analysis
   std::string window_label;

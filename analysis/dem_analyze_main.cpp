@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
   app.add_option("--to-strain", to_strain, "band analysis: only crushes at strain <= this [-]");
   app.add_option("--drop", opt.drop,
                  "band analysis: only the crushes during stress drop N (1 = first; see drops.csv); "
-                 "crushed radii: split at drop N instead of the largest")
+                 "crushed radii: split at drop N instead of the instability (the first drop at least half the largest)")
       ->check(CLI::PositiveNumber);
   app.add_option("--drop-threshold", opt.drop_threshold_rel,
                  "a stress drop must exceed this fraction of the peak stress [-]")->capture_default_str();

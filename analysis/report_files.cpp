@@ -160,7 +160,7 @@ std::array<NamedHalfFront, 2> half_fronts(const Report& r) {
 const char* direction(const Front& f) { return f.dz_dstrain >= 0 ? "up" : "down"; }
 
 std::string split_label(const CrushedRadii& c, const AnalyzeOptions& opt) {
-  return "stress drop " + std::to_string(c.drop) + (opt.drop > 0 ? "" : " (the largest)");
+  return "stress drop " + std::to_string(c.drop) + (opt.drop > 0 ? "" : " (the instability: the first at least half the largest)");
 }
 
 }  // namespace

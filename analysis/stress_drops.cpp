@@ -53,6 +53,15 @@ std::size_t largest_drop(const std::vector<StressDrop>& drops) {
   return it == drops.end() ? 0 : static_cast<std::size_t>(it - drops.begin()) + 1;
 }
 
+std::size_t instability_drop(const std::vector<StressDrop>& drops) {
+  const std::size_t largest = largest_drop(drops);
+  if (largest == 0) return 0;
+  const double half = 0.5 * drops[largest - 1].size();
+  for (std::size_t k = 0; k < drops.size(); ++k)
+    if (drops[k].size() >= half) return k + 1;
+  return largest;
+}
+
 void count_crushes(std::vector<StressDrop>& drops, const std::vector<double>& crush_strains) {
   for (StressDrop& d : drops) {
     d.crushes = 0;

@@ -31,6 +31,9 @@ std::vector<StressDrop> find_drops(const std::vector<double>& strain,
 
 // The 1-based index of the largest drop, 0 if there is none (the numbering of --drop).
 std::size_t largest_drop(const std::vector<StressDrop>& drops);
+// The instability: the first drop at least half as large as the largest, 0 if there is none. A
+// sample that collapses again later, harder, keeps its first instability (Fig. 5, 6 compare it).
+std::size_t instability_drop(const std::vector<StressDrop>& drops);
 
 // Fills StressDrop::crushes from the strains of the crushes (any order).
 void count_crushes(std::vector<StressDrop>& drops, const std::vector<double>& crush_strains);

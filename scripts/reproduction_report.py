@@ -75,6 +75,13 @@ def largest_drop(s):
     return max(drops, key=lambda d: d["drop_Pa"]) if drops else None
 
 
+def instability_drop(s):
+    """The first drop at least half the largest (dem-analyze's instability, analysis/stress_drops.h)."""
+    drops = g(s, "stress_drops", default=[]) or []
+    big = largest_drop(s)
+    return next((d for d in drops if d["drop_Pa"] >= 0.5 * big["drop_Pa"]), big) if big else None
+
+
 def fabric_anisotropy(r):
     """Share of contact normals within 30 degrees of vertical, against the isotropic 13.4 %."""
     d = os.path.join(r["dir"], "analysis")
@@ -257,9 +264,9 @@ def main():
     s2 = sm("2-sandstone-fragments")
     cmp = ""
     if s1 and s2:
-        d1, d2 = largest_drop(s1), largest_drop(s2)
+        d1, d2 = instability_drop(s1), instability_drop(s2)
         if d1 and d2:
-            cmp = "; drop %s vs %s with remove (%+.0f %%); drop starts at strain %.4f vs %.4f" % (
+            cmp = "; instability (first drop at least half the largest) %s vs %s with remove (%+.0f %%); it starts at strain %.4f vs %.4f" % (
                 mpa(d2["drop_Pa"]), mpa(d1["drop_Pa"]), 100 * (d2["drop_Pa"] / d1["drop_Pa"] - 1), d2["strain_start"], d1["strain_start"])
     fig5 = overlay("fig5_stress_strain", "Fig. 5: post-breakage modes, 400 MPa bonds",
                    [("1-sandstone-remove", "remove"), ("2-sandstone-fragments", "8 fragments"), ("3-sandstone-soften", "stiffness / 2")])

@@ -81,6 +81,12 @@ TEST_CASE("stress drops: wiggles below the threshold are ignored, a large drop i
   std::vector<StressDrop> three(3);
   for (std::size_t i = 0; i < 3; ++i) three[i].stress_start = 5e6, three[i].stress_end = (i == 1 ? 1e6 : 4e6);
   CHECK(largest_drop(three) == 2);  // 1-based, like --drop
+  // The instability: the first drop at least half the largest (2 MPa here, then 4 MPa).
+  three[0].stress_end = 3e6;
+  CHECK(instability_drop(three) == 1);
+  three[0].stress_end = 4.5e6;  // 0.5 MPa: less than half of 4 MPa
+  CHECK(instability_drop(three) == 2);
+  CHECK(instability_drop({}) == 0);
 }
 
 TEST_CASE("the band of a planted uniform layer is found within one diameter", "[analysis]") {
