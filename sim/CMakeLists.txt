@@ -32,7 +32,8 @@ endif()
 target_include_directories(dem_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dem_sim PUBLIC dem_events Eigen3::Eigen OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus)
 # The sweeps are SIMD loops, so the vector width matters (bench/README.md: x86-64-v4, AVX-512,
-# runs the paper scene 1.1-1.5x faster than x86-64-v2 on this project's machines). auto picks the
+# runs the peers' scene about 1.2x faster than x86-64-v2, whole process, on this project's
+# machines). auto picks the
 # highest x86-64 level the build machine runs, as GROMACS picks its SIMD by default; a binary
 # meant for other machines is built with -DDEM_MARCH=x86-64-v2 (any x86-64 of the last 15
 # years) or the target's own level. -march=native is not the default: on AVX-512 processors
