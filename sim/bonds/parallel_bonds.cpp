@@ -77,7 +77,6 @@ BondInstallReport ParallelBonds::install(const Particles& p, double z_bottom, do
   // Bonds were inserted one by one: give back the vectors' growth slack (up to half of it).
   auto fit = [](auto& vec) { vec.shrink_to_fit(); };
   visit_state(fit, list_);
-  index_stale_ = true;
   rep.bonds = list_.size();
   return rep;
 }

@@ -55,9 +55,6 @@ struct BondList {
 
   std::size_t size() const { return a.size(); }
   BondState state(std::size_t k) const { return {fn[k], fs[k], mn[k], ms[k], length[k]}; }
-  void set_state(std::size_t k, const BondState& s) {
-    fn[k] = s.fn, fs[k] = s.fs, mn[k] = s.mn, ms[k] = s.ms, length[k] = s.length;
-  }
 };
 
 // Every array of the bond list, history and this step's results alike: checkpoints, compact()
