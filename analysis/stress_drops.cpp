@@ -56,10 +56,10 @@ std::size_t largest_drop(const std::vector<StressDrop>& drops) {
 std::size_t instability_drop(const std::vector<StressDrop>& drops) {
   const std::size_t largest = largest_drop(drops);
   if (largest == 0) return 0;
+  // The largest drop itself passes, so one is always found.
   const double half = 0.5 * drops[largest - 1].size();
-  for (std::size_t k = 0; k < drops.size(); ++k)
-    if (drops[k].size() >= half) return k + 1;
-  return largest;
+  const auto first = std::find_if(drops.begin(), drops.end(), [half](const StressDrop& d) { return d.size() >= half; });
+  return static_cast<std::size_t>(first - drops.begin()) + 1;
 }
 
 void count_crushes(std::vector<StressDrop>& drops, const std::vector<double>& crush_strains) {
