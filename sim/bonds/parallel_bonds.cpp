@@ -41,9 +41,6 @@ void ParallelBonds::add_bond(const Particles& p, std::size_t a, std::size_t b) {
   l.mn.insert(at(l.mn), s.mn);
   l.ms.insert(at(l.ms), s.ms);
   l.length.insert(at(l.length), s.length);
-  l.f.insert(at(l.f), Vec3::Zero());
-  l.ta.insert(at(l.ta), Vec3::Zero());
-  l.tb.insert(at(l.tb), Vec3::Zero());
   l.failure.insert(at(l.failure), BondFailure::none);
   index_stale_ = true;
 }
@@ -125,6 +122,8 @@ namespace {
 void update_bonds(const Particles& p, BondList& l, const BondStiffness& kb, double radius_ratio, double dt,
                   double sigma, double tau) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(l.size());
+  l.f.resize(l.size());
+  l.tb.resize(l.size());
   const double* __restrict X = p.x.data()->data();
   const double* __restrict V = p.v.data()->data();
   const double* __restrict W = p.w.data()->data();
@@ -137,7 +136,6 @@ void update_bonds(const Particles& p, BondList& l, const BondStiffness& kb, doub
   double* __restrict MS = l.ms.data()->data();
   double* __restrict LEN = l.length.data();
   double* __restrict F = l.f.data()->data();
-  double* __restrict TA = l.ta.data()->data();
   double* __restrict TB = l.tb.data()->data();
   BondFailure* __restrict FAIL = l.failure.data();
 #pragma omp parallel for simd schedule(static) if (n > kParallelMinItems)
@@ -170,16 +168,13 @@ void update_bonds(const Particles& p, BondList& l, const BondStiffness& kb, doub
     FN[k] = fn, FS[3 * k] = fsx, FS[3 * k + 1] = fsy, FS[3 * k + 2] = fsz;
     MN[k] = mn, MS[3 * k] = msx, MS[3 * k + 1] = msy, MS[3 * k + 2] = msz;
 
-    // Force on b: fn n + fs; moment on b: mn n + ms; each side adds the lever of the shear force.
+    // Force on b: fn n + fs; moment on b: mn n + ms plus the lever of the shear force.
     F[3 * k] = fn * kin.nx + fsx;
     F[3 * k + 1] = fn * kin.ny + fsy;
     F[3 * k + 2] = fn * kin.nz + fsz;
     const double cx = kin.ny * fsz - kin.nz * fsy, cy = kin.nz * fsx - kin.nx * fsz,
                  cz = kin.nx * fsy - kin.ny * fsx;  // n x fs
     const double mx = mn * kin.nx + msx, my = mn * kin.ny + msy, mz = mn * kin.nz + msz;
-    TA[3 * k] = -la * cx - mx;
-    TA[3 * k + 1] = -la * cy - my;
-    TA[3 * k + 2] = -la * cz - mz;
     TB[3 * k] = -lb * cx + mx;
     TB[3 * k + 1] = -lb * cy + my;
     TB[3 * k + 2] = -lb * cz + mz;
@@ -239,8 +234,8 @@ void ParallelBonds::index_by_grain(std::size_t np) {
 void ParallelBonds::apply_intact(Particles& p) {
   const std::ptrdiff_t np = static_cast<std::ptrdiff_t>(p.size());
   const Vec3* __restrict bf = list_.f.data();
-  const Vec3* __restrict ta = list_.ta.data();
   const Vec3* __restrict tb = list_.tb.data();
+  const std::uint32_t* __restrict other = list_.b.data();
   const BondFailure* __restrict failed = list_.failure.data();
   const std::uint32_t* __restrict first = by_grain_first_.data();
   const std::uint32_t* __restrict entry = by_grain_entry_.data();
@@ -250,9 +245,13 @@ void ParallelBonds::apply_intact(Particles& p) {
     for (std::uint32_t e = first[q]; e < first[q + 1]; ++e) {
       const std::uint32_t k = entry[e] >> 1;
       if (failed[k] != BondFailure::none) continue;
-      const bool is_b = entry[e] & 1u;  // b receives +f and tb, a -f and ta
-      f += is_b ? bf[k] : Vec3(-bf[k]);
-      t += is_b ? tb[k] : ta[k];
+      if (entry[e] & 1u) {  // q is b: +f and tb
+        f += bf[k];
+        t += tb[k];
+      } else {  // q is a: -f, and the moments about the two centres differ by (x_b - x_a) x f
+        f -= bf[k];
+        t -= tb[k] + (p.x[other[k]] - p.x[q]).cross(bf[k]);
+      }
     }
     p.f[q] += f;
     p.torque[q] += t;
@@ -265,6 +264,8 @@ double ParallelBonds::memory_bytes() const {
     bytes += static_cast<double>(vec.capacity() * sizeof(vec[0]));
   };
   visit_state(count, list_);
+  count(list_.f);
+  count(list_.tb);
   count(by_grain_first_);
   count(by_grain_entry_);
   return bytes;
@@ -315,11 +316,9 @@ void ParallelBonds::on_particles_changed(World&, const std::vector<std::int64_t>
     if (a > b) {
       // A reordering swapped the pair: the state is b's side of the bond, n runs from a to b.
       // Fn and the twisting moment about n look the same from the other side; the shear force
-      // and the bending moment change sign (actions on the other grain), and so do the results.
+      // and the bending moment change sign (actions on the other grain).
       l.fs[k] = -l.fs[k];
       l.ms[k] = -l.ms[k];
-      l.f[k] = -l.f[k];
-      std::swap(l.ta[k], l.tb[k]);
     }
   }
   if (any_gone) compact(keep);
@@ -374,7 +373,7 @@ void ParallelBonds::load_state(StateReader& in, const World& w) {
   BondList l;
   visit_state(in, l);
   const std::size_t n = l.size(), np = w.particles.size();
-  for (std::size_t m : {l.b.size(), l.fn.size(), l.fs.size(), l.mn.size(), l.ms.size(), l.length.size(), l.f.size(), l.ta.size(), l.tb.size(),
+  for (std::size_t m : {l.b.size(), l.fn.size(), l.fs.size(), l.mn.size(), l.ms.size(), l.length.size(),
                         l.failure.size()})
     in.require(m == n, "bond arrays of different lengths");
   for (std::size_t k = 0; k < n; ++k) {

@@ -48,21 +48,23 @@ struct BondList {
   std::vector<double> mn;        // [N m] twisting moment on b
   std::vector<Vec3> ms;          // [N m] bending moment on b
   std::vector<double> length;    // [m] centre distance at the last update
-  // Results of this step.
-  std::vector<Vec3> f;           // [N] force on b (on a: -f)
-  std::vector<Vec3> ta, tb;      // [N m] total moments on a and on b (bond moment + lever of f)
   std::vector<BondFailure> failure;   // none while intact, else the mode that broke it
+  // Scratch of add_forces, from the sweep to the per-grain sums (not state: not checkpointed,
+  // compacted or sorted; sized by each sweep).
+  std::vector<Vec3> f;           // [N] force on b (on a: -f)
+  std::vector<Vec3> tb;          // [N m] total moment on b (bond moment + lever of f); a's is
+                                 // -tb - (x_b - x_a) x f, formed where it is summed (24 B a bond less)
 
   std::size_t size() const { return a.size(); }
   BondState state(std::size_t k) const { return {fn[k], fs[k], mn[k], ms[k], length[k]}; }
 };
 
-// Every array of the bond list, history and this step's results alike: checkpoints, compact()
-// and the re-sort after a reordering go through this one list.
+// Every state array of the bond list: checkpoints, compact() and the re-sort after a reordering
+// go through this one list.
 template <class V, class L>
   requires std::is_same_v<std::remove_const_t<L>, BondList>
 void visit_state(V& v, L& l) {
-  v(l.a), v(l.b), v(l.fn), v(l.fs), v(l.mn), v(l.ms), v(l.length), v(l.f), v(l.ta), v(l.tb), v(l.failure);
+  v(l.a), v(l.b), v(l.fn), v(l.fs), v(l.mn), v(l.ms), v(l.length), v(l.failure);
 }
 
 const char* failure_name(BondFailure f);

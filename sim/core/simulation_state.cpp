@@ -19,7 +19,7 @@ namespace dem {
 namespace {
 
 constexpr std::array<char, 8> kMagic = {'D', 'E', 'M', 'C', 'K', 'P', 'T', '\0'};
-constexpr std::uint32_t kStateFormat = 5;  // 2: mass scaling (settings, step floor); 3: its energy; 4: spatial sort; 5: bonds by field, no radius or failure stress
+constexpr std::uint32_t kStateFormat = 6;  // 2: mass scaling (settings, step floor); 3: its energy; 4: spatial sort; 5: bonds by field, no radius or failure stress; 6: no bond force scratch
 
 template <class V, class S>
   requires std::is_same_v<std::remove_const_t<S>, SolverSettings>
