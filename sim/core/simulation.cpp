@@ -13,6 +13,10 @@ namespace dem {
 
 namespace {
 
+// The force phase runs in one parallel region (Simulation::contact_and_wall_forces): the sweeps
+// and the gather below are its worksharing loops (static schedules: the same thread count splits
+// them the same way, so runs repeat bit for bit).
+
 // Sweep over all Verlet pairs: each writes only its own entry, so the loop is parallel, and it
 // is written on plain scalars without branches so that the compiler runs several pairs at once
 // in SIMD lanes (omp simd). Per pair it stores the force on i and n x Fs with the half overlap,
@@ -37,7 +41,8 @@ void sweep_pairs(const Particles& p, ContactList& c, double dt) {
   double* __restrict F = c.f.data()->data();
   double* __restrict M = c.nxfs.data()->data();
   double* __restrict H = c.half_overlap.data();
-#pragma omp parallel for simd schedule(static) if (n > kParallelMinItems)
+  // No barrier after it: the wall sweep is independent of it.
+#pragma omp for simd schedule(static) nowait
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     const std::size_t a = 3 * std::size_t(I[k]), b = 3 * std::size_t(J[k]);
     const double dx = X[b] - X[a], dy = X[b + 1] - X[a + 1], dz = X[b + 2] - X[a + 2];
@@ -85,7 +90,7 @@ void gather_pairs(Particles& p, const ContactList& c) {
   const double* __restrict ch = c.half_overlap.data();
   const std::uint32_t* __restrict first = c.first.data();
   const std::uint32_t* __restrict entry = c.entry.data();
-#pragma omp parallel for schedule(static) if (np > kParallelMinItems)
+#pragma omp for schedule(static)
   for (std::ptrdiff_t q = 0; q < np; ++q) {
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
     const double r = p.radius[q];
@@ -102,12 +107,11 @@ void gather_pairs(Particles& p, const ContactList& c) {
 
 // Sweep over particle-wall pairs, in the same SIMD-friendly form as sweep_pairs. The walls are
 // axis-aligned planes: the normal from the particle towards wall w is -side e_axis.
+constexpr std::size_t kMaxWalls = 16;
 template <class Law>
 void sweep_walls(const Particles& p, const std::vector<Wall>& walls, WallContactList& c, double dt) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(c.size());
-  constexpr int kMaxWalls = 16;
   double wn[kMaxWalls][3] = {}, wpos[kMaxWalls] = {}, wvel[kMaxWalls][3] = {};
-  if (walls.size() > kMaxWalls) throw std::invalid_argument("more than 16 walls");
   const std::size_t nw = walls.size();
   for (std::size_t k = 0; k < nw; ++k) {
     wn[k][walls[k].axis] = -walls[k].side;
@@ -128,7 +132,8 @@ void sweep_walls(const Particles& p, const std::vector<Wall>& walls, WallContact
   double* __restrict FN = c.fn.data();
   double* __restrict F = c.f.data()->data();
   double* __restrict T = c.t.data()->data();
-#pragma omp parallel for simd schedule(static) if (n > kParallelMinItems)
+  // The barrier at its end ends both sweeps: the gather reads the pairs'.
+#pragma omp for simd schedule(static)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     const std::size_t q = P[k], a = 3 * q;
     const int wi = WI[k];
@@ -245,14 +250,17 @@ std::vector<events::Event> Simulation::take_events() {
   return out;
 }
 
-void Simulation::contact_forces() {
-  sweep_pairs<LinearContact>(world_.particles, world_.contacts, world_.dt);
-  gather_pairs(world_.particles, world_.contacts);
-}
-
-void Simulation::wall_forces() {
+void Simulation::contact_and_wall_forces() {
   World& w = world_;
-  sweep_walls<LinearContact>(w.particles, w.walls, w.wall_contacts, w.dt);
+  // Thrown here: an exception must not leave a parallel region.
+  if (w.walls.size() > kMaxWalls) throw std::invalid_argument("more than 16 walls");
+  const std::ptrdiff_t items = static_cast<std::ptrdiff_t>(w.contacts.size() + w.wall_contacts.size());
+#pragma omp parallel if (items > kParallelMinItems)
+  {
+    sweep_pairs<LinearContact>(w.particles, w.contacts, w.dt);
+    sweep_walls<LinearContact>(w.particles, w.walls, w.wall_contacts, w.dt);
+    gather_pairs(w.particles, w.contacts);
+  }
   // Few wall pairs: summed serially, in list order.
   std::fill(w.wall_force.begin(), w.wall_force.end(), Vec3::Zero());
   const WallContactList& c = w.wall_contacts;
@@ -265,8 +273,7 @@ void Simulation::wall_forces() {
 
 void Simulation::step() {
   World& w = world_;
-  contact_forces();
-  wall_forces();
+  contact_and_wall_forces();
   for (Effect* e : effect_ptrs_) e->add_forces(w);
 
   const IntegrationResult r =

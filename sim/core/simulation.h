@@ -94,8 +94,7 @@ class Simulation {
   // Normal forces of the current overlaps, without stepping: what step 0 measures.
   void evaluate_normal_forces();
   void update_time_step();
-  void contact_forces();
-  void wall_forces();
+  void contact_and_wall_forces();
 
   World world_;
   SolverSettings settings_;

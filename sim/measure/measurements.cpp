@@ -1,7 +1,9 @@
 #include "measure/measurements.h"
 
 #include <algorithm>
+#include <stdexcept>
 
+#include "core/parallel.h"
 #include "walls/walls.h"
 
 namespace dem {
@@ -48,11 +50,19 @@ std::vector<double> max_normal_force(const World& w) {
 }
 
 void max_normal_force(const World& w, std::vector<double>& fmax) {
-  fmax.assign(w.particles.size(), 0.0);
-  const ContactList& c = w.contacts;
-  for (std::size_t k = 0; k < c.size(); ++k) {
-    fmax[c.i[k]] = std::max(fmax[c.i[k]], c.fn[k]);
-    fmax[c.j[k]] = std::max(fmax[c.j[k]], c.fn[k]);
+  const std::ptrdiff_t np = static_cast<std::ptrdiff_t>(w.particles.size());
+  fmax.resize(w.particles.size());
+  // Per particle through the contact list's per-particle index: parallel, no write conflicts.
+  if (w.contacts.first.size() != w.particles.size() + 1)
+    throw std::logic_error("max_normal_force: the contact list is not indexed for these particles");
+  const double* __restrict fn = w.contacts.fn.data();
+  const std::uint32_t* __restrict first = w.contacts.first.data();
+  const std::uint32_t* __restrict entry = w.contacts.entry.data();
+#pragma omp parallel for schedule(static) if (np > kParallelMinItems)
+  for (std::ptrdiff_t q = 0; q < np; ++q) {
+    double m = 0;
+    for (std::uint32_t e = first[q]; e < first[q + 1]; ++e) m = std::max(m, fn[entry[e] >> 1]);
+    fmax[q] = m;
   }
   const WallContactList& wc = w.wall_contacts;
   for (std::size_t k = 0; k < wc.size(); ++k)
