@@ -1,6 +1,7 @@
 // dem-bench: speed and memory figures, printed (never asserted). Compare ratios measured in
 // one run: these machines are shared and noisy.
-//   dem-bench throughput [--packing start.txt] [--steps S] [--threads 1 2] [--variant ...] [--sort on off] [--json]
+//   dem-bench throughput [--packing start.txt] [--steps S] [--threads 1 2] [--rounds R] [--variant ...]
+//                        [--sort on off] [--json]
 //   dem-bench scaling [--sizes 10000 100000 1000000] [--steps S] [--threads 1 2] [--json]
 //   dem-bench accuracy [--out DIR] [--grains N] [--end-strain E] [--short-strain E] [--sweep NAME...]
 //                      [--threads T] [--json]
@@ -115,25 +116,64 @@ void print(const char* bench, const std::string& variant, int threads, long step
   std::fflush(stdout);
 }
 
-// `sorts`: "on" and/or "off", the spatial sort of the particles ([neighbour] spatial_sort); off
-// keeps the packing file's order (variant name + "-unsorted").
-int throughput(const std::string& packing, int grains, long steps, const std::vector<int>& threads,
-               const std::vector<std::string>& variants, const std::vector<std::string>& sorts, bool json) {
-  for (const std::string& v : variants)
-    for (const std::string& sort : sorts)
-      for (int t : threads) {
-        omp_set_num_threads(t);
-        dem::Scene scene = dem::bench::paper_variant(v, packing, grains);
-        scene.spatial_sort = sort == "on";
-        dem::PreparedRun run;
-        try {
-          run = dem::prepare_run(scene);
-        } catch (const dem::SceneError& e) {  // a build without bonds or crushing
-          std::printf("throughput %-9s skipped: %s\n", v.c_str(), e.what());
-          continue;
-        }
-        print("throughput", scene.spatial_sort ? v : v + "-unsorted", t, steps, time_run(run, steps), json);
+double median(std::vector<double> x) {
+  std::sort(x.begin(), x.end());
+  const std::size_t n = x.size();
+  return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
+}
+
+// After several rounds: the median rate of each thread count, and the median over rounds of each
+// count's rate over the first count's in the same round (the two ran back to back).
+void print_rounds(const std::string& variant, const std::vector<int>& threads,
+                  const std::vector<std::vector<double>>& pss, bool json) {
+  for (std::size_t t = 0; t < threads.size(); ++t) {
+    std::vector<double> ratio;
+    for (std::size_t r = 0; r < pss[t].size(); ++r) ratio.push_back(pss[t][r] / pss[0][r]);
+    const auto [lo, hi] = std::minmax_element(ratio.begin(), ratio.end());
+    if (json)
+      std::printf("{\"bench\":\"throughput-rounds\",\"variant\":\"%s\",\"threads\":%d,\"rounds\":%zu,"
+                  "\"median_particle_steps_per_s\":%.4g,\"median_ratio_to_%d_threads\":%.4g,"
+                  "\"min_ratio\":%.4g,\"max_ratio\":%.4g}\n",
+                  variant.c_str(), threads[t], ratio.size(), median(pss[t]), threads[0], median(ratio), *lo, *hi);
+    else
+      std::printf("throughput %-9s %2d thread(s) over %zu rounds: median %.4g particle-steps/s; "
+                  "over %d thread(s) in the same round: median %.3f (min %.3f, max %.3f)\n",
+                  variant.c_str(), threads[t], ratio.size(), median(pss[t]), threads[0], median(ratio), *lo, *hi);
+  }
+  std::fflush(stdout);
+}
+
+// One variant, every thread count `rounds` times in turn; then, with rounds > 1, the medians
+// (ratios from runs back to back). `sort` "off" keeps the packing file's order ([neighbour]
+// spatial_sort; the variant's name gets "-unsorted").
+void throughput_variant(const std::string& packing, int grains, long steps, const std::vector<int>& threads,
+                        const std::string& variant, const std::string& sort, int rounds, bool json) {
+  const std::string name = sort == "on" ? variant : variant + "-unsorted";
+  std::vector<std::vector<double>> pss(threads.size());
+  for (int round = 0; round < rounds; ++round)
+    for (std::size_t t = 0; t < threads.size(); ++t) {
+      omp_set_num_threads(threads[t]);
+      dem::Scene scene = dem::bench::paper_variant(variant, packing, grains);
+      scene.spatial_sort = sort == "on";
+      dem::PreparedRun run;
+      try {
+        run = dem::prepare_run(scene);
+      } catch (const dem::SceneError& e) {  // a build without bonds or crushing
+        std::printf("throughput %-9s skipped: %s\n", variant.c_str(), e.what());
+        return;
       }
+      const Figures f = time_run(run, steps);
+      pss[t].push_back(f.pss);
+      print("throughput", name, threads[t], steps, f, json);
+    }
+  if (rounds > 1) print_rounds(name, threads, pss, json);
+}
+
+int throughput(const std::string& packing, int grains, long steps, const std::vector<int>& threads,
+               const std::vector<std::string>& variants, const std::vector<std::string>& sorts, int rounds,
+               bool json) {
+  for (const std::string& v : variants)
+    for (const std::string& sort : sorts) throughput_variant(packing, grains, steps, threads, v, sort, rounds, json);
   return 0;
 }
 
@@ -180,6 +220,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> sorts{"on"};
   std::vector<long> sizes{10'000, 100'000, 1'000'000};
   long steps = 5000;
+  int rounds = 1;
   bool json = false;
   CLI::App* tp = app.add_subcommand("throughput", "particle-steps per second on the paper's compression");
   tp->add_option("--packing", packing, "start packing, text 'x y z r' with '# H0' (e.g. shared/bench/peers/start.txt)");
@@ -187,6 +228,8 @@ int main(int argc, char** argv) {
   tp->add_option("--steps", steps, "timed steps");
   tp->add_option("--threads", threads, "OpenMP thread counts, e.g. --threads 1 2");
   tp->add_option("--variant", variants, "unbonded, bonded, fragments (bonded + crushing into fragments)");
+  tp->add_option("--rounds", rounds, "run every thread count this many times, in turn, and print medians")
+      ->check(CLI::PositiveNumber);
   tp->add_option("--sort", sorts, "spatial sort of the particles: on, off, or both (on off)")
       ->check(CLI::IsMember({"on", "off"}));
   tp->add_flag("--json", json, "one JSON object per run");
@@ -209,7 +252,7 @@ int main(int argc, char** argv) {
   ac->add_flag("--json", json, "one JSON object per setting");
   CLI11_PARSE(app, argc, argv);
   try {
-    if (tp->parsed()) return throughput(packing, grains, steps, threads, variants, sorts, json);
+    if (tp->parsed()) return throughput(packing, grains, steps, threads, variants, sorts, rounds, json);
     if (sc->parsed()) {
       if (sc->count("--variant") == 0) variants = {"unbonded", "bonded"};
       return scaling(sizes, steps, threads, variants, json);
