@@ -101,3 +101,45 @@ TEST_CASE("contact histories survive a rebuild", "[neighbour]") {
   }
   CHECK(matched == before.size());
 }
+
+TEST_CASE("a ball moving ten times half the skin per step still meets its neighbour: the head-on exchange",
+          "[neighbour][collision]") {
+  // Two equal balls (r 1 mm) head-on at 50 m/s each, dt 1e-7 s: 5 um a step, against a skin of
+  // 1 um. A rebuild follows every step that takes a ball half the skin from its reference, so
+  // no contact is missed, and the elastic exchange is the closed form: the velocities swap.
+  // Pair stiffness k/2 = 1.45e7 N/m: contact time pi sqrt(m/2 / (k/2)) = 2.0e-6 s, 20 steps;
+  // largest overlap 100 m/s sqrt(m/k) = 64 um (6 % of r).
+  World w;
+  const double r = 1e-3, v = 50, k = 2.9e7;
+  w.particles.add(ball({-1.5e-3, 0, 0}, r, {v, 0, 0}, k));
+  w.particles.add(ball({1.5e-3, 0, 0}, r, {-v, 0, 0}, k));
+  auto sim = make_sim(std::move(w), 1e-6, 0.0, 1e-7);
+  const Particles& p = sim->world().particles;
+  double deepest = 0;
+  for (int s = 0; s < 400; ++s) {
+    sim->step();
+    deepest = std::max(deepest, 2 * r - (p.x[1] - p.x[0]).norm());
+  }
+  const double m = p.mass[0];
+  CHECK(deepest == Approx(2 * v * std::sqrt(m / k)).epsilon(0.02));
+  CHECK(p.v[0][0] == Approx(-v).epsilon(1e-3));
+  CHECK(p.v[1][0] == Approx(v).epsilon(1e-3));
+  CHECK(sim->neighbour_builds() > 300);  // about one a step
+}
+
+TEST_CASE("one step of more than half the smallest radius stops the run", "[neighbour][stability]") {
+  // 6 km/s and dt 1e-7 s: 0.6 mm in one step, more than half of r = 1 mm. Such a particle could
+  // pass through a neighbour between two force evaluations.
+  World w;
+  w.particles.add(ball({0, 0, 0}, 1e-3, {6e3, 0, 0}));
+  w.particles.add(ball({0, 0, 1e-2}, 2e-3));
+  auto sim = make_sim(std::move(w), 1e-4, 0.0, 1e-7);
+  std::string reason;
+  try {
+    sim->step();
+  } catch (const InstabilityError& e) {
+    reason = e.what();
+  }
+  CHECK_THAT(reason, Catch::Matchers::StartsWith("unstable: a particle moved 0.0006 m in one step at step 1") &&
+                         Catch::Matchers::Contains("more than half the smallest radius (0.001 m)"));
+}

@@ -257,12 +257,14 @@ TEST_CASE("a time step forced above the stable one stops the run with stopped: u
 
 TEST_CASE("a blow-up the per-step guard cannot see is stopped by the energy balance", "[stability]") {
   // A too-large step (10 x the estimate, which a 1 cm skin lowers: it counts every spring that
-  // may act before the next rebuild) with local damping, and a skin so wide that no particle
-  // moves half of it in one step: the per-step guard cannot fire. The integrator makes energy
-  // that damping and friction spend at once; the books (held + dissipated - supplied) show it.
+  // may act before the next rebuild) with local damping. The integrator makes energy that
+  // damping and friction spend at once; the books (held + dissipated - supplied), read at every
+  // macro row (here every 10 steps), show it before any particle moves half the smallest radius
+  // in one step (the per-step guard; that came at step 48 with the books read every 100 steps).
   Scene s = small_scene(60, 0.1, 0.7);
   s.timestep.safety_factor = 10.0;
   s.skin = 1e-2;
+  s.output.macro_every_steps = 10;
   const RunOutcome out = run_logged(s, "unstable-energy.db");
   INFO(out.status);
   CHECK(out.status.rfind("stopped: unstable: the energy balance gained", 0) == 0);

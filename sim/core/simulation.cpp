@@ -208,7 +208,13 @@ void Simulation::evaluate_normal_forces() {
 void Simulation::rebuild(const std::vector<std::int64_t>& remap) {
   builder_.rebuild(world_.particles, world_.walls, world_.contacts, world_.wall_contacts, remap);
   max_disp2_ = 0;
+  take_min_radius();
   update_time_step();
+}
+
+void Simulation::take_min_radius() {
+  const std::vector<double>& r = world_.particles.radius;
+  min_radius_ = r.empty() ? 0.0 : *std::min_element(r.begin(), r.end());
 }
 
 void Simulation::update_time_step() {
@@ -289,18 +295,21 @@ void Simulation::step() {
   w.time += w.dt;
   ++w.step;
 
-  // A step that moves a particle by half the skin could pass through a neighbour unseen.
-  const double limit = 0.5 * builder_.skin();
+  // The neighbour list needs no bound here: a particle that moves half the skin, in one step or
+  // many, triggers a rebuild before the next force evaluation (rebuild_due below). What one step
+  // must not do is carry a particle through a neighbour between two evaluations: half the
+  // smallest radius is the bound. A step that large means the integration has blown up (or
+  // is about to); slower blow-ups are caught by the runner's energy balance.
+  const double limit = 0.5 * min_radius_;
   if (!(r.max_step2 <= limit * limit)) {
     std::ostringstream s;
     if (std::isnan(r.max_step2))
       s << "unstable: a particle's position or velocity is not finite at step " << w.step;
     else
       s << "unstable: a particle moved " << std::sqrt(r.max_step2) << " m in one step at step "
-        << w.step << ", more than half the Verlet skin (" << builder_.skin()
-        << " m); the time step " << w.dt << " s is too large for this scene, or (fragments"
-        << " released under mass scaling) the particles are faster than the skin allows: raise"
-        << " [neighbour] skin_m";
+        << w.step << ", more than half the smallest radius (" << min_radius_
+        << " m), so it may pass through a neighbour unseen; the time step " << w.dt
+        << " s is too large for this scene";
     throw InstabilityError(s.str());
   }
   max_disp2_ = r.max_disp2;

@@ -105,6 +105,10 @@ class Simulation {
   std::vector<Effect*> effect_ptrs_;
   std::vector<events::Event> events_;
   double max_disp2_ = 0;  // [m^2] largest squared displacement since the last rebuild
+  // [m] the smallest radius, taken at every rebuild (radii change only with the particle set,
+  // and every change rebuilds): the per-step guard's scale.
+  double min_radius_ = 0;
+  void take_min_radius();
 };
 
 }  // namespace dem
