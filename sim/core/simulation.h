@@ -95,6 +95,7 @@ class Simulation {
   void evaluate_normal_forces();
   void update_time_step();
   void contact_and_wall_forces();
+  void take_min_radius();
 
   World world_;
   SolverSettings settings_;
@@ -108,7 +109,6 @@ class Simulation {
   // [m] the smallest radius, taken at every rebuild (radii change only with the particle set,
   // and every change rebuilds): the per-step guard's scale.
   double min_radius_ = 0;
-  void take_min_radius();
 };
 
 }  // namespace dem
