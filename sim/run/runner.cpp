@@ -444,6 +444,7 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
         if (every_checkpoint > 0) checkpoint();
       }
       writer.set_run("steps", std::to_string(w.step));
+      writer.set_run("neighbour_builds", std::to_string(sim.neighbour_builds()));
       if (run.crushing) {
         const Crushing::Totals& t = run.crushing->totals();
         writer.set_run("crushing_crushes", std::to_string(t.crushes));
@@ -581,7 +582,7 @@ RunOutcome resume_run(const std::string& path, const RunOptions& opt_in, ResumeR
   writer->set_run("resumed_from_step", std::to_string(from));
   writer->set_run("resumed_at", now_utc());
   if (opt.threads != recorded_threads) writer->set_run("resumed_threads", std::to_string(opt.threads));
-  for (const char* k : {"steps", "ended_at", "wall_seconds"}) writer->set_run(k, "");
+  for (const char* k : {"steps", "neighbour_builds", "ended_at", "wall_seconds"}) writer->set_run(k, "");
   // Rows after the checkpoint go, in the same transaction that marks the log running again.
   writer->commit_truncating_after(from);
   if (opt.log_max_pages > 0) writer->limit_pages(opt.log_max_pages);
