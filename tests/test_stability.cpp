@@ -255,6 +255,19 @@ TEST_CASE("a time step forced above the stable one stops the run with stopped: u
   CHECK(out.status.find("time step") != std::string::npos);
 }
 
+TEST_CASE("the energy balance is read every 100 steps even when macro rows are rare", "[stability]") {
+  // The blow-up of the safety-factor-3 case with a macro row only every 1e5 steps: the growing
+  // oscillation never moves a particle half its radius in one step (the sample ends as a fast
+  // gas), so only the books can stop it, and they must be read in between rows.
+  Scene s = small_scene(60, 0.1, 0.0);
+  s.timestep.safety_factor = 3.0;
+  s.output.macro_every_steps = 100000;
+  const RunOutcome out = run_logged(s, "unstable-rare-rows.db");
+  INFO(out.status);
+  CHECK(out.status.rfind("stopped: unstable: the energy balance gained", 0) == 0);
+  CHECK(out.status.find("by step 100,") != std::string::npos);
+}
+
 TEST_CASE("a blow-up the per-step guard cannot see is stopped by the energy balance", "[stability]") {
   // A too-large step (10 x the estimate, which a 1 cm skin lowers: it counts every spring that
   // may act before the next rebuild) with local damping. The integrator makes energy that

@@ -44,6 +44,9 @@ std::string num(double v) {
 
 // A run whose energy balance gains more than this share of all it was given is blowing up.
 constexpr double kMadeEnergyLimit = 0.5;
+// The books are read at every macro row and at least this often, whatever the output interval:
+// a blow-up grows by orders of magnitude within a few hundred steps.
+constexpr std::int64_t kEnergyCheckSteps = 100;
 
 double mean_diameter(const Particles& p) {
   double sum = 0;
@@ -403,10 +406,8 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
       if (opt.on_step) opt.on_step(sim);
       const bool macro_due = w.step % sc.output.macro_every_steps == 0;
       const bool checkpoint_due = every_checkpoint > 0 && w.step % every_checkpoint == 0;
-      if (macro_due) {
-        check_energy(w);
-        macro();
-      }
+      if (macro_due || w.step % kEnergyCheckSteps == 0) check_energy(w);
+      if (macro_due) macro();
       if (sc.output.snapshot_every_steps > 0 && w.step % sc.output.snapshot_every_steps == 0) snapshot();
       if (checkpoint_due) checkpoint();
       if (macro_due || checkpoint_due) commit();
