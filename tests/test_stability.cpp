@@ -268,7 +268,7 @@ TEST_CASE("the energy balance is read every 100 steps even when macro rows are r
   CHECK(out.status.find("by step 100,") != std::string::npos);
 }
 
-TEST_CASE("a blow-up the per-step guard cannot see is stopped by the energy balance", "[stability]") {
+TEST_CASE("a blow-up is stopped by the energy balance before the per-step guard sees it", "[stability]") {
   // A too-large step (10 x the estimate, which a 1 cm skin lowers: it counts every spring that
   // may act before the next rebuild) with local damping. The integrator makes energy that
   // damping and friction spend at once; the books (held + dissipated - supplied), read at every
