@@ -243,29 +243,23 @@ TEST_CASE("an input packing with large overlaps is refused with a clear message"
   }
 }
 
-TEST_CASE("a time step forced above the stable one stops the run with stopped: unstable",
-          "[stability]") {
-  // A time step above the stable one (safety factor 3 of the estimate; the estimate keeps a margin): the run must stop
-  // with 'stopped: unstable' and say why, not run on with a blown-up state.
-  Scene s = small_scene(60, 0.1, 0.0);
-  s.timestep.safety_factor = 3.0;
-  const RunOutcome out = run_logged(s, "unstable.db");
-  INFO(out.status);
-  CHECK(out.status.rfind("stopped: unstable", 0) == 0);
-  CHECK(out.status.find("time step") != std::string::npos);
-}
-
-TEST_CASE("the energy balance is read every 100 steps even when macro rows are rare", "[stability]") {
-  // The blow-up of the safety-factor-3 case with a macro row only every 1e5 steps: the growing
-  // oscillation never moves a particle half its radius in one step (the sample ends as a fast
-  // gas), so only the books can stop it, and they must be read in between rows.
-  Scene s = small_scene(60, 0.1, 0.0);
-  s.timestep.safety_factor = 3.0;
-  s.output.macro_every_steps = 100000;
-  const RunOutcome out = run_logged(s, "unstable-rare-rows.db");
-  INFO(out.status);
-  CHECK(out.status.rfind("stopped: unstable: the energy balance gained", 0) == 0);
-  CHECK(out.status.find("by step 100,") != std::string::npos);
+TEST_CASE("a time step forced above the stable one stops the run with stopped: unstable, whatever the "
+          "macro interval", "[stability]") {
+  // A time step above the stable one (safety factor 3 of the estimate; the estimate keeps a
+  // margin): the run must stop with 'stopped: unstable' and say why, not run on with a blown-up
+  // state. The growing oscillation never moves a particle half its radius in one step (left
+  // alone, the sample ends as a fast gas), so the energy balance stops it, and it is read at
+  // least every 100 steps, also when macro rows come only every 1e5 steps.
+  for (const int every : {100, 100000}) {
+    Scene s = small_scene(60, 0.1, 0.0);
+    s.timestep.safety_factor = 3.0;
+    s.output.macro_every_steps = every;
+    const RunOutcome out = run_logged(s, "unstable-" + std::to_string(every) + ".db");
+    INFO("macro every " << every << " steps: " << out.status);
+    CHECK(out.status.rfind("stopped: unstable: the energy balance gained", 0) == 0);
+    CHECK(out.status.find("by step 100,") != std::string::npos);
+    CHECK(out.status.find("time step") != std::string::npos);
+  }
 }
 
 TEST_CASE("a blow-up is stopped by the energy balance before the per-step guard sees it", "[stability]") {
