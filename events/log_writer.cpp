@@ -7,6 +7,7 @@
 #include <fcntl.h>
 #include <sqlite3.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -20,6 +21,22 @@
 #include "sqlite_file.h"
 
 namespace dem::events {
+
+std::string LogError::remedy() const {
+  switch (sqlite_code_) {
+    case SQLITE_FULL: return "free space on its disk";
+    case SQLITE_IOERR:
+      return "check its disk, its free space and the file size limit (ulimit -f)";
+    case SQLITE_BUSY:
+    case SQLITE_LOCKED: return "end the other process that holds a lock on it";
+    case SQLITE_NOMEM: return "free memory (or raise ulimit -v)";
+    case SQLITE_READONLY:
+    case SQLITE_PERM:
+    case SQLITE_CANTOPEN: return "make it and its directory writable";
+    default: return "fix what the message says";
+  }
+}
+
 namespace {
 
 // Removes the database and its WAL side files; used when creation fails half-way.
@@ -40,7 +57,7 @@ void exec_or_throw(sqlite3* db, const std::string& path, const char* sql) {
   if (rc != SQLITE_OK) {
     std::string msg = err ? err : sqlite3_errstr(rc);
     sqlite3_free(err);
-    throw LogError(path + ": " + msg);
+    throw LogError(path + ": " + msg, rc & 0xff);
   }
 }
 
@@ -48,8 +65,8 @@ void exec_or_throw(sqlite3* db, const std::string& path, const char* sql) {
 class Stmt {
  public:
   Stmt(sqlite3* db, const std::string& path, const char* sql) : db_(db), path_(&path) {
-    if (sqlite3_prepare_v2(db, sql, -1, &s_, nullptr) != SQLITE_OK)
-      throw LogError(path + ": " + sqlite3_errmsg(db));
+    if (const int rc = sqlite3_prepare_v2(db, sql, -1, &s_, nullptr); rc != SQLITE_OK)
+      throw LogError(path + ": " + sqlite3_errmsg(db), rc & 0xff);
   }
   ~Stmt() { sqlite3_finalize(s_); }
   Stmt(const Stmt&) = delete;
@@ -74,7 +91,7 @@ class Stmt {
     int rc = sqlite3_step(s_);
     sqlite3_reset(s_);
     sqlite3_clear_bindings(s_);
-    if (rc != SQLITE_DONE) throw LogError(*path_ + ": " + sqlite_message(db_, rc));
+    if (rc != SQLITE_DONE) throw LogError(*path_ + ": " + sqlite_message(db_, rc), rc & 0xff);
   }
 
  private:
@@ -113,21 +130,56 @@ namespace {
 // Takes the one-writer lock on an existing file; returns the descriptor holding it. flock() is
 // separate from SQLite's own (fcntl) locks, and the kernel drops it when a writer dies, even by
 // kill -9, so a stale lock never blocks a resume.
-int lock_log(const std::string& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+// `shown` is the name the message gives (a .partial is reported as the log it will become).
+// O_NONBLOCK: opening a FIFO must not wait for a writer.
+int lock_log(const std::string& path, const std::string& shown, int flags = O_RDONLY) {
+  const int fd = ::open(path.c_str(), flags | O_CLOEXEC | O_NONBLOCK, 0644);
   if (fd < 0) throw LogError(path + ": cannot open: " + std::strerror(errno));
   if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
     const int err = errno;
     ::close(fd);
     if (err == EWOULDBLOCK)
-      throw LogError(path + " is being written by another dem-sim process (is that run still going?)");
+      throw LogError(shown + " is being written by another dem-sim process (is that run still going?)");
     throw LogError(path + ": cannot lock: " + std::strerror(err));
   }
   return fd;
 }
+int lock_log(const std::string& path) { return lock_log(path, path); }
+
+// Creates a new log's .partial file, or opens one left by a killed start, holding its lock
+// before anything is written, so that of two starts to one log exactly one goes on. The file
+// is checked to still be the one under that name after the lock is taken: the previous
+// holder may have removed it in between.
+int lock_new_partial(const std::string& partial, const std::string& path) {
+  for (;;) {
+    const int fd = lock_log(partial, path, O_RDWR | O_CREAT | O_NOFOLLOW);
+    struct stat held {}, named {};
+    if (::fstat(fd, &held) == 0 && ::stat(partial.c_str(), &named) == 0 && held.st_ino == named.st_ino &&
+        held.st_dev == named.st_dev)
+      return fd;
+    ::close(fd);
+  }
+}
+
+// Whether `path` holds a dem-sim log (a run table with schema_version): the only kind of
+// non-empty file --force replaces.
+bool is_dem_log(const std::string& path) {
+  if (!has_sqlite_header(path)) return false;
+  sqlite3* db = nullptr;
+  bool yes = false;
+  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
+    sqlite3_stmt* s = nullptr;
+    yes = sqlite3_prepare_v2(db, "SELECT 1 FROM run WHERE key = 'schema_version'", -1, &s, nullptr) == SQLITE_OK &&
+          sqlite3_step(s) == SQLITE_ROW;
+    sqlite3_finalize(s);
+  }
+  sqlite3_close_v2(db);
+  return yes;
+}
 
 // Where a new log goes must be an existing, writable directory: say so plainly rather than
 // with SQLite's "unable to open database file".
+// Its name, with the longest suffix the log's files get, must fit the file system's limit.
 void check_directory(const std::string& path) {
   std::filesystem::path dir = std::filesystem::path(path).parent_path();
   if (dir.empty()) dir = ".";
@@ -136,36 +188,73 @@ void check_directory(const std::string& path) {
     throw LogError(path + ": the directory " + dir.string() + " does not exist");
   if (::access(dir.c_str(), W_OK | X_OK) != 0)
     throw LogError(path + ": cannot write in the directory " + dir.string() + ": " + std::strerror(errno));
+  constexpr std::string_view kLongestSuffix = ".partial-journal";
+  const long name_max = ::pathconf(dir.c_str(), _PC_NAME_MAX);
+  const std::size_t name = std::filesystem::path(path).filename().string().size();
+  if (name_max > 0 && name + kLongestSuffix.size() > static_cast<std::size_t>(name_max))
+    throw LogError(path + ": the file name has " + std::to_string(name) + " characters; with the suffix '" +
+                   std::string(kLongestSuffix) + "' of the files beside it, it must have at most " +
+                   std::to_string(name_max - static_cast<long>(kLongestSuffix.size())));
 }
 
 }  // namespace
 
 void LogWriter::remove(const std::string& path) { remove_db_files(path); }
 
+namespace {
+// The part of check_target() about a file already at `path`; publish() repeats it, since
+// another start may have published its log there meanwhile.
+void check_existing(const std::string& path, bool overwrite) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return;
+  const auto st = std::filesystem::status(path, ec);
+  if (std::filesystem::is_directory(st)) throw LogError(path + " is a directory");
+  if (!std::filesystem::is_regular_file(st))
+    throw LogError(path + " is not a regular file (a device, FIFO or socket); --force replaces only a dem-sim log");
+  ::close(lock_log(path));  // never replace a log another dem-sim is still writing
+  if (!overwrite) throw LogError(path + " already exists; pass --force to overwrite");
+  if (std::filesystem::file_size(path, ec) > 0 && !is_dem_log(path))
+    throw LogError(path + " is not a dem-sim run log; --force replaces only a dem-sim log (or an empty file)");
+}
+}  // namespace
+
+void LogWriter::check_target(const std::string& path, bool overwrite) {
+  if (path.empty()) throw LogError("the run log's file name is empty");
+  check_existing(path, overwrite);
+  check_directory(path);
+  std::error_code ec;
+  const std::string partial = path + ".partial";
+  if (std::filesystem::exists(partial, ec)) {  // another start in progress, or one that was killed
+    if (!std::filesystem::is_regular_file(partial, ec)) throw LogError(partial + " is not a regular file");
+    ::close(lock_log(partial, path));
+  }
+}
+
 // A new log is built as RUN.db.partial (rollback journal, so it is one self-contained file) and
 // renamed to RUN.db only once its first commit is in: a run killed while it starts, or one that
 // fails to, never leaves a half-made log under the requested name, and --force replaces the
 // old log only then. After the rename the log switches to WAL.
 std::unique_ptr<LogWriter> LogWriter::create(const std::string& path, bool overwrite) {
-  std::error_code ec;
-  if (std::filesystem::exists(path, ec)) {
-    if (!overwrite) throw LogError(path + " already exists; pass --force to overwrite");
-    if (std::filesystem::is_directory(path, ec)) throw LogError(path + " is a directory");
-    ::close(lock_log(path));  // never replace a log another dem-sim is still writing
-  }
-  check_directory(path);
+  check_target(path, overwrite);
   const std::string partial = path + ".partial";
-  if (std::filesystem::exists(partial, ec)) ::close(lock_log(partial));  // another start in progress?
-  remove_db_files(partial);  // left by a start that was killed
+  const int fd = lock_new_partial(partial, path);
+  // Ours now: whatever a killed start left in it goes.
+  std::error_code ec;
+  std::filesystem::remove(partial + "-journal", ec);
+  if (::ftruncate(fd, 0) != 0) {
+    const int err = errno;
+    ::close(fd);
+    throw LogError(path + ": cannot create the run log: " + std::strerror(err));
+  }
   sqlite3* db = nullptr;
   int rc = sqlite3_open_v2(partial.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr);
   if (rc != SQLITE_OK) {
     std::string msg = sqlite_message(db, rc);
     sqlite3_close_v2(db);
     remove_db_files(partial);
-    throw LogError(path + ": cannot create the run log: " + msg);
+    ::close(fd);
+    throw LogError(path + ": cannot create the run log: " + msg, rc & 0xff);
   }
-  int fd = -1;
   try {
     sqlite3_busy_timeout(db, 5000);
     exec_or_throw(db, path, "PRAGMA synchronous=NORMAL;");
@@ -177,13 +266,13 @@ std::unique_ptr<LogWriter> LogWriter::create(const std::string& path, bool overw
       s.text(1, "status").text(2, "running").run();
     }
     exec_or_throw(db, path, "COMMIT");
-    fd = lock_log(partial);
   } catch (const LogError&) {
     sqlite3_close_v2(db);
     remove_db_files(partial);
+    ::close(fd);
     throw;
   }
-  auto w = std::unique_ptr<LogWriter>(new LogWriter(db, path, fd));
+  auto w = std::unique_ptr<LogWriter>(new LogWriter(db, path, fd, overwrite));
   w->published_ = false;
   return w;
 }
@@ -194,7 +283,7 @@ void LogWriter::publish() {
   db_ = nullptr;
   std::error_code ec;
   if (std::filesystem::exists(path_, ec)) {
-    ::close(lock_log(path_));
+    check_existing(path_, overwrite_);
     // The old log's WAL must go with it, or SQLite could replay it into the new file.
     remove_db_files(path_);
   }
@@ -203,7 +292,7 @@ void LogWriter::publish() {
   std::filesystem::remove(partial + "-journal", ec);
   published_ = true;
   const int rc = sqlite3_open_v2(path_.c_str(), &db_, SQLITE_OPEN_READWRITE, nullptr);
-  if (rc != SQLITE_OK) throw LogError(path_ + ": cannot reopen the run log: " + sqlite_message(db_, rc));
+  if (rc != SQLITE_OK) throw LogError(path_ + ": cannot reopen the run log: " + sqlite_message(db_, rc), rc & 0xff);
   sqlite3_busy_timeout(db_, 5000);
   exec_or_throw(db_, path_, "PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;");
   if (max_pages_ > 0) limit_pages(max_pages_);
@@ -213,14 +302,14 @@ void LogWriter::publish() {
 std::unique_ptr<LogWriter> LogWriter::open_existing(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw LogError(path + ": no such file");
-  if (std::filesystem::is_directory(path, ec) || !has_sqlite_header(path))
+  if (!std::filesystem::is_regular_file(path, ec) || !has_sqlite_header(path))
     throw LogError(path + ": not an SQLite database");
   const int fd = lock_log(path);
   sqlite3* db = nullptr;
   // No SQLITE_OPEN_CREATE: a path that vanished in between is not silently recreated.
   int rc = sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr);
   try {
-    if (rc != SQLITE_OK) throw LogError(path + ": cannot open for writing: " + sqlite_message(db, rc));
+    if (rc != SQLITE_OK) throw LogError(path + ": cannot open for writing: " + sqlite_message(db, rc), rc & 0xff);
     sqlite3_busy_timeout(db, 5000);
     exec_or_throw(db, path, "PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;");
     std::string version;
@@ -242,11 +331,11 @@ std::unique_ptr<LogWriter> LogWriter::open_existing(const std::string& path) {
     ::close(fd);
     throw;
   }
-  return std::unique_ptr<LogWriter>(new LogWriter(db, path, fd));
+  return std::unique_ptr<LogWriter>(new LogWriter(db, path, fd, false));
 }
 
-LogWriter::LogWriter(sqlite3* db, std::string path, int lock_fd)
-    : db_(db), path_(std::move(path)), lock_fd_(lock_fd), buffer_(std::make_unique<Buffer>()) {}
+LogWriter::LogWriter(sqlite3* db, std::string path, int lock_fd, bool overwrite)
+    : db_(db), path_(std::move(path)), lock_fd_(lock_fd), overwrite_(overwrite), buffer_(std::make_unique<Buffer>()) {}
 
 LogWriter::~LogWriter() {  // never throws; unsaved rows are dropped
   sqlite3_close_v2(db_);
@@ -259,7 +348,12 @@ void LogWriter::add_checkpoint(std::int64_t step, double time, std::string state
   buffer_->checkpoints.push_back({step, time, std::move(state)});
 }
 
-void LogWriter::discard_pending() { *buffer_ = Buffer{}; }
+void LogWriter::discard_pending() {
+  *buffer_ = Buffer{};
+  // Moves the WAL into the database and empties it: a WAL that hit the file size limit (or
+  // filled the disk) then has room again for the small write of the status. Best effort.
+  sqlite3_wal_checkpoint_v2(db_, nullptr, SQLITE_CHECKPOINT_TRUNCATE, nullptr, nullptr);
+}
 
 void LogWriter::limit_pages(std::int64_t pages) {
   max_pages_ = pages;

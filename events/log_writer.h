@@ -15,9 +15,18 @@ struct sqlite3;
 namespace dem::events {
 
 // Any failure of the log (cannot create, disk full, read-only...): the message names the file.
+// `sqlite_code` is SQLite's primary result code when SQLite reported it (0 otherwise): it
+// decides what remedy() advises.
 class LogError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit LogError(const std::string& what, int sqlite_code = 0)
+      : std::runtime_error(what), sqlite_code_(sqlite_code) {}
+  int sqlite_code() const { return sqlite_code_; }
+  // What to do before `dem-sim resume` can continue, for this kind of failure.
+  std::string remedy() const;
+
+ private:
+  int sqlite_code_;
 };
 
 class LogWriter {
@@ -26,6 +35,12 @@ class LogWriter {
   // name (replacing an existing file, which is refused unless `overwrite`) only with its first
   // commit; until then it is `path`.partial, removed if the writer goes away first.
   static std::unique_ptr<LogWriter> create(const std::string& path, bool overwrite);
+  // Throws LogError if a new log may not be written to `path`: an empty name, a name too long
+  // for the suffixes added to it, a missing or read-only directory, an existing file without
+  // `overwrite`, and with it anything but a regular file holding a dem-sim log (or nothing),
+  // or a log (or a start of one) that another dem-sim is writing. create() checks it too;
+  // dem-sim calls it first to fail before building the sample.
+  static void check_target(const std::string& path, bool overwrite);
   // Opens an existing log of this schema version to continue it (dem-sim resume).
   static std::unique_ptr<LogWriter> open_existing(const std::string& path);
   // Removes the log and its side files (a run that failed before its log was worth keeping).
@@ -49,20 +64,22 @@ class LogWriter {
   // The same, first deleting every row after `step` (events, macro, snapshots, checkpoints)
   // in the same transaction: a resumed run continues from its checkpoint at `step`.
   void commit_truncating_after(std::int64_t step);
-  // Drops what is buffered (after a failed commit, to record at least the status).
+  // Drops what is buffered and empties the WAL into the database (after a failed commit, to
+  // record at least the status).
   void discard_pending();
   // Caps the database at this many pages: commits beyond fail as on a full disk (tests).
   void limit_pages(std::int64_t pages);
   const std::string& path() const { return path_; }
 
  private:
-  LogWriter(sqlite3* db, std::string path, int lock_fd);
+  LogWriter(sqlite3* db, std::string path, int lock_fd, bool overwrite);
   void write_buffer(std::optional<std::int64_t> truncate_after);
   void publish();  // moves a new log from .partial to its name (first commit)
   sqlite3* db_;
   std::string path_;
   int lock_fd_;  // holds flock(LOCK_EX) on the log while this writer lives: one writer at a time
   bool published_ = true;        // false until a new log's first commit has moved it into place
+  bool overwrite_ = false;       // create(..., overwrite): publish() may replace an existing log
   std::int64_t max_pages_ = 0;   // limit_pages(), kept across the reopening at publish()
   struct Buffer;
   std::unique_ptr<Buffer> buffer_;

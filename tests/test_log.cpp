@@ -177,9 +177,14 @@ TEST_CASE("the writer refuses an existing file unless told to overwrite", "[log]
   std::string content;
   in >> content;
   CHECK(content == "precious");  // untouched
-  auto w = LogWriter::create(path, true);
-  w->commit();
-  w.reset();
+  // Nor does overwrite replace it: only a dem-sim log (or an empty file) is replaced.
+  CHECK(error_of([&] { LogWriter::create(path, true); }) ==
+        path + " is not a dem-sim run log; --force replaces only a dem-sim log (or an empty file)");
+  { std::ofstream(path, std::ios::trunc); }
+  for (int k = 0; k < 2; ++k) {  // the empty file, then the log written in its place
+    auto w = LogWriter::create(path, true);
+    w->commit();
+  }
   LogReader r(path);
   CHECK(r.events().empty());
 }
