@@ -1,5 +1,6 @@
-// Fuzzes checkpoint restoring: any bytes must be refused with CheckpointError or restore a
-// state that saves back to the same bytes; never a crash or an out-of-range index later.
+// Fuzzes checkpoint restoring: any bytes (with a valid checksum) must be refused with
+// CheckpointError or restore a state that saves back to the same bytes; never a crash or an
+// out-of-range index later.
 // The simulation has the effects of the seed log's scene (fuzz/seed-scene.toml): bonds, then
 // crushing in fragments mode.
 #include <cstddef>
@@ -13,7 +14,11 @@
 #include "crushing/crushing.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::string_view blob(reinterpret_cast<const char*>(data), size);
+  // The input is a state without its checksum (the seeds are cut so): the checksum is added
+  // here, or almost every input would stop at it and the parser behind it would go unfuzzed.
+  std::string blob(reinterpret_cast<const char*>(data), size);
+  const std::uint64_t sum = dem::state_checksum(blob);
+  blob.append(reinterpret_cast<const char*>(&sum), sizeof sum);
   try {
     auto [settings, world] = dem::Simulation::read_state_world(blob);
     dem::Simulation sim(std::move(world), settings);
@@ -30,7 +35,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     sim.load_state(blob);
     const std::string again = sim.save_state();
     // The program version inside may differ; everything else must come back byte for byte.
-    if (again.size() == size && again != blob) __builtin_trap();
+    if (again.size() == blob.size() && again != blob) __builtin_trap();
   } catch (const dem::CheckpointError&) {
   }
   return 0;

@@ -4,8 +4,10 @@
 //   solver settings, the world (particles, walls, both contact lists with their histories and
 //   this step's results, clock, energy sums), the Verlet builder's reference positions,
 //   the time-step estimate, the displacement since the last rebuild, then each effect as
-//   (name, length-prefixed block of its own save_state()).
-// Restoring checks every size and index, so a corrupt blob is refused, never trusted.
+//   (name, length-prefixed block of its own save_state()); last the checksum of all that
+//   (state_checksum, 8 bytes).
+// Restoring checks the checksum and then every size and index, so a corrupt blob is refused,
+// never trusted.
 // Bump kStateFormat whenever the layout changes (a field added to a visit_state() list).
 #include <algorithm>
 #include <array>
@@ -19,7 +21,7 @@ namespace dem {
 namespace {
 
 constexpr std::array<char, 8> kMagic = {'D', 'E', 'M', 'C', 'K', 'P', 'T', '\0'};
-constexpr std::uint32_t kStateFormat = 6;  // 2: mass scaling (settings, step floor); 3: its energy; 4: spatial sort; 5: bonds by field, no radius or failure stress; 6: no bond force scratch
+constexpr std::uint32_t kStateFormat = 7;  // 2: mass scaling (settings, step floor); 3: its energy; 4: spatial sort; 5: bonds by field, no radius or failure stress; 6: no bond force scratch; 7: checksum
 
 template <class V, class S>
   requires std::is_same_v<std::remove_const_t<S>, SolverSettings>
@@ -44,6 +46,19 @@ void read_header(StateReader& r) {
            std::to_string(kStateFormat));
   std::string version;
   r(version);
+}
+
+// The state without its checksum, once the header says it is a checkpoint of this format (its
+// messages say more than a checksum's) and the checksum matches.
+std::string_view checked_body(std::string_view state) {
+  StateReader header(state);
+  read_header(header);
+  std::uint64_t stored = 0;
+  if (state.size() < sizeof stored + 8) header.fail("it ends early");
+  const std::string_view body = state.substr(0, state.size() - sizeof stored);
+  std::memcpy(&stored, state.data() + body.size(), sizeof stored);
+  if (stored != state_checksum(body)) header.fail("its checksum does not match its contents");
+  return body;
 }
 
 // Everything the step indexes with must be in range: a blob that passes this cannot make the
@@ -109,11 +124,12 @@ std::string Simulation::save_state() const {
     out(e->name());
     out.block(block.bytes());
   }
+  out(state_checksum(out.bytes()));
   return out.take();
 }
 
 std::pair<SolverSettings, World> Simulation::read_state_world(std::string_view state) {
-  StateReader r(state);
+  StateReader r(checked_body(state));
   read_header(r);
   SolverSettings s;
   visit_state(r, s);
@@ -125,7 +141,7 @@ std::pair<SolverSettings, World> Simulation::read_state_world(std::string_view s
 }
 
 void Simulation::load_state(std::string_view state) {
-  StateReader r(state);
+  StateReader r(checked_body(state));
   read_header(r);
   SolverSettings s;
   visit_state(r, s);

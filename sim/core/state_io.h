@@ -24,6 +24,15 @@ class CheckpointError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// FNV-1a, 64 bits: a checkpoint ends with the checksum of every byte before it. A change of
+// any one byte always changes it (each step of the hash is a bijection of its state), so a
+// flipped byte is refused instead of restored into a different run.
+inline std::uint64_t state_checksum(std::string_view bytes) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (const char c : bytes) h = (h ^ static_cast<unsigned char>(c)) * 0x100000001b3ull;
+  return h;
+}
+
 static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 is stored as three packed doubles");
 
 template <class T>
