@@ -16,4 +16,5 @@ target_include_directories(dem_analysis_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dem_analysis_lib PUBLIC dem_events)
 
 add_executable(dem-analyze dem_analyze_main.cpp)
-target_link_libraries(dem-analyze PRIVATE dem_analysis_lib CLI11::CLI11)
+# dem_replay_lib for its rules, which refuse events they cannot apply.
+target_link_libraries(dem-analyze PRIVATE dem_analysis_lib dem_replay_lib CLI11::CLI11)

@@ -5,9 +5,12 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 
 #include "analyze.h"
+#include "cli_checks.h"
 #include "log_reader.h"
+#include "replay_state.h"
 #include "report_files.h"
 
 int main(int argc, char** argv) {
@@ -23,30 +26,46 @@ int main(int argc, char** argv) {
   AnalyzeOptions opt;
   bool no_plots = false, quiet = false;
   double front_to = opt.front.end, to_strain = opt.to_strain;
+  using dem::events::within;
+  const double inf = std::numeric_limits<double>::infinity();
+  // Bins finer than this over a strain of order 0.1 are a million rows of nothing.
+  const CLI::Validator strain_bin = within(1e-7, 1);
   app.add_option("RUN.db", log_path, "the run log written by dem-sim")->required();
   app.add_option("--out", out_dir, "output directory (created if missing)")->required();
-  app.add_option("--from-strain", opt.from_strain, "band analysis: only crushes at strain >= this [-]");
-  app.add_option("--to-strain", to_strain, "band analysis: only crushes at strain <= this [-]");
+  app.add_option("--from-strain", opt.from_strain, "band analysis: only crushes at strain >= this [-]")
+      ->check(within(-inf, inf));
+  app.add_option("--to-strain", to_strain, "band analysis: only crushes at strain <= this [-]")->check(within(-inf, inf));
   app.add_option("--drop", opt.drop,
                  "band analysis: only the crushes during stress drop N (1 = first; see drops.csv); "
                  "crushed radii: split at drop N instead of the instability (the first drop at least half the largest)")
       ->check(CLI::PositiveNumber);
   app.add_option("--drop-threshold", opt.drop_threshold_rel,
-                 "a stress drop must exceed this fraction of the peak stress [-]")->capture_default_str();
-  app.add_option("--drop-threshold-pa", opt.drop_threshold_abs, "... and this absolute size [Pa]")->capture_default_str();
-  app.add_option("--rate-bin", opt.rate_bin, "strain interval of the crush and bond-break rates [-]")->capture_default_str();
-  app.add_option("--front-bin", opt.front_bin, "strain interval of the mean crush height [-]")->capture_default_str();
-  app.add_option("--front-from", opt.front.start, "fit the crushing front to crushes at strain >= this [-]")->capture_default_str();
-  app.add_option("--front-to", front_to, "... and strain <= this [-]");
+                 "a stress drop must exceed this fraction of the peak stress [-]")
+      ->check(within(0, 1))->capture_default_str();
+  app.add_option("--drop-threshold-pa", opt.drop_threshold_abs, "... and this absolute size [Pa]")
+      ->check(within(0, inf))->capture_default_str();
+  app.add_option("--rate-bin", opt.rate_bin, "strain interval of the crush and bond-break rates [-]")
+      ->check(strain_bin)->capture_default_str();
+  app.add_option("--front-bin", opt.front_bin, "strain interval of the mean crush height [-]")
+      ->check(strain_bin)->capture_default_str();
+  app.add_option("--front-from", opt.front.start, "fit the crushing front to crushes at strain >= this [-]")
+      ->check(within(-inf, inf))->capture_default_str();
+  app.add_option("--front-to", front_to, "... and strain <= this [-]")->check(within(-inf, inf));
   app.add_option("--band-edge", opt.band_fraction,
-                 "band edges: bins holding at least this fraction of the fullest bin [-]")->capture_default_str();
-  app.add_option("--onset-window", opt.onset_window, "band onset: crushes per window")->capture_default_str();
-  app.add_option("--onset-share", opt.onset_share, "band onset: share of a window inside the band [-]")->capture_default_str();
-  app.add_option("--nucleus-crushes", opt.nucleus_count, "nucleus: centroid of this many first band crushes")->capture_default_str();
-  app.add_option("--end-zone", opt.end_zone, "force statistics skip this distance at each platen [m]")->capture_default_str();
-  app.add_option("--radius-classes", opt.radius_classes, "radius classes for the mean maximal force")->capture_default_str();
+                 "band edges: bins holding at least this fraction of the fullest bin [-]")
+      ->check(within(0, 1))->capture_default_str();
+  app.add_option("--onset-window", opt.onset_window, "band onset: crushes per window")
+      ->check(within(1, 1e6))->capture_default_str();
+  app.add_option("--onset-share", opt.onset_share, "band onset: share of a window inside the band [-]")
+      ->check(within(0, 1))->capture_default_str();
+  app.add_option("--nucleus-crushes", opt.nucleus_count, "nucleus: centroid of this many first band crushes")
+      ->check(within(1, 1e6))->capture_default_str();
+  app.add_option("--end-zone", opt.end_zone, "force statistics skip this distance at each platen [m]")
+      ->check(within(0, inf))->capture_default_str();
+  app.add_option("--radius-classes", opt.radius_classes, "radius classes for the mean maximal force")
+      ->check(within(1, 1000))->capture_default_str();
   app.add_option("--radius-bin", opt.radius_bin, "bin width of the crushed-radius pdfs [m]")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(within(1e-9, 1))->capture_default_str();
   app.add_option("--snapshot", opt.snapshot_steps,
                  "snapshot steps for fabric and forces (repeatable; default: the first snapshot and "
                  "those nearest 1/3, 2/3 and 3/3 of the peak stress)");
@@ -64,6 +83,10 @@ int main(int argc, char** argv) {
   opt.front.end = front_to;
   try {
     dem::events::LogReader log(log_path);
+    // A damaged file, or events the replay rules cannot apply, are refused: nothing computed
+    // from them could be trusted.
+    log.check_integrity();
+    if (!log.snapshots().empty()) dem::replay::check_events(log);
     // On stderr too, so that --quiet or a redirected summary does not hide it.
     if (log.incomplete())
       std::cerr << "dem-analyze: warning: " << log_path

@@ -106,6 +106,12 @@ bool LogReader::incomplete() const {
   return !s || *s == "running";
 }
 
+void LogReader::check_integrity() const {
+  Query q(db_, path_, "PRAGMA integrity_check(1)");
+  const std::string verdict = q.next() ? q.t(0) : "no answer";
+  if (verdict != "ok") throw LogError(path_ + ": damaged: it fails SQLite's integrity check (" + verdict + ")");
+}
+
 std::vector<MacroRow> LogReader::macro() const {
   std::vector<MacroRow> out;
   Query q(db_, path_,
@@ -160,6 +166,7 @@ std::vector<Event> LogReader::events(std::optional<std::int64_t> up_to_step) con
     e.force = q.d(11);
     e.mass = q.d(12);
     e.mode = q.t(13);
+    e.id = q.i(14);
     out.push_back(std::move(e));
   }
   return out;

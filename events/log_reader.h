@@ -28,6 +28,9 @@ class LogReader {
   std::optional<std::string> run_value(const std::string& key) const;
   // True when run.status is missing or "running": the run did not finish (killed or still going).
   bool incomplete() const;
+  // Throws LogError with SQLite's first finding when the file fails PRAGMA integrity_check
+  // (a damaged page that reads may skip over silently). It reads the whole file.
+  void check_integrity() const;
 
   std::vector<MacroRow> macro() const;
   // Events in id order (the order they happened), optionally only those with step <= up_to_step.

@@ -21,6 +21,7 @@ struct Event {
   double force = 0;            // [N] crush: F_max; bond_break: the bond's normal force
   double mass = 0;             // [kg] crush/particle_remove/fragment_insert: the particle's mass
   std::string mode;            // bond_break: tension|shear|compression; crush: remove|fragments|soften
+  std::int64_t id = 0;         // events.id as read back (the writer lets SQLite number them)
 };
 
 struct MacroRow {

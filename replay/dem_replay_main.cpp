@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "cli_checks.h"
 #include "frames.h"
 #include "log_reader.h"
 #include "replay_writer.h"
@@ -38,9 +39,9 @@ int main(int argc, char** argv) {
   app.add_option("RUN.db", log_path, "the run log written by dem-sim")->required();
   app.add_option("--out", out_dir, "output directory (created if missing)")->required();
   auto* fr = app.add_option("--frames", nframes, "this many frames at equal strain steps (default 24)")
-                 ->check(CLI::PositiveNumber);
+                 ->check(dem::events::within(1, kMaxFrames));
   app.add_option("--every-strain", every, "one frame every this much axial strain [-]")
-      ->check(CLI::PositiveNumber)
+      ->check(dem::events::within(1e-12, 1))
       ->excludes(fr);
   app.add_flag("--no-png", no_png, "no PNG frames");
   app.add_flag("--no-gif", no_gif, "no animated GIF");
@@ -55,8 +56,8 @@ int main(int argc, char** argv) {
   }
   try {
     dem::events::LogReader log(log_path);
-    if (log.snapshots().empty())
-      throw dem::events::LogError(log_path + ": no snapshots; replay needs at least the step-0 snapshot");
+    log.check_integrity();
+    check_events(log);  // also refuses a log without snapshots
     auto t = timeline(log);
     std::vector<Frame> frames = every > 0 ? frames_every_strain(t, every) : frames_by_count(t, nframes > 0 ? nframes : 24);
     if (frames.empty()) throw dem::events::LogError(log_path + ": nothing to replay (no strain recorded)");

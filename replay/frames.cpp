@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
+#include <stdexcept>
 
 namespace dem::replay {
 
@@ -49,6 +51,12 @@ std::vector<Frame> frames_by_count(const std::vector<std::pair<std::int64_t, dou
 std::vector<Frame> frames_every_strain(const std::vector<std::pair<std::int64_t, double>>& t, double d) {
   if (t.empty() || !(d > 0)) return {};
   const double smax = max_strain(t);
+  if (smax / d > kMaxFrames) {
+    std::ostringstream m;
+    m << "--every-strain " << d << " gives " << smax / d << " frames up to the strain " << smax
+      << " the log reached; at most " << kMaxFrames;
+    throw std::invalid_argument(m.str());
+  }
   std::vector<double> s;
   for (int k = 1; k * d <= smax * (1 + 1e-12); ++k) s.push_back(k * d);
   if (s.empty() || s.back() < smax * (1 - 1e-12)) s.push_back(smax);  // the last frame shows the end

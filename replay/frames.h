@@ -19,7 +19,11 @@ struct Frame {
 // (step, strain) of every macro row, snapshot and event, in step order.
 std::vector<std::pair<std::int64_t, double>> timeline(const events::LogReader& log);
 
+// More frames than this is no animation, and each is a file or three: refused.
+inline constexpr int kMaxFrames = 10000;
+
 std::vector<Frame> frames_by_count(const std::vector<std::pair<std::int64_t, double>>& timeline, int n);
+// Throws std::invalid_argument when d would give more than kMaxFrames frames.
 std::vector<Frame> frames_every_strain(const std::vector<std::pair<std::int64_t, double>>& timeline,
                                        double d);
 

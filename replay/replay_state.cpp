@@ -2,6 +2,8 @@
 #include "replay_state.h"
 
 #include <algorithm>
+#include <cmath>
+#include <string>
 
 namespace dem::replay {
 
@@ -20,33 +22,45 @@ ReplayState state_from_snapshot(const events::SnapshotInfo& info,
   return s;
 }
 
+namespace {
+[[noreturn]] void refuse(const events::Event& e, const std::string& why) {
+  throw events::LogError("events id " + std::to_string(e.id) + " (" + std::string(events::kind_name(e.kind)) +
+                         " at step " + std::to_string(e.step) + "): " + why +
+                         "; the log is damaged or was not written by dem-sim");
+}
+ParticleState& live(ReplayState& s, const events::Event& e) {
+  auto it = s.particles.find(e.particle);
+  if (it == s.particles.end()) refuse(e, "particle " + std::to_string(e.particle) + " is not live");
+  return it->second;
+}
+}  // namespace
+
 void apply_event(ReplayState& s, const events::Event& e) {
   ++s.events_applied;
   switch (e.kind) {
-    case EventKind::crush: {
+    case EventKind::crush:
+      live(s, e).crushed = true;
       s.crushed_ids.insert(e.particle);
-      auto it = s.particles.find(e.particle);
-      if (it == s.particles.end()) ++s.unknown_references;
-      else it->second.crushed = true;
       break;
-    }
     case EventKind::particle_remove: {
-      if (!s.particles.erase(e.particle)) ++s.unknown_references;
+      live(s, e);
+      s.particles.erase(e.particle);
       for (auto it = s.bonds.begin(); it != s.bonds.end();)
         it = (it->first == e.particle || it->second == e.particle) ? s.bonds.erase(it) : std::next(it);
       break;
     }
     case EventKind::fragment_insert:
+      if (s.particles.count(e.particle)) refuse(e, "particle " + std::to_string(e.particle) + " is already live");
+      if (!(std::isfinite(e.x) && std::isfinite(e.y) && std::isfinite(e.z) && e.radius > 0 && std::isfinite(e.radius)))
+        refuse(e, "a fragment needs a finite position and a positive radius");
       s.particles[e.particle] = ParticleState{e.particle, e.x, e.y, e.z, e.radius, ParticleStatus::fragment, false};
       break;
-    case EventKind::stiffness_reduce: {
-      auto it = s.particles.find(e.particle);
-      if (it == s.particles.end()) ++s.unknown_references;
-      else it->second.status = ParticleStatus::softened;
+    case EventKind::stiffness_reduce:
+      live(s, e).status = ParticleStatus::softened;
       break;
-    }
     case EventKind::bond_break:
-      if (!s.bonds.erase(bond_key(e.particle, e.other))) ++s.unknown_references;
+      if (!s.bonds.erase(bond_key(e.particle, e.other)))
+        refuse(e, "no live bond between particles " + std::to_string(e.particle) + " and " + std::to_string(e.other));
       break;
   }
 }
@@ -77,6 +91,21 @@ ReplayState state_at(const events::LogReader& log, std::int64_t step) {
     if (e.step <= info.step && e.kind == EventKind::crush) s.crushed_ids.insert(e.particle);
   apply_events(s, events, step);
   return s;
+}
+
+void check_events(const events::LogReader& log) {
+  const auto snaps = log.snapshots();
+  if (snaps.empty()) throw events::LogError(log.path() + ": no snapshots; replay needs at least the step-0 snapshot");
+  const auto& first = snaps.front();
+  ReplayState s = state_from_snapshot(first, log.snapshot_particles(first.step), log.snapshot_bonds(first.step));
+  const auto events = log.events();
+  std::int64_t last = first.step;
+  for (const auto& e : events) last = std::max(last, e.step);
+  try {
+    apply_events(s, events, last);
+  } catch (const events::LogError& e) {
+    throw events::LogError(log.path() + ": " + e.what());
+  }
 }
 
 Replayer::Replayer(const events::LogReader& log) : log_(log), events_(log.events()), snaps_(log.snapshots()) {

@@ -3,11 +3,15 @@
 // test against the solver's own state calls state_at() directly.
 //
 // Rules (in event id order, for events with snapshot step < event step <= target step):
-//   crush            the particle is marked crushed (it stays live until particle_remove)
-//   particle_remove  the particle leaves, and with it every bond it had (logged or not)
-//   fragment_insert  a particle `particle` appears at x, y, z with `radius`, status fragment
-//   stiffness_reduce the particle's status becomes softened
-//   bond_break       the bond (particle, other) is removed
+//   crush            the live particle is marked crushed (it stays live until particle_remove)
+//   particle_remove  the live particle leaves, and with it every bond it had (logged or not)
+//   fragment_insert  a particle `particle`, not live, appears at x, y, z (finite) with
+//                    `radius` (> 0), status fragment
+//   stiffness_reduce the live particle's status becomes softened
+//   bond_break       the live bond (particle, other) is removed
+// An event the rules cannot apply (an id that is not live, a second insert, a fragment at
+// x = inf or of radius -1) throws LogError naming the event's id: the log is damaged or was
+// not written by dem-sim, and nothing read from it can be trusted.
 // A snapshot at step S holds the state after every event with step <= S. Snapshots carry no
 // crush history, so a particle read from one counts as crushed when it is softened (the only
 // crushed particles that stay live), and crushed_ids is always gathered from every crush event
@@ -43,13 +47,16 @@ struct ReplayState {
   std::set<BondKey> bonds;                          // live bonds
   std::set<std::int64_t> crushed_ids;               // every particle crushed so far (live or not)
   std::size_t events_applied = 0;
-  std::size_t unknown_references = 0;  // events naming a particle or bond the state lacks
 };
 
 // The state held by a snapshot.
 ReplayState state_from_snapshot(const events::SnapshotInfo& info,
                                 const std::vector<events::SnapshotParticle>& particles,
                                 const std::vector<events::SnapshotBond>& bonds);
+
+// Applies every event of the log from its first snapshot on: throws LogError for the first one
+// the rules cannot apply (the tools call it before they read anything else from the events).
+void check_events(const events::LogReader& log);
 
 // Applies, in the order given, the events with state.step < step <= up_to_step; then
 // state.step = up_to_step. Events must be in id order.

@@ -97,7 +97,6 @@ inline std::vector<events::Event> write_planted_log(const std::string& path, con
       ps.push_back(q);
       if (k > 0) cs.push_back(SnapshotContact{q.id - 1, q.id, 10});
     }
-  w->add_snapshot(SnapshotInfo{0, 0, 0, p.H0, static_cast<std::int64_t>(ps.size())}, ps, cs, {});
 
   struct C {
     double s, x, y, z;
@@ -131,6 +130,18 @@ inline std::vector<events::Event> write_planted_log(const std::string& path, con
   if (p.front) plant_front(p.front_z0, p.front_slope);
   if (p.upper_front) plant_front(p.upper_front_z0, p.upper_front_slope);
   std::sort(crushes.begin(), crushes.end(), [](const C& a, const C& b) { return a.s < b.s; });
+  // The crushed grains are in the snapshot (fragments come with their insertion), and so is the
+  // bond that breaks: the events must be ones the replay rules can apply.
+  for (std::size_t k = 0; k < crushes.size(); ++k)
+    if (!crushes[k].fragment) {
+      SnapshotParticle q;
+      q.id = 1000 + static_cast<std::int64_t>(k);
+      q.x = crushes[k].x, q.y = crushes[k].y, q.z = crushes[k].z, q.radius = crushes[k].radius;
+      ps.push_back(q);
+    }
+  std::vector<SnapshotBond> bonds;
+  if (p.max_strain >= 0.07) bonds.push_back(SnapshotBond{1, 2});
+  w->add_snapshot(SnapshotInfo{0, 0, 0, p.H0, static_cast<std::int64_t>(ps.size())}, ps, cs, bonds);
   std::vector<Event> out;
   std::int64_t id = 1000;
   for (const C& c : crushes) {

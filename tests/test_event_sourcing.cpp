@@ -97,7 +97,6 @@ TEST_CASE("the state replay rebuilds from the log equals the solver's at random 
       for (const auto& [id, ps] : rebuilt.particles) ids[id] = ps.status;
       CHECK(ids == solver.particles);
       CHECK(rebuilt.bonds == solver.bonds);
-      CHECK(rebuilt.unknown_references == 0);
     }
   }
 }

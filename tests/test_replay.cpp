@@ -115,7 +115,6 @@ TEST_CASE("replay applies crush, remove, fragment, soften and bond-break events"
   CHECK(s30.particles.at(4).crushed);
   CHECK(s30.bonds.empty());
   CHECK(s30.crushed_ids == std::set<std::int64_t>{2, 3, 4});
-  CHECK(s30.unknown_references == 0);
 }
 
 TEST_CASE("replayed state equals the generating state at random steps of a random run", "[replay]") {
@@ -196,7 +195,6 @@ TEST_CASE("replayed state equals the generating state at random steps of a rando
     ReplayState s = state_at(r, step);
     CHECK(same_state(s, truth));
     CHECK(s.crushed_ids == truth.crushed_ids);
-    CHECK(s.unknown_references == 0);
   }
   Replayer rep(r);
   for (const auto& [step, truth] : truth_at) {  // forward, frame by frame
