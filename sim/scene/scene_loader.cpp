@@ -28,6 +28,38 @@ std::string Scene::effects() const {
 
 namespace {
 
+constexpr std::int64_t kMaxInterval = 2'000'000'000;
+constexpr double kMaxRadiusRatio = 50;
+// toml++ builds and frees nested tables by recursion: a header of 50,000 dotted levels
+// overflows the stack. Each level takes a dot, so a line (a header, a dotted key) with more
+// than this many dots outside strings and comments is refused before parsing; no scene needs
+// more than a few (a number has one, a key two).
+constexpr int kMaxDotsPerLine = 1000;
+
+void refuse_deep_keys(const std::string& text, const std::string& path) {
+  std::istringstream in(text);
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    int dots = 0;
+    char quote = 0;
+    for (char c : line) {
+      if (quote) {
+        if (c == quote) quote = 0;
+      } else if (c == '"' || c == '\'') {
+        quote = c;
+      } else if (c == '#') {
+        break;
+      } else {
+        dots += c == '.';
+      }
+    }
+    if (dots > kMaxDotsPerLine)
+      throw SceneError(path + ":" + std::to_string(n) + ": " + std::to_string(dots) +
+                       " dots outside strings: a key nested that deep is refused (at most " +
+                       std::to_string(kMaxDotsPerLine) + ")");
+  }
+}
+
 CrushingSettings parse_crushing(TomlReader& t) {
   CrushingSettings c;
   const auto mode = t.string("mode");
@@ -75,6 +107,7 @@ Scene load_scene(const std::string& path) {
 }
 
 Scene parse_scene(const std::string& text, const std::string& path) {
+  refuse_deep_keys(text, path);
   toml::table root;
   try {
     root = toml::parse(text, path);
@@ -107,6 +140,14 @@ Scene parse_scene(const std::string& text, const std::string& path) {
     s.radius_min = sample->positive("radius_min_m", sample->required_number("radius_min_m"));
     s.radius_max = sample->positive("radius_max_m", sample->required_number("radius_max_m"));
     if (s.radius_max < s.radius_min) sample->fail("radius_max_m", "must be >= radius_min_m");
+    // The generators' time step and Verlet skin follow the smallest grain, their number of
+    // growth stages the largest over it: at 1e4 a sample takes hours (50: seconds).
+    if (s.radius_max > kMaxRadiusRatio * s.radius_min) {
+      std::ostringstream m;
+      m << s.radius_min << " m is " << s.radius_max / s.radius_min << " times below radius_max_m (at most "
+        << kMaxRadiusRatio << "): the sample generators' cost grows with that ratio";
+      sample->fail("radius_min_m", m.str());
+    }
     if (2 * s.radius_max >= std::min(s.box_x, s.box_y))
       sample->fail("radius_max_m", "a grain does not fit in the box (2 r > box_x_m or box_y_m)");
   }
@@ -210,17 +251,19 @@ Scene parse_scene(const std::string& text, const std::string& path) {
     ts->reject_unknown();
   }
   if (auto out = top.section("output")) {
+    // Intervals are ints: a larger value would wrap (4294967296 became 0, a division by zero).
     if (auto m = out->integer("macro_every_steps")) {
-      if (*m < 1) out->fail("macro_every_steps", "must be >= 1");
+      if (*m < 1 || *m > kMaxInterval) out->fail("macro_every_steps", "must be between 1 and 2e9");
       sc.output.macro_every_steps = static_cast<int>(*m);
     }
     if (auto m = out->integer("snapshot_every_steps")) {
-      if (*m < 0) out->fail("snapshot_every_steps", "must be >= 0 (0: first and last only)");
+      if (*m < 0 || *m > kMaxInterval)
+        out->fail("snapshot_every_steps", "must be between 0 (first and last only) and 2e9");
       sc.output.snapshot_every_steps = static_cast<int>(*m);
     }
     if (auto c = out->boolean("snapshot_contacts")) sc.output.snapshot_contacts = *c;
     if (auto m = out->integer("checkpoint_every_steps")) {
-      if (*m < 0 || *m > 2'000'000'000) out->fail("checkpoint_every_steps", "must be between 0 (no checkpoints) and 2e9");
+      if (*m < 0 || *m > kMaxInterval) out->fail("checkpoint_every_steps", "must be between 0 (no checkpoints) and 2e9");
       sc.output.checkpoint_every_steps = static_cast<int>(*m);
     }
     out->reject_unknown();

@@ -1,12 +1,24 @@
 #include "scene/toml_reader.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
 namespace dem {
 
+namespace {
+// A message quotes keys and values from the file, which may be megabytes long: it stays a line.
+std::string cut(const std::string& s) {
+  constexpr std::size_t kMax = 200;
+  std::string out =
+      s.size() <= kMax ? s : s.substr(0, kMax) + "... (cut, " + std::to_string(s.size()) + " characters in all)";
+  std::replace(out.begin(), out.end(), '\n', ' ');
+  return out;
+}
+}  // namespace
+
 void TomlReader::fail(const std::string& key, const std::string& what) const {
-  throw SceneError(file_ + ": " + name(key) + ": " + what);
+  throw SceneError(file_ + ": " + cut(name(key)) + ": " + cut(what));
 }
 
 const toml::node* TomlReader::get(const std::string& key) {
