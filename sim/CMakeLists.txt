@@ -16,6 +16,7 @@ add_library(dem_sim STATIC
   scene/toml_reader.cpp
   scene/scene_loader.cpp
   run/runner.cpp
+  run/state_checks.cpp
 )
 # Effects that can be compiled out (DESIGN: a scene without them runs as fast as a build that
 # has neither). Off, each is replaced by a stub that refuses a scene naming it.

@@ -1,13 +1,46 @@
 // Every scene in tests/bad-scenes/ is refused with the message its first line expects
 // ("# expect: ..."), naming the file and the key or line; and the CLI exits 2 and writes nothing.
+// Two more kinds of first line: "# expect warning: ..." a scene `dem-sim check` accepts with
+// that warning, "# expect stop: ..." one whose run stops with that status (impossible physics
+// the run finds in its own state; each such scene runs a few steps).
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
+#include "log_writer.h"
 #include "run/runner.h"
 #include "scene/scene.h"
 
 namespace fs = std::filesystem;
+
+namespace {
+
+// What the scene gives for its kind of expectation: the error, the output of check, or the
+// run's status.
+std::string outcome(const fs::path& scene_file, const std::string& kind) {
+  try {
+    dem::Scene scene = dem::load_scene(scene_file.string());
+    dem::PreparedRun run = dem::prepare_run(scene);
+    if (kind == "warning") {
+      std::ostringstream check;
+      dem::describe_run(run, check);
+      return check.str();
+    }
+    if (kind == "stop") {
+      fs::create_directories(DEM_TEST_SCRATCH);
+      dem::RunOptions opt;
+      opt.out = (fs::path(DEM_TEST_SCRATCH) / (scene_file.stem().string() + ".db")).string();
+      dem::events::LogWriter::remove(opt.out);
+      return dem::execute_run(run, opt).status;
+    }
+    return "(accepted)";
+  } catch (const dem::SceneError& e) {
+    return e.what();
+  }
+}
+
+}  // namespace
 
 TEST_CASE("every bad scene is refused with its expected message", "[scene][bad-input]") {
   const fs::path dir = fs::path(DEM_SOURCE_DIR) / "tests" / "bad-scenes";
@@ -17,24 +50,22 @@ TEST_CASE("every bad scene is refused with its expected message", "[scene][bad-i
     std::ifstream in(entry.path());
     std::string first;
     std::getline(in, first);
-    const std::string tag = "# expect: ";
+    std::string kind;
+    for (const char* k : {"warning", "stop"})
+      if (first.rfind(std::string("# expect ") + k + ": ", 0) == 0) kind = k;
+    const std::string tag = kind.empty() ? "# expect: " : "# expect " + kind + ": ";
     REQUIRE(first.rfind(tag, 0) == 0);
     const std::string expected = first.substr(tag.size());
-    std::string message = "(accepted)";
-    try {
-      dem::Scene scene = dem::load_scene(entry.path().string());
-      dem::prepare_run(scene);
-    } catch (const dem::SceneError& e) {
-      message = e.what();
-    }
+    const std::string message = outcome(entry.path(), kind);
     INFO(entry.path().filename().string() << ": " << message);
     CHECK(message.find(expected) != std::string::npos);
-    // It names the scene file, or the data file it points to.
-    CHECK((message.find(entry.path().filename().string()) != std::string::npos ||
-           message.find(".data") != std::string::npos || message.find(".txt") != std::string::npos));
+    // An error names the scene file, or the data file it points to.
+    if (kind.empty())
+      CHECK((message.find(entry.path().filename().string()) != std::string::npos ||
+             message.find(".data") != std::string::npos || message.find(".txt") != std::string::npos));
     ++checked;
   }
-  CHECK(checked >= 28);
+  CHECK(checked >= 40);
 }
 
 TEST_CASE("dem-sim exits 2 on a bad scene and writes no log", "[scene][bad-input][cli]") {

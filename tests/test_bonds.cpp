@@ -601,6 +601,7 @@ TEST_CASE("a bonded run reports its bonds in check and in the log", "[bonds][run
   RunOptions opt;
   opt.out = log;
   const RunOutcome out = execute_run(run, opt);
+  INFO(out.status);
   REQUIRE(out.ok());
   events::LogReader r(log);
   CHECK(r.run_value("bonds_installed") == "54");

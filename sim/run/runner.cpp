@@ -19,6 +19,7 @@
 #include "core/state_io.h"
 #include "log_reader.h"
 #include "log_writer.h"
+#include "run/state_checks.h"
 #include "sample/packing.h"
 #include "walls/walls.h"
 
@@ -41,6 +42,21 @@ std::string num(double v) {
   s << std::setprecision(17) << v;
   return s.str();
 }
+
+// [s] when the run ends: the loading's end strain reached, or [run] duration_s.
+double end_time(const Scene& sc, const BoxGeometry& box) {
+  return sc.loading ? sc.loading->end_strain * box.h0 / sc.loading->platen_velocity : sc.duration.value_or(0);
+}
+
+// More steps than this is no run that ends (10 days at a million steps a second); far beyond
+// it, time + dt == time and the run would never end at all.
+constexpr double kMaxSteps = 1e12;
+// `check` warns when the platen moves more than this fraction of the smallest radius a step.
+constexpr double kPlatenTravelWarning = 0.01;
+
+// The fragments mode's comminution radius may be at most this far below the largest radius:
+// 5 generations, 8^5 = 32768 particles from one grain (the paper's 2 mm and 0.25 mm: 3).
+constexpr double kMaxFragmentGenerationsRatio = 32;
 
 // A run whose energy balance gains more than this share of all it was given is blowing up.
 constexpr double kMadeEnergyLimit = 0.5;
@@ -78,6 +94,15 @@ void check_against_sample(const Scene& scene, const Packing& pk) {
     if (c.comminution_radius > r_max)
       fail("crushing.comminution_radius_m", num(c.comminution_radius) + " m exceeds every grain's radius (largest " +
            num(r_max) + " m), so no grain could break");
+    // A fragment is at most half its parent's radius and is itself crushed while above the
+    // limit: a grain can become 8^g particles in g generations, g = log2(r_max / limit). The
+    // fragments of an overloaded grain are overloaded at once, so a low limit is a cascade that
+    // takes all memory within steps.
+    if (c.mode == CrushMode::fragments && c.comminution_radius * kMaxFragmentGenerationsRatio < r_max)
+      fail("crushing.comminution_radius_m", num(c.comminution_radius) + " m lets the largest grain (" + num(r_max) +
+           " m) break through " + num(std::ceil(std::log2(r_max / c.comminution_radius))) +
+           " generations of 8 fragments each; it must be at least 1/" + num(kMaxFragmentGenerationsRatio) +
+           " of the largest radius");
   }
 }
 
@@ -197,6 +222,18 @@ PreparedRun prepare_run(const Scene& scene) {
     throw SceneError(scene.path + ": timestep.fixed_s = " + num(*scene.timestep.fixed) +
                      " s exceeds the stability estimate " + num(est.critical) +
                      " s; lower it, or use safety_factor to scale the estimate");
+  const double t_end = end_time(scene, run.box), dt = run.sim->world().dt;
+  if (!(t_end / dt <= kMaxSteps)) {  // also a step of 0 (a mass or stiffness at a double's limits)
+    std::ostringstream m;
+    m << scene.path << ": the run would take about " << t_end / dt << " steps, more than the " << kMaxSteps
+      << " any run can take: to t = " << t_end << " s ("
+      << (scene.loading ? "loading.end_strain x H0 / loading.platen_velocity_m_s" : "run.duration_s") << ") at dt = "
+      << dt << " s ("
+      << (scene.timestep.fixed ? std::string("timestep.fixed_s")
+                               : "the " + est.explain() + ", from material.density_kg_m3, kn_N_m and ks_N_m")
+      << ")";
+    throw SceneError(m.str());
+  }
   return run;
 }
 
@@ -257,9 +294,14 @@ void describe_run(const PreparedRun& run, std::ostream& out) {
         << " s; particles that would need less (fragments) get heavier, momentum kept\n";
   if (sc.timestep.safety_factor > 1 && !sc.timestep.fixed)
     out << "warning          safety_factor > 1: the step exceeds the stability estimate\n";
-  double end_time = sc.duration.value_or(0);
-  if (sc.loading) end_time = sc.loading->end_strain * run.box.h0 / sc.loading->platen_velocity;
-  out << "steps            about " << static_cast<long long>(end_time / w.dt) << " to t = " << end_time << " s"
+  if (sc.loading && sc.loading->platen_velocity * w.dt > kPlatenTravelWarning * r_lo)
+    out << "warning          the platen moves " << sc.loading->platen_velocity * w.dt << " m a step, "
+        << sc.loading->platen_velocity * w.dt / r_lo << " of the smallest radius (strain "
+        << sc.loading->platen_velocity * w.dt / run.box.h0 << " a step): above " << kPlatenTravelWarning
+        << " overlaps grow faster than the grains respond and the run may stop unstable; lower "
+           "loading.platen_velocity_m_s or the time step\n";
+  const double t_end = end_time(sc, run.box);
+  out << "steps            about " << static_cast<long long>(t_end / w.dt) << " to t = " << t_end << " s"
       << " (more if the step shrinks)\n"
       << "contacts         " << m.contacts << " (coordination " << m.coordination << ")\n"
       << "output           macro every " << sc.output.macro_every_steps << " steps";
@@ -346,8 +388,9 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
     outcome.committed_step = w.step;
   };
 
-  const double end_time = sc.loading ? sc.loading->end_strain * run.box.h0 / sc.loading->platen_velocity
-                                     : *sc.duration;
+  const double t_end = end_time(sc, run.box);
+  const std::optional<double> end_strain =
+      sc.loading ? std::optional<double>(sc.loading->end_strain) : std::nullopt;
   // Energy check at each macro row, on the books: held (kinetic, contact springs, the effects'
   // stores such as bonds) plus dissipated (friction, damping, mass scaling) minus supplied (the
   // start, the walls' work, gravity's at most m g H0). No event adds to them (a crush, a bond
@@ -389,7 +432,7 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
   const std::int64_t first_step = w.step;
   std::string log_failure;
   try {
-    while (w.time < end_time) {
+    while (w.time < t_end) {
       if (g_interrupted) {
         outcome.status = "stopped: interrupted";
         break;
@@ -406,7 +449,10 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
       if (opt.on_step) opt.on_step(sim);
       const bool macro_due = w.step % sc.output.macro_every_steps == 0;
       const bool checkpoint_due = every_checkpoint > 0 && w.step % every_checkpoint == 0;
-      if (macro_due || w.step % kEnergyCheckSteps == 0) check_energy(w);
+      if (macro_due || w.step % kEnergyCheckSteps == 0) {
+        check_energy(w);
+        check_state(w, run.box, end_strain);
+      }
       if (macro_due) macro();
       if (sc.output.snapshot_every_steps > 0 && w.step % sc.output.snapshot_every_steps == 0) snapshot();
       if (checkpoint_due) checkpoint();
@@ -417,17 +463,23 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
           last_progress = now;
           const double secs = std::chrono::duration<double>(now - t0).count();
           const double rate = static_cast<double>(w.step - first_step) / secs;
-          const double eta = (end_time - w.time) / w.dt / rate;
+          const double eta = (t_end - w.time) / w.dt / rate;
           const double szz = w.wall_force[BoxWalls::top][2] / (run.box.lx * run.box.ly);
           std::fprintf(stderr, "\rstrain %.5f  stress %.3f MPa  crushes %lld  %.0f steps/s  ETA %.0f s   ",
                        strain, szz / 1e6, static_cast<long long>(crushes), rate, eta);
         }
       }
     }
+    check_state(w, run.box, end_strain);  // the last steps, wherever the cadence left off
   } catch (const InstabilityError& e) {
     outcome.status = std::string("stopped: ") + e.what();
+  } catch (const std::bad_alloc&) {
+    // Resumable with more memory; the state is sound but nothing more is saved of it.
+    outcome.status = "stopped: out of memory at step " + std::to_string(w.step) + " (" +
+                     std::to_string(w.particles.size()) + " particles)";
   } catch (const events::LogError& e) {
     log_failure = e.what();
+    outcome.log_remedy = e.remedy();
   }
   std::signal(SIGINT, old_handler);
   std::signal(SIGTERM, SIG_DFL);
@@ -438,8 +490,9 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
   if (log_failure.empty()) {
     try {
       // A run that blew up has no finite state worth a snapshot or a checkpoint: keep the log
-      // as of the last commit (resume would only blow up again).
-      if (outcome.status.rfind("stopped: unstable", 0) != 0) {
+      // as of the last commit (resume would only blow up again). Out of memory, a snapshot
+      // would not fit either.
+      if (outcome.status.rfind("stopped: unstable", 0) != 0 && outcome.status.rfind("stopped: out of memory", 0) != 0) {
         macro();
         snapshot();
         if (every_checkpoint > 0) checkpoint();
@@ -470,6 +523,7 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
       return outcome;
     } catch (const events::LogError& e) {
       log_failure = e.what();
+      outcome.log_remedy = e.remedy();
     }
   }
   // The log could not be written. Record at least why, if a small write still goes through;
@@ -525,6 +579,7 @@ RunOutcome resume_run(const std::string& path, const RunOptions& opt_in, ResumeR
   // The writer first: it takes the log's lock, so no other dem-sim writes it meanwhile.
   auto writer = events::LogWriter::open_existing(path);
   const events::LogReader log(path);
+  log.check_integrity();  // a damaged page is not continued on
   const auto keys = log.run();
   auto key = [&](const std::string& k) -> std::string {
     auto it = keys.find(k);
@@ -537,9 +592,10 @@ RunOutcome resume_run(const std::string& path, const RunOptions& opt_in, ResumeR
   if (checkpoints.empty())
     throw events::LogError(path + ": no checkpoint to resume from (the run stopped before its first one, or ran "
                            "with output.checkpoint_every_steps = 0); run the scene again with --force");
-  const std::int64_t from = checkpoints.back().first;
+  const auto [from, from_time] = checkpoints.back();
   const std::optional<std::string> state = log.checkpoint_state(from);
   if (!state) throw events::LogError(path + ": checkpoint at step " + std::to_string(from) + " has vanished");
+  const std::string at = path + ": the checkpoint at step " + std::to_string(from);
 
   Scene scene = parse_scene(key("scene"), key("scene_path"));
   try {
@@ -563,6 +619,17 @@ RunOutcome resume_run(const std::string& path, const RunOptions& opt_in, ResumeR
   run.sample_origin = keys.count("sample") ? keys.at("sample") : "";
   try {
     auto [settings, world] = Simulation::read_state_world(*state);
+    // Its own clock and the rows logged with it must agree with where the log files it: a blob
+    // copied from another step would log its events a second time.
+    if (world.step != from || world.time != from_time)
+      throw events::LogError(at + " holds the state of step " + std::to_string(world.step) + " (t = " +
+                             num(world.time) + " s); refusing to resume from it");
+    for (const events::MacroRow& m : log.macro())
+      if (m.step == from && (m.particles != static_cast<std::int64_t>(world.particles.size()) ||
+                             m.time != world.time || m.height != platen_height(world)))
+        throw events::LogError(at + " disagrees with the macro row of its step (particles " +
+                               std::to_string(world.particles.size()) + " against " + std::to_string(m.particles) +
+                               "); refusing to resume from it");
     // The checkpoint must be of this scene's solver settings.
     if (settings.local_damping != scene.local_damping.value_or(0.0) ||
         settings.dt_safety != scene.timestep.safety_factor || settings.dt_fixed != scene.timestep.fixed ||

@@ -49,6 +49,7 @@ struct RunOutcome {
   double wall_seconds = 0;
   std::int64_t committed_step = 0;  // the log holds every row up to this step
   bool log_failed = false;          // stopped because the log could not be written
+  std::string log_remedy;           // then: what to fix before resuming (LogError::remedy)
   bool ok() const { return status == "completed"; }
 };
 

@@ -1,0 +1,61 @@
+// The run's state checks; see state_checks.h.
+#include "run/state_checks.h"
+
+#include <algorithm>
+#include <sstream>
+
+#include "core/simulation.h"
+#include "walls/walls.h"
+
+namespace dem {
+
+void check_state(const World& w, const BoxGeometry& box, std::optional<double> end_strain) {
+  std::ostringstream m;
+  m << "unstable: at step " << w.step << " ";
+  auto fail = [&](const std::string& hint) {
+    m << "; " << hint;
+    throw InstabilityError(m.str());
+  };
+  const char* too_large = "the time step or the platen speed is too large for this scene";
+  const char* too_far = "the grains cannot take this strain at this platen speed, or the time step is too large";
+  const double h = platen_height(w);
+  if (!(h > 0)) {
+    m << "the platens have crossed (height " << h << " m)";
+    fail(too_large);
+  }
+  const double strain = axial_strain(w, box);
+  if (end_strain && strain > *end_strain * (1 + kEndStrainOvershoot)) {
+    m << "the strain is " << strain << ", past the end strain " << *end_strain << " by more than "
+      << kEndStrainOvershoot * 100 << " %";
+    fail(too_large);
+  }
+  const Particles& p = w.particles;
+  for (std::size_t q = 0; q < p.size(); ++q)
+    for (const Wall& wall : w.walls) {
+      const double overlap = p.radius[q] - wall.distance(p.x[q]);
+      if (overlap > kMaxRunOverlap * p.radius[q]) {
+        m << "particle " << p.id[q] << " overlaps the " << wall.name << " wall by " << overlap / p.radius[q]
+          << " of its radius" << (overlap > p.radius[q] ? " (its centre is outside the box)" : "")
+          << ", more than " << kMaxRunOverlap;
+        fail(too_far);
+      }
+    }
+  const double porosity = 1 - p.volume() / (box.lx * box.ly * h);
+  if (!(porosity > 0 && porosity < 1)) {
+    m << "the porosity is " << porosity << " (the grains' volume against the box's)";
+    fail(too_far);
+  }
+  const ContactList& c = w.contacts;
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const std::uint32_t a = c.i[k], b = c.j[k];
+    const double r = std::min(p.radius[a], p.radius[b]);
+    const double overlap = p.radius[a] + p.radius[b] - (p.x[b] - p.x[a]).norm();
+    if (overlap > kMaxRunOverlap * r) {
+      m << "particles " << p.id[a] << " and " << p.id[b] << " overlap by " << overlap / r
+        << " of the smaller radius, more than " << kMaxRunOverlap;
+      fail(too_far);
+    }
+  }
+}
+
+}  // namespace dem
