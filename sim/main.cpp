@@ -10,6 +10,7 @@
 
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -106,6 +107,9 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
   omp_set_num_threads(threads);
+  // Past the file size limit (ulimit -f) a write then fails like one on a full disk, and the
+  // run stops with its log consistent and a message, instead of dying of SIGXFSZ.
+  std::signal(SIGXFSZ, SIG_IGN);
   auto report = [](const std::string& log, const dem::RunOutcome& r, std::size_t particles) {
     std::cout << "log: " << log << "\nstatus: " << r.status << "\nsteps: " << r.steps
               << "  wall: " << r.wall_seconds << " s  ("
@@ -115,7 +119,7 @@ int main(int argc, char** argv) {
     std::cerr << "dem-sim: " << r.status << "\n";
     if (r.log_failed)
       std::cerr << "dem-sim: " << log << " holds every row up to step " << r.committed_step
-                << " (its last commit); free space or fix the directory, then: dem-sim resume " << log << "\n";
+                << " (its last commit); " << r.log_remedy << ", then: dem-sim resume " << log << "\n";
     return 1;
   };
   try {
@@ -135,8 +139,7 @@ int main(int argc, char** argv) {
     dem::Scene scene = dem::load_scene(scene_path);
     if (seed >= 0) scene.seed = static_cast<std::uint64_t>(seed);
     if (make->parsed()) return make_sample(scene, sample_out, force);
-    if (run->parsed() && !force && std::filesystem::exists(out))
-      throw dem::events::LogError(out + " already exists; pass --force to overwrite");
+    if (run->parsed()) dem::events::LogWriter::check_target(out, force);  // before the sample is built
     dem::PreparedRun prepared = dem::prepare_run(scene);
     if (check->parsed()) {
       dem::describe_run(prepared, std::cout);
@@ -154,6 +157,10 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const dem::events::LogError& e) {
     std::cerr << "dem-sim: " << e.what() << "\n";
+    return 2;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "dem-sim: out of memory before the run could start (the scene needs more than this machine or "
+                 "ulimit -v allows)\n";
     return 2;
   } catch (const std::exception& e) {  // never a bare abort: say what went wrong
     std::cerr << "dem-sim: error: " << e.what() << "\n";

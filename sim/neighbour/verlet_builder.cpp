@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <new>
 #include <omp.h>
 
 #include "core/pair_index.h"
@@ -79,8 +80,11 @@ std::vector<std::uint64_t> find_pairs(const Particles& p, double skin) {
   const double r_max_reach = *std::max_element(p.radius.begin(), p.radius.end()) + skin;
   const int threads = omp_get_max_threads();
   std::vector<std::vector<std::uint64_t>> found(threads);
+  // A packing of many coincident grains has pairs beyond any memory: the allocation fails
+  // inside the region, where an exception must not leave it. It is rethrown after.
+  bool out_of_memory = false;
 #pragma omp parallel num_threads(threads) if (static_cast<std::ptrdiff_t>(np) > kParallelMinItems)
-  {
+  try {
     // Small lists run on one thread (the if clause): chunk by the team actually running.
     const int t = omp_get_thread_num(), team = omp_get_num_threads();
     const std::size_t begin = np * t / team, end = np * (t + 1) / team;
@@ -109,7 +113,11 @@ std::vector<std::uint64_t> find_pairs(const Particles& p, double skin) {
       std::sort(mine.begin(), mine.end());
       for (std::uint32_t b : mine) out.push_back(key(static_cast<std::uint32_t>(a), b));
     }
+  } catch (const std::bad_alloc&) {
+#pragma omp atomic write
+    out_of_memory = true;
   }
+  if (out_of_memory) throw std::bad_alloc();
   std::vector<std::uint64_t> all;
   for (auto& v : found) all.insert(all.end(), v.begin(), v.end());
   return all;
