@@ -643,7 +643,7 @@ TEST_CASE("hostile input and limits end in one line and exit 1 or 2, never a sig
   CHECK_THAT(slurp(out), Catch::Matchers::Contains("xxx... (cut, 10485816 characters in all)"));
 }
 
-TEST_CASE("--force replaces only a dem-sim log or an empty file, never the scene, its inputs or a device",
+TEST_CASE("run with --force replaces only a dem-sim log or an empty file, never the scene, its inputs or a device",
           "[robust][cli]") {
   const std::string packing = scratch("force-packing.data");
   fs::copy_file(std::string(DEM_SOURCE_DIR) + "/tests/bad-scenes/tiny-packing.data", packing);
