@@ -1,6 +1,7 @@
 // Reads a run log for replay and analysis. The file is checked before SQLite touches it (exists,
 // has the SQLite header) and opened read-only, so a bad path never creates anything; WAL mode lets
-// it read a log that is still being written or was left by a killed run.
+// it read a log that is still being written or was left by a killed run. A finished log is in
+// rollback-journal mode (LogWriter::finish) and opens read-only anywhere.
 #include "log_reader.h"
 
 #include <sqlite3.h>
@@ -54,6 +55,22 @@ class Query {
   sqlite3_stmt* s_ = nullptr;
 };
 
+// A path as a file: URI, with the characters URIs reserve escaped.
+std::string uri_path(const std::string& path) {
+  std::string out;
+  for (const char c : std::filesystem::absolute(path).string()) {
+    if (c == '%' || c == '?' || c == '#') {
+      static constexpr char kHex[] = "0123456789ABCDEF";
+      out += '%';
+      out += kHex[static_cast<unsigned char>(c) >> 4];
+      out += kHex[c & 15];
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 LogReader::LogReader(const std::string& path) : db_(nullptr), path_(path) {
@@ -61,16 +78,30 @@ LogReader::LogReader(const std::string& path) : db_(nullptr), path_(path) {
   if (!std::filesystem::exists(path, ec)) throw LogError(path + ": no such file");
   if (std::filesystem::is_directory(path, ec) || !has_sqlite_header(path))
     throw LogError(path + ": not an SQLite database");
-  int rc = sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READONLY, nullptr);
-  if (rc != SQLITE_OK) {
-    std::string msg = db_ ? sqlite3_errmsg(db_) : sqlite3_errstr(rc);
-    sqlite3_close_v2(db_);
-    throw LogError(path + ": cannot open: " + msg);
-  }
-  sqlite3_busy_timeout(db_, 5000);  // a writer's commit or checkpoint may hold a lock briefly
+  auto open = [&](const std::string& name, int flags) {
+    const int rc = sqlite3_open_v2(name.c_str(), &db_, SQLITE_OPEN_READONLY | flags, nullptr);
+    if (rc != SQLITE_OK) {
+      std::string msg = db_ ? sqlite3_errmsg(db_) : sqlite3_errstr(rc);
+      sqlite3_close_v2(db_);
+      throw LogError(path + ": cannot open: " + msg);
+    }
+    sqlite3_busy_timeout(db_, 5000);  // a writer's commit or checkpoint may hold a lock briefly
+  };
+  open(path, 0);
   try {
     bool has_run = false;
-    {
+    try {
+      Query q(db_, path_, "SELECT 1 FROM sqlite_master WHERE type='table' AND name='run'");
+      has_run = q.next();
+    } catch (const LogError&) {
+      // A log left in WAL mode (a killed run) in a folder this user cannot write: SQLite cannot
+      // make the -shm file a WAL reader needs. Read the file as it stands, as an immutable one
+      // (rows still only in its -wal file are not seen).
+      const int code = sqlite3_errcode(db_);
+      if (code != SQLITE_READONLY && code != SQLITE_CANTOPEN) throw;
+      sqlite3_close_v2(db_);
+      db_ = nullptr;
+      open("file:" + uri_path(path) + "?immutable=1", SQLITE_OPEN_URI);
       Query q(db_, path_, "SELECT 1 FROM sqlite_master WHERE type='table' AND name='run'");
       has_run = q.next();
     }

@@ -348,6 +348,22 @@ void LogWriter::add_checkpoint(std::int64_t step, double time, std::string state
   buffer_->checkpoints.push_back({step, time, std::move(state)});
 }
 
+bool LogWriter::finish() {
+  // Leaving WAL checkpoints the WAL into the file and needs the only connection: a busy wait
+  // for a reader would stall the end of the run, so one try only.
+  sqlite3_busy_timeout(db_, 0);
+  std::string mode;  // the pragma answers with the mode in force, the old one if it could not change
+  sqlite3_exec(db_, "PRAGMA journal_mode=DELETE",
+               [](void* out, int, char** values, char**) {
+                 *static_cast<std::string*>(out) = values[0] ? values[0] : "";
+                 return 0;
+               },
+               &mode, nullptr);
+  const bool ok = mode == "delete";
+  sqlite3_busy_timeout(db_, 5000);
+  return ok;
+}
+
 void LogWriter::discard_pending() {
   *buffer_ = Buffer{};
   // Moves the WAL into the database and empties it: a WAL that hit the file size limit (or

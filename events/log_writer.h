@@ -64,6 +64,11 @@ class LogWriter {
   // The same, first deleting every row after `step` (events, macro, snapshots, checkpoints)
   // in the same transaction: a resumed run continues from its checkpoint at `step`.
   void commit_truncating_after(std::int64_t step);
+  // A finished log (completed or stopped) leaves WAL for a rollback journal: one self-contained
+  // file that sqlite3, Python's mode=ro and dem-analyze open read-only anywhere (a WAL log in a
+  // read-only folder cannot be read: the reader would have to create its -shm file). Returns
+  // false, and leaves the log in WAL, if a reader holds it open meanwhile.
+  bool finish();
   // Drops what is buffered and empties the WAL into the database (after a failed commit, to
   // record at least the status).
   void discard_pending();
