@@ -32,6 +32,14 @@ if(DEM_BUILD_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 add_compile_definitions(DEM_VERSION="${PROJECT_VERSION}")
+# The commit behind the build, for --version and run.program_version (cmake/version.cmake):
+# looked up at every build, one small source recompiled only when it changes.
+set(DEM_VERSION_SOURCE ${CMAKE_BINARY_DIR}/generated/program_version.cpp)
+add_custom_target(dem_version_stamp
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${DEM_VERSION_SOURCE}
+          -DVERSION=${PROJECT_VERSION} -P ${PROJECT_SOURCE_DIR}/cmake/version.cmake
+  BYPRODUCTS ${DEM_VERSION_SOURCE}
+  COMMENT "" VERBATIM)
 
 add_subdirectory(events)
 add_subdirectory(sim)

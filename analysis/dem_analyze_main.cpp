@@ -11,6 +11,7 @@
 #include "cli_checks.h"
 #include "log_reader.h"
 #include "replay_state.h"
+#include "program.h"
 #include "report_files.h"
 
 int main(int argc, char** argv) {
@@ -38,7 +39,7 @@ int main(int argc, char** argv) {
   app.add_option("--drop", opt.drop,
                  "band analysis: only the crushes during stress drop N (1 = first; see drops.csv); "
                  "crushed radii: split at drop N instead of the instability (the first drop at least half the largest)")
-      ->check(CLI::PositiveNumber);
+      ->check(within(1, 1e9));
   app.add_option("--drop-threshold", opt.drop_threshold_rel,
                  "a stress drop must exceed this fraction of the peak stress [-]")
       ->check(within(0, 1))->capture_default_str();
@@ -48,8 +49,9 @@ int main(int argc, char** argv) {
       ->check(strain_bin)->capture_default_str();
   app.add_option("--front-bin", opt.front_bin, "strain interval of the mean crush height [-]")
       ->check(strain_bin)->capture_default_str();
-  app.add_option("--front-from", opt.front.start, "fit the crushing front to crushes at strain >= this [-]")
-      ->check(within(-inf, inf))->capture_default_str();
+  app.add_option("--front-from", opt.front.start,
+                 "fit the crushing front to crushes at strain >= this [-] (default: a third of the run's largest strain)")
+      ->check(within(-inf, inf));
   app.add_option("--front-to", front_to, "... and strain <= this [-]")->check(within(-inf, inf));
   app.add_option("--band-edge", opt.band_fraction,
                  "band edges: bins holding at least this fraction of the fullest bin [-]")
@@ -71,14 +73,7 @@ int main(int argc, char** argv) {
                  "those nearest 1/3, 2/3 and 3/3 of the peak stress)");
   app.add_flag("--no-plots", no_plots, "write tables and summaries only");
   app.add_flag("-q,--quiet", quiet, "do not print the summary");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::Success& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "dem-analyze: " << e.what() << " (see --help)\n";
-    return 2;
-  }
+  if (const int status = dem::cli::parse(app, argc, argv); status >= 0) return status;
   opt.to_strain = to_strain;
   opt.front.end = front_to;
   try {

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <string>
 
 #include <unistd.h>
@@ -20,11 +21,17 @@
 #include <vector>
 
 #include "accuracy.h"
+#include "bonds/make_bonds.h"
 #include "bonds/parallel_bonds.h"
+#include "crushing/make_crushing.h"
+#include "cli_checks.h"
+#include "program.h"
 #include "bench_scene.h"
 #include "run/runner.h"
 
 namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();  // an option with no upper bound
 
 // Bytes the solver's arrays hold (capacity: what is really allocated), counted through the
 // lists the checkpoints use (visit_state), so a new array is counted without touching this.
@@ -68,6 +75,14 @@ struct Figures {
   dem::events::MacroRow macro;
   double dt = 0;
 };
+
+// The effect a variant needs that this build was compiled without (DEM_WITH_BONDS,
+// DEM_WITH_CRUSHING), or null: only that skips a variant; any other refusal is an error.
+const char* missing_effect(const dem::Scene& scene) {
+  if (scene.bonds && !dem::built_with_bonds()) return "bonds";
+  if (scene.crushing && !dem::built_with_crushing()) return "crushing";
+  return nullptr;
+}
 
 // Times `steps` steps of a prepared run after 200 warm-up steps.
 Figures time_run(dem::PreparedRun& run, long steps) {
@@ -155,12 +170,18 @@ void throughput_variant(const std::string& packing, int grains, long steps, cons
       omp_set_num_threads(threads[t]);
       dem::Scene scene = dem::bench::paper_variant(variant, packing, grains);
       scene.spatial_sort = sort == "on";
+      if (const char* missing = missing_effect(scene)) {
+        std::printf("throughput %-9s skipped: this build has no %s\n", variant.c_str(), missing);
+        return;
+      }
       dem::PreparedRun run;
       try {
         run = dem::prepare_run(scene);
-      } catch (const dem::SceneError& e) {  // a build without bonds or crushing
-        std::printf("throughput %-9s skipped: %s\n", variant.c_str(), e.what());
-        return;
+      } catch (const dem::SceneError& e) {  // the bench's own scene refused: say with which options
+        throw std::runtime_error("throughput --variant " + variant + " with " +
+                                 (packing.empty() ? "--grains " + std::to_string(grains) + " grown in the paper's 60 x 60 mm base"
+                                                  : "--packing " + packing) +
+                                 ": " + e.what());
       }
       const Figures f = time_run(run, steps);
       pss[t].push_back(f.pss);
@@ -192,13 +213,11 @@ int scaling(const std::vector<long>& sizes, long steps, const std::vector<int>& 
           scene.bonds->install_gap = 0.1e-3;  // bond lattice neighbours: about 3 bonds per grain
           scene.bonds->unbonded_end_zone = 0;
         }
-        dem::PreparedRun run;
-        try {
-          run = dem::prepare_run(scene);
-        } catch (const dem::SceneError& e) {
-          std::printf("scaling %-9s skipped: %s\n", v.c_str(), e.what());
+        if (const char* missing = missing_effect(scene)) {
+          std::printf("scaling %-9s skipped: this build has no %s\n", v.c_str(), missing);
           continue;
         }
+        dem::PreparedRun run = dem::prepare_run(scene);
         // Fewer steps for bigger samples: about 2e8 particle-steps at most.
         const long s = std::max(20L, std::min(steps, 200'000'000L / n));
         print("scaling", v, t, s, time_run(run, s), json);
@@ -211,7 +230,7 @@ int scaling(const std::vector<long>& sizes, long steps, const std::vector<int>& 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"dem-bench: speed, memory and accuracy figures of the solver"};
+  CLI::App app{"dem-bench: speed, memory and accuracy figures of the solver", "dem-bench"};
   app.require_subcommand(1);
   std::string packing;
   int grains = 8943;
@@ -224,18 +243,19 @@ int main(int argc, char** argv) {
   bool json = false;
   CLI::App* tp = app.add_subcommand("throughput", "particle-steps per second on the paper's compression");
   tp->add_option("--packing", packing, "start packing, text 'x y z r' with '# H0' (e.g. shared/bench/peers/start.txt)");
-  tp->add_option("--grains", grains, "grains to grow when no packing is given");
-  tp->add_option("--steps", steps, "timed steps");
+  tp->add_option("--grains", grains, "grains to grow when no packing is given")->check(dem::events::within(1, kInf));
+  tp->add_option("--steps", steps, "timed steps")->check(dem::events::within(1, kInf));
   tp->add_option("--threads", threads, "OpenMP thread counts, e.g. --threads 1 2");
   tp->add_option("--variant", variants, "unbonded, bonded, fragments (bonded + crushing into fragments)");
   tp->add_option("--rounds", rounds, "run every thread count this many times, in turn, and print medians")
-      ->check(CLI::PositiveNumber);
+      ->check(dem::events::within(1, kInf));
   tp->add_option("--sort", sorts, "spatial sort of the particles: on, off, or both (on off)")
       ->check(CLI::IsMember({"on", "off"}));
   tp->add_flag("--json", json, "one JSON object per run");
   CLI::App* sc = app.add_subcommand("scaling", "time per particle-step and memory per grain against N");
   sc->add_option("--sizes", sizes, "grain counts (jittered lattices)");
-  sc->add_option("--steps", steps, "timed steps (fewer for large N: at most 2e8 particle-steps)");
+  sc->add_option("--steps", steps, "timed steps (fewer for large N: at most 2e8 particle-steps)")
+      ->check(dem::events::within(1, kInf));
   sc->add_option("--threads", threads, "OpenMP thread counts");
   sc->add_option("--variant", variants, "unbonded, bonded");
   sc->add_flag("--json", json, "one JSON object per run");
@@ -250,7 +270,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember(dem::bench::accuracy_sweep_names()));
   ac->add_option("--threads", threads, "OpenMP threads (first value)");
   ac->add_flag("--json", json, "one JSON object per setting");
-  CLI11_PARSE(app, argc, argv);
+  if (const int status = dem::cli::parse(app, argc, argv); status >= 0) return status;
   try {
     if (tp->parsed()) return throughput(packing, grains, steps, threads, variants, sorts, rounds, json);
     if (sc->parsed()) {

@@ -1,4 +1,4 @@
-// Option checks shared by the tools that read a log (dem-analyze, dem-replay). CLI11's own
+// Option checks shared by the tools (dem-sim, dem-analyze, dem-replay, dem-bench). CLI11's own
 // Range and PositiveNumber let NaN through (every comparison with it is false), and a size_t
 // option takes "-5" as a number near 2^64: both become tables of nothing or huge allocations.
 #pragma once
@@ -9,10 +9,12 @@
 
 namespace dem::events {
 
-// A number in [lo, hi] (an integer option is checked the same way, before conversion).
+// A number in [lo, hi] (an integer option is checked the same way, before conversion). Without
+// an upper bound (hi = inf) the message says "must be at least lo", not "in [lo, 1.8e308]".
 inline CLI::Validator within(double lo, double hi) {
   std::ostringstream range;
-  range << "in [" << lo << ", " << hi << "]";
+  if (std::isinf(hi) && !std::isinf(lo)) range << "at least " << lo;
+  else range << "in [" << lo << ", " << hi << "]";
   const std::string desc = range.str();
   return CLI::Validator(
       [lo, hi, desc](std::string& text) -> std::string {

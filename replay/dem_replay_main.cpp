@@ -9,6 +9,7 @@
 #include "cli_checks.h"
 #include "frames.h"
 #include "log_reader.h"
+#include "program.h"
 #include "replay_writer.h"
 
 namespace {
@@ -46,14 +47,7 @@ int main(int argc, char** argv) {
   app.add_flag("--no-png", no_png, "no PNG frames");
   app.add_flag("--no-gif", no_gif, "no animated GIF");
   app.add_flag("--no-vtk", no_vtk, "no ParaView files");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::Success& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "dem-replay: " << e.what() << " (see --help)\n";
-    return 2;
-  }
+  if (const int status = dem::cli::parse(app, argc, argv); status >= 0) return status;
   try {
     dem::events::LogReader log(log_path);
     log.check_integrity();
@@ -69,6 +63,16 @@ int main(int argc, char** argv) {
     std::filesystem::create_directories(out_dir);
     ReplayFiles files = write_replay(log, frames, out_dir, opt);
     for (const auto& n : files.notes) std::cerr << "dem-replay: " << n << "\n";
+    std::size_t earlier = 0;
+    for (const auto& f : files.frames) earlier += f.positions_earlier();
+    if (earlier > 0) {
+      std::cerr << "dem-replay: note: " << earlier << " of " << files.frames.size()
+                << " frames show particle positions from an earlier step (the latest snapshot before them):";
+      for (const auto& f : files.frames)
+        if (f.positions_earlier())
+          std::cerr << " " << f.frame.index << " (strain " << f.frame.strain << ": step " << f.positions_step << ")";
+      std::cerr << "; [output] snapshot_every_strain in the scene writes a snapshot at each frame's strain\n";
+    }
     std::cerr << "dem-replay: " << frames.size() << " frames, wrote " << files.files.size() << " files to "
               << out_dir << "\n";
     return files.notes.empty() ? 0 : 1;

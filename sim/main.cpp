@@ -1,10 +1,10 @@
 // dem-sim: run a scene into an SQLite log, or check a scene and print what it resolves to.
-//   dem-sim run SCENE.toml --out RUN.db [--threads N] [--seed S] [--force]
-//   dem-sim resume RUN.db [--threads N]
+//   dem-sim run SCENE.toml --out RUN.db [--threads N] [--seed S] [--force] [--progress PCT | --quiet]
+//   dem-sim resume RUN.db [--threads N] [--progress PCT | --quiet]
 //   dem-sim check SCENE.toml
 //   dem-sim make-sample SCENE.toml [--out PACKING.txt] [--threads N] [--seed S] [--force]
 // Exit status: 0 completed, 1 the run stopped early (unstable, interrupted, the log could not
-// be written), 2 bad input (scene, log, or a log that cannot be resumed).
+// be written), 2 bad input (scene, log, a log that cannot be resumed, a usage error).
 #include <omp.h>
 #include <unistd.h>
 
@@ -14,12 +14,17 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 
 #include "log_writer.h"
+#include "cli_checks.h"
+#include "program.h"
 #include "run/runner.h"
 #include "sample/packing.h"
 
 namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();  // an option with no upper bound
 
 // `dem-sim make-sample`: the sample alone, as every later run will load it.
 int make_sample(const dem::Scene& scene, const std::string& out, bool force) {
@@ -69,7 +74,7 @@ int make_sample(const dem::Scene& scene, const std::string& out, bool force) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"dem-sim: discrete element simulation of grain crushing and compaction bands"};
+  CLI::App app{"dem-sim: discrete element simulation of grain crushing and compaction bands", "dem-sim"};
   app.require_subcommand(1);
   std::string scene_path, out;
   int threads = omp_get_num_procs();
@@ -79,9 +84,20 @@ int main(int argc, char** argv) {
   CLI::App* run = app.add_subcommand("run", "run a scene and write its event log");
   run->add_option("scene", scene_path, "scene file (TOML)")->required();
   run->add_option("--out", out, "the run log to write (SQLite)")->required();
-  run->add_option("--threads", threads, "OpenMP threads (default: all cores)")->check(CLI::PositiveNumber);
-  run->add_option("--seed", seed, "overrides the scene's seed")->check(CLI::NonNegativeNumber);
+  run->add_option("--threads", threads, "OpenMP threads (default: all cores)")->check(dem::events::within(1, kInf));
+  run->add_option("--seed", seed, "overrides the scene's seed")->check(dem::events::within(0, kInf));
   run->add_flag("--force", force, "overwrite an existing log");
+  // Progress on stderr: a redrawn line on a terminal, else (a batch log) a plain line every 10 %.
+  double progress_pct = 0;
+  bool quiet = false;
+  auto progress_options = [&](CLI::App* cmd) {
+    auto* p = cmd->add_option("--progress", progress_pct,
+                              "a plain progress line every PCT % of the run, terminal or not (default: a redrawn "
+                              "line on a terminal, a line every 10 % otherwise)")
+                  ->check(dem::events::within(0.1, 100));
+    cmd->add_flag("--quiet", quiet, "no progress lines")->excludes(p);
+  };
+  progress_options(run);
 
   std::string resume_path;
   int resume_threads = 0;
@@ -89,27 +105,33 @@ int main(int argc, char** argv) {
   resume->add_option("log", resume_path, "the run log (SQLite) of a run that did not finish")->required();
   resume->add_option("--threads", resume_threads,
                      "OpenMP threads (default: the run's own; another count gives other results)")
-      ->check(CLI::PositiveNumber);
+      ->check(dem::events::within(1, kInf));
+  progress_options(resume);
 
   CLI::App* check = app.add_subcommand("check", "validate a scene and print the resolved parameters");
   check->add_option("scene", scene_path, "scene file (TOML)")->required();
-  check->add_option("--threads", threads, "OpenMP threads")->check(CLI::PositiveNumber);
-  check->add_option("--seed", seed, "overrides the scene's seed")->check(CLI::NonNegativeNumber);
+  check->add_option("--threads", threads, "OpenMP threads")->check(dem::events::within(1, kInf));
+  check->add_option("--seed", seed, "overrides the scene's seed")->check(dem::events::within(0, kInf));
 
   std::string sample_out;
   CLI::App* make = app.add_subcommand(
       "make-sample", "build the scene's [sample] once, print its statistics, and save it as a packing file");
   make->add_option("scene", scene_path, "scene file (TOML)")->required();
   make->add_option("--out", sample_out, "packing file to write ('# H0' + 'x y z r', metres, 17 digits)");
-  make->add_option("--threads", threads, "OpenMP threads (default: all cores)")->check(CLI::PositiveNumber);
-  make->add_option("--seed", seed, "overrides the scene's seed")->check(CLI::NonNegativeNumber);
+  make->add_option("--threads", threads, "OpenMP threads (default: all cores)")->check(dem::events::within(1, kInf));
+  make->add_option("--seed", seed, "overrides the scene's seed")->check(dem::events::within(0, kInf));
   make->add_flag("--force", force, "overwrite an existing packing file");
 
-  CLI11_PARSE(app, argc, argv);
+  if (const int status = dem::cli::parse(app, argc, argv); status >= 0) return status;
   omp_set_num_threads(threads);
   // Past the file size limit (ulimit -f) a write then fails like one on a full disk, and the
   // run stops with its log consistent and a message, instead of dying of SIGXFSZ.
   std::signal(SIGXFSZ, SIG_IGN);
+  auto set_progress = [&](dem::RunOptions& o) {
+    using P = dem::RunOptions::Progress;
+    o.progress = quiet ? P::none : progress_pct > 0 ? P::lines : isatty(STDERR_FILENO) ? P::live : P::lines;
+    if (progress_pct > 0) o.progress_every = progress_pct / 100;
+  };
   auto report = [](const std::string& log, const dem::RunOutcome& r, std::size_t particles) {
     std::cout << "log: " << log << "\nstatus: " << r.status << "\nsteps: " << r.steps
               << "  wall: " << r.wall_seconds << " s  ("
@@ -126,7 +148,7 @@ int main(int argc, char** argv) {
     if (resume->parsed()) {
       dem::RunOptions options;
       options.threads = resume_threads;
-      options.progress = isatty(STDERR_FILENO);
+      set_progress(options);
       dem::ResumeReport rep;
       const dem::RunOutcome r = dem::resume_run(resume_path, options, &rep);
       std::cerr << "dem-sim: resumed from the checkpoint at step " << rep.from_step << " on " << rep.threads
@@ -149,7 +171,7 @@ int main(int argc, char** argv) {
     options.out = out;
     options.overwrite = force;
     options.threads = threads;
-    options.progress = isatty(STDERR_FILENO);
+    set_progress(options);
     const dem::RunOutcome r = dem::execute_run(prepared, options);
     return report(out, r, prepared.sim->world().particles.size());
   } catch (const dem::SceneError& e) {

@@ -26,6 +26,7 @@
 #include "crushing/crushing.h"
 #include "log_reader.h"
 #include "log_writer.h"
+#include "program.h"
 #include "run/runner.h"
 #include "scene/scene.h"
 #include "tool_run.h"
@@ -291,7 +292,8 @@ TEST_CASE("the same scene, seed and thread count give the same event log, row fo
   events::LogReader log(a);
   CHECK(log.run_value("seed") == "11");
   CHECK(log.run_value("threads") == "2");
-  CHECK(log.run_value("program_version") == std::string(DEM_VERSION));
+  CHECK(log.run_value("program_version") == std::string(program_version()));  // with the commit
+  CHECK(std::string(program_version()).rfind(std::string(DEM_VERSION) + " (", 0) == 0);
   CHECK(log.run_value("status") == "completed");
 }
 
