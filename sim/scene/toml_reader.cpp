@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <vector>
 
 namespace dem {
 
@@ -15,9 +16,46 @@ std::string cut(const std::string& s) {
   std::replace(out.begin(), out.end(), '\n', ' ');
   return out;
 }
+
+// Edits (insertions, deletions, substitutions) that turn a into b.
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1])});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// A misspelling rather than another word: at most 2 edits, and fewer than half the key.
+bool near(const std::string& a, const std::string& b) {
+  if (a.size() > b.size() + 2 || b.size() > a.size() + 2) return false;  // (and a megabyte key costs nothing)
+  const std::size_t d = edit_distance(a, b);
+  return d <= 2 && 2 * d < std::max(a.size(), b.size());
+}
+
 }  // namespace
 
 void TomlReader::fail(const std::string& key, const std::string& what) const {
+  // A required key reported missing may be there misspelt: name the nearest given key that
+  // was not read instead.
+  if (what.rfind("missing", 0) == 0 && !table_.contains(key)) {
+    const toml::key* best = nullptr;
+    bool table = false;
+    for (const auto& [k, v] : table_)
+      if (!used_.count(std::string(k.str())) && near(std::string(k.str()), key) &&
+          (!best || edit_distance(std::string(k.str()), key) < edit_distance(std::string(best->str()), key)))
+        best = &k, table = v.is_table();
+    if (best)
+      throw SceneError(file_ + ": " + cut(name(std::string(best->str()))) +
+                       (table ? ": unknown section" : ": unknown key") + "; did you mean " + name(key) + "?");
+  }
   throw SceneError(file_ + ": " + cut(name(key)) + ": " + cut(what));
 }
 
@@ -26,15 +64,20 @@ const toml::node* TomlReader::get(const std::string& key) {
   return table_.get(key);
 }
 
+const toml::node* TomlReader::value(const std::string& key) {
+  if (asked_) asked_->insert(name(key));
+  return get(key);
+}
+
 std::optional<TomlReader> TomlReader::section(const std::string& key) {
   const toml::node* n = get(key);
   if (!n) return std::nullopt;
   if (!n->is_table()) fail(key, "expected a table [" + name(key) + "]");
-  return TomlReader(*n->as_table(), file_, name(key));
+  return TomlReader(*n->as_table(), file_, name(key), asked_);
 }
 
 std::optional<double> TomlReader::number(const std::string& key) {
-  const toml::node* n = get(key);
+  const toml::node* n = value(key);
   if (!n) return std::nullopt;
   double v;
   if (n->is_floating_point()) v = n->as_floating_point()->get();
@@ -51,28 +94,28 @@ double TomlReader::required_number(const std::string& key) {
 }
 
 std::optional<std::int64_t> TomlReader::integer(const std::string& key) {
-  const toml::node* n = get(key);
+  const toml::node* n = value(key);
   if (!n) return std::nullopt;
   if (!n->is_integer()) fail(key, "expected an integer");
   return n->as_integer()->get();
 }
 
 std::optional<bool> TomlReader::boolean(const std::string& key) {
-  const toml::node* n = get(key);
+  const toml::node* n = value(key);
   if (!n) return std::nullopt;
   if (!n->is_boolean()) fail(key, "expected true or false");
   return n->as_boolean()->get();
 }
 
 std::optional<std::string> TomlReader::string(const std::string& key) {
-  const toml::node* n = get(key);
+  const toml::node* n = value(key);
   if (!n) return std::nullopt;
   if (!n->is_string()) fail(key, "expected a string");
   return n->as_string()->get();
 }
 
 std::optional<Vec3> TomlReader::vector3(const std::string& key) {
-  const toml::node* n = get(key);
+  const toml::node* n = value(key);
   if (!n) return std::nullopt;
   const toml::array* a = n->as_array();
   if (!a || a->size() != 3) fail(key, "expected an array of 3 numbers");
@@ -117,7 +160,16 @@ double TomlReader::in_range(const std::string& key, double value, double lo, dou
 void TomlReader::reject_unknown() const {
   for (const auto& [k, v] : table_) {
     const std::string key(k.str());
-    if (!used_.count(key)) fail(key, v.is_table() ? "unknown section" : "unknown key");
+    if (used_.count(key)) continue;
+    std::string what = v.is_table() ? "unknown section" : "unknown key";
+    // The keys asked for are the ones this table knows: suggest the nearest that is not given.
+    const std::string* best = nullptr;
+    for (const std::string& known : used_)
+      if (!table_.contains(known) && near(key, known) &&
+          (!best || edit_distance(key, known) < edit_distance(key, *best)))
+        best = &known;
+    if (best) what += "; did you mean " + name(*best) + "?";
+    fail(key, what);
   }
 }
 

@@ -12,8 +12,10 @@ namespace dem {
 
 class TomlReader {
  public:
-  TomlReader(const toml::table& table, std::string file, std::string prefix)
-      : table_(table), file_(std::move(file)), prefix_(std::move(prefix)) {}
+  // `asked`, if given, collects the dotted name of every value key asked for, in this table and
+  // its sections: the keys the loader knows (docs/SCENES.md is checked against them).
+  TomlReader(const toml::table& table, std::string file, std::string prefix, std::set<std::string>* asked = nullptr)
+      : table_(table), file_(std::move(file)), prefix_(std::move(prefix)), asked_(asked) {}
 
   bool has(const std::string& key) const { return table_.contains(key); }
   std::optional<TomlReader> section(const std::string& key);
@@ -38,9 +40,11 @@ class TomlReader {
 
  private:
   const toml::node* get(const std::string& key);
+  const toml::node* value(const std::string& key);  // get() for a value, not a section
   const toml::table& table_;
   std::string file_, prefix_;
   std::set<std::string> used_;
+  std::set<std::string>* asked_;
 };
 
 }  // namespace dem
