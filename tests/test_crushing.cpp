@@ -574,6 +574,7 @@ World dense_sample(double v_platen) {
     sc.sample.radius_max = 2e-3;
     sc.sample.box_x = sc.sample.box_y = 0.015;
     sc.sample.porosity = 0.40;
+    sc.sample.seating_stress = 1e9;  // left at its growth pressure: crushes within a few thousand steps
     sc.material = {kRho, kBall, kBall, 0.5};
     sc.walls = {kWall, kWall, 0.0};
     return grow_packing(sc);
@@ -764,7 +765,9 @@ TEST_CASE("a dense sample under load stays bounded when fragments go in", "[crus
 
 namespace {
 
-const std::string kSceneHead = dem::test::grown_sample(5, 200, 0.015, 0.40) + dem::test::kPaperMaterialAndWalls + R"(
+// Left at its growth pressure (seating_stress_Pa far above it): grains crush within the short run.
+const std::string kSceneHead = dem::test::grown_sample(5, 200, 0.015, 0.40) + "seating_stress_Pa = 1e9\n" +
+                               dem::test::kPaperMaterialAndWalls + R"(
 [damping]
 local = 0.7
 [loading]

@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include <sqlite3.h>
+
 #include "log_reader.h"
 #include "run/runner.h"
 #include "scene/scene.h"
@@ -77,6 +79,75 @@ TEST_CASE("a run writes a log whose macro rows advance and whose run table descr
   }
 }
 
+TEST_CASE("a finished log is one rollback-journal file that opens read-only anywhere", "[log][run]") {
+  const std::string db = scratch("journal.db");
+  Scene scene = parse_scene(kTinyScene, "tiny.toml");
+  PreparedRun run = prepare_run(scene);
+  RunOptions opt;
+  opt.out = db;
+  REQUIRE(execute_run(run, opt).ok());
+  // Bytes 18 and 19 of the header: 1 for a rollback journal, 2 for WAL (which a reader in a
+  // folder it cannot write cannot open).
+  std::ifstream in(db, std::ios::binary);
+  char header[20] = {};
+  REQUIRE(in.read(header, sizeof header));
+  CHECK(int(header[18]) == 1);
+  CHECK(int(header[19]) == 1);
+  CHECK_FALSE(fs::exists(db + "-wal"));
+  CHECK_FALSE(fs::exists(db + "-shm"));
+  // What docs/SCHEMA.md's Python example does: a read-only URI.
+  sqlite3* h = nullptr;
+  REQUIRE(sqlite3_open_v2(("file:" + db + "?mode=ro").c_str(), &h, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI, nullptr) ==
+          SQLITE_OK);
+  sqlite3_stmt* q = nullptr;
+  REQUIRE(sqlite3_prepare_v2(h, "SELECT value FROM run WHERE key = 'status'", -1, &q, nullptr) == SQLITE_OK);
+  REQUIRE(sqlite3_step(q) == SQLITE_ROW);
+  CHECK(std::string(reinterpret_cast<const char*>(sqlite3_column_text(q, 0))) == "completed");
+  sqlite3_finalize(q);
+  sqlite3_close(h);
+  CHECK_FALSE(fs::exists(db + "-wal"));
+}
+
+TEST_CASE("snapshot_every_strain writes a snapshot at the first step past every multiple", "[log][run][snapshot]") {
+  const std::string db = scratch("every-strain.db");
+  std::string text = kTinyScene;
+  text.replace(text.find("snapshot_every_steps = 1000"), 27, "snapshot_every_steps = 0\nsnapshot_every_strain = 0.001");
+  Scene scene = parse_scene(text, "tiny.toml");
+  PreparedRun run = prepare_run(scene);
+  RunOptions opt;
+  opt.out = db;
+  REQUIRE(execute_run(run, opt).ok());
+  events::LogReader log(db);
+  const auto macro = log.macro();
+  const double step_strain = 0.1 * macro.back().dt / std::stod(*log.run_value("H0"));  // v dt / H0
+  std::vector<double> strains;
+  for (const auto& s : log.snapshots()) strains.push_back(s.strain);
+  // The start, 0.001, 0.002, 0.003, 0.004 (the end strain, the last step's snapshot).
+  REQUIRE(strains.size() == 5);
+  CHECK(strains[0] == 0);
+  for (int k = 1; k <= 4; ++k) {
+    INFO("multiple " << k);
+    CHECK(strains[k] >= 0.001 * k - 1e-12);
+    CHECK(strains[k] < 0.001 * k + 1.01 * step_strain);
+  }
+}
+
+TEST_CASE("a grown sample is seated: no wall carries more than the seating stress at the start", "[run][sample]") {
+  // 200 grains at porosity 0.40 in a 15 mm box: the core is denser than an unstressed random
+  // packing, so the grown sample is held at megapascals until the lid rises.
+  auto start_stress = [](double seating) {
+    std::string text = dem::test::grown_sample(11, 200, 0.015, 0.40) + "seating_stress_Pa = " + std::to_string(seating) +
+                       "\n" + dem::test::kPaperMaterialAndWalls + "[loading]\nplaten_velocity_m_s = 0.1\nend_strain = 0.01\n";
+    PreparedRun run = prepare_run(parse_scene(text, "seated.toml"));
+    const events::MacroRow m = measure_macro(run.sim->world(), run.box, run.sim->effects());
+    CHECK(m.porosity >= 0.40);
+    return std::max({m.stress_zz, m.stress_zz_bottom, m.stress_xx, m.stress_yy});
+  };
+  CHECK(start_stress(1e4) < 1e4);
+  CHECK(start_stress(1e3) < 1e3);
+  CHECK(start_stress(1e7) > 1e5);  // barely seated: the growth's own pressure is still there
+}
+
 TEST_CASE("the same scene, seed and thread count give the same log", "[log][determinism]") {
   auto run_once = [](const std::string& db) {
     Scene scene = parse_scene(kTinyScene, "tiny.toml");
@@ -111,7 +182,14 @@ TEST_CASE("scene errors name the file and the key", "[scene]") {
   CHECK(message(s + "\n[material2]\nx = 1\n") == "bad.toml: material2: unknown section");
   std::string unknown = s;
   unknown.replace(unknown.find("friction = 0.5"), 14, "frction = 0.5");
-  CHECK(message(unknown) == "bad.toml: material.friction: missing (a number is required)");
+  // A required key misspelt is named as the unknown one, with the key it was meant to be.
+  CHECK(message(unknown) == "bad.toml: material.frction: unknown key; did you mean material.friction?");
+  std::string unrelated = s;  // nothing near: it stays missing, and the stray key is unknown
+  unrelated.replace(unrelated.find("friction = 0.5"), 14, "mu = 0.5");
+  CHECK(message(unrelated) == "bad.toml: material.friction: missing (a number is required)");
+  std::string optional = s;  // an optional key misspelt: the nearest key this section knows
+  optional.replace(optional.find("macro_every_steps"), 17, "macro_evry_steps");
+  CHECK(message(optional) == "bad.toml: output.macro_evry_steps: unknown key; did you mean output.macro_every_steps?");
   std::string negative = s;
   negative.replace(negative.find("radius_min_m = 1.0e-3"), 21, "radius_min_m = -1.0e-3");
   CHECK(message(negative) == "bad.toml: sample.radius_min_m: must be > 0, got -0.001");

@@ -85,7 +85,8 @@ TEST_CASE("no damping at all for 1e5 steps: energy balance holds to 1 %", "[stab
   Scene s = small_scene(40, 0.0, 0.0);
   s.loading.reset();
   s.duration = 1.0;
-  s.sample.porosity = 0.38;  // grown dense: the grains start loaded
+  s.sample.porosity = 0.38;     // grown dense and left unseated: the grains start loaded
+  s.sample.seating_stress = 1e9;
   PreparedRun run = prepare_run(s);
   const EnergyBudget e0 = energy_budget(run.sim->world());
   REQUIRE(e0.strain > 0);

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <numbers>
 #include <sstream>
 
@@ -20,6 +21,7 @@
 #include "log_reader.h"
 #include "log_writer.h"
 #include "run/state_checks.h"
+#include "program.h"
 #include "sample/packing.h"
 #include "walls/walls.h"
 
@@ -57,6 +59,12 @@ constexpr double kPlatenTravelWarning = 0.01;
 // The fragments mode's comminution radius may be at most this far below the largest radius:
 // 5 generations, 8^5 = 32768 particles from one grain (the paper's 2 mm and 0.25 mm: 3).
 constexpr double kMaxFragmentGenerationsRatio = 32;
+
+std::string short_num(double v) {  // as a user writes it, not to the last bit
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
 
 // A run whose energy balance gains more than this share of all it was given is blowing up.
 constexpr double kMadeEnergyLimit = 0.5;
@@ -182,8 +190,12 @@ PreparedRun prepare_run(const Scene& scene) {
                         " s (seed " + std::to_string(scene.seed) + ")";
   } else {
     pk = grow_packing(scene);
+    double solid = 0;
+    for (double r : pk.radius) solid += 4.0 / 3.0 * std::numbers::pi * r * r * r;
     run.sample_origin = "radius growth of " + std::to_string(scene.sample.count) + " grains to porosity " +
-                        num(scene.sample.porosity) + " (seed " + std::to_string(scene.seed) + ")";
+                        short_num(scene.sample.porosity) + ", seated below " + short_num(scene.sample.seating_stress) +
+                        " Pa at porosity " + short_num(1 - solid / (scene.sample.box_x * scene.sample.box_y * pk.height)) +
+                        " (seed " + std::to_string(scene.seed) + ")";
   }
   run.box = {scene.sample.box_x, scene.sample.box_y, pk.height};
 
@@ -307,7 +319,9 @@ void describe_run(const PreparedRun& run, std::ostream& out) {
       << "output           macro every " << sc.output.macro_every_steps << " steps";
   if (sc.loading)
     out << " (strain " << sc.output.macro_every_steps * w.dt * sc.loading->platen_velocity / run.box.h0 << ")";
-  out << ", snapshot every " << sc.output.snapshot_every_steps << " steps (0: first and last only)\n";
+  out << ", snapshot every " << sc.output.snapshot_every_steps << " steps (0: first and last only)";
+  if (sc.output.snapshot_every_strain > 0) out << " and every " << sc.output.snapshot_every_strain << " strain";
+  out << "\n";
   out << "checkpoints      ";
   if (sc.output.checkpoint_every_steps > 0)
     out << "every " << sc.output.checkpoint_every_steps << " steps, at the start and at the end ("
@@ -324,7 +338,7 @@ void write_start_keys(events::LogWriter& writer, const PreparedRun& run) {
   const Scene& sc = run.scene;
   const Simulation& sim = *run.sim;
   const World& w = sim.world();
-  writer.set_run("program_version", DEM_VERSION);
+  writer.set_run("program_version", program_version());
   writer.set_run("scene", sc.text);
   writer.set_run("scene_path", sc.path);
   writer.set_run("seed", std::to_string(sc.seed));
@@ -423,12 +437,26 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
       throw InstabilityError(m.str());
     }
   };
+  // [output] snapshot_every_strain: the next multiple of it still ahead. Strain only grows, so
+  // a resumed run finds the same one from its checkpoint's strain.
+  const double every_strain = sc.output.snapshot_every_strain;
+  auto snapshot_strain_after = [every_strain](double s) {
+    return every_strain > 0 ? (std::floor(s / every_strain) + 1) * every_strain
+                            : std::numeric_limits<double>::infinity();
+  };
+  double next_snapshot_strain = snapshot_strain_after(axial_strain(w, run.box));
   g_interrupted = 0;
   auto old_handler = std::signal(SIGINT, on_interrupt);
   std::signal(SIGTERM, on_interrupt);
   const auto t0 = std::chrono::steady_clock::now();
   auto last_progress = t0;
-  std::int64_t crushes = 0;
+  std::int64_t crushes = 0, bond_breaks = 0;  // since this run or resume started
+  // Batch progress lines at every multiple of progress_every of the run's end time: the next
+  // multiple ahead of time t, as a share of the end time.
+  auto next_share = [&](double t) {
+    return opt.progress_every * (std::floor(t / t_end / opt.progress_every + 1e-9) + 1);
+  };
+  double progress_share = next_share(w.time);
   const std::int64_t first_step = w.step;
   std::string log_failure;
   try {
@@ -444,6 +472,7 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
         e.time = w.time;
         e.strain = strain;
         crushes += e.kind == events::EventKind::crush;
+        bond_breaks += e.kind == events::EventKind::bond_break;
         writer.add_event(e);
       }
       if (opt.on_step) opt.on_step(sim);
@@ -454,20 +483,33 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
         check_state(w, run.box, end_strain);
       }
       if (macro_due) macro();
-      if (sc.output.snapshot_every_steps > 0 && w.step % sc.output.snapshot_every_steps == 0) snapshot();
+      const bool strain_snapshot_due = strain >= next_snapshot_strain;
+      if (strain_snapshot_due) next_snapshot_strain = snapshot_strain_after(strain);
+      if (strain_snapshot_due ||
+          (sc.output.snapshot_every_steps > 0 && w.step % sc.output.snapshot_every_steps == 0))
+        snapshot();
       if (checkpoint_due) checkpoint();
       if (macro_due || checkpoint_due) commit();
-      if (opt.progress && (w.step & 255) == 0) {
+      const bool live = opt.progress == RunOptions::Progress::live;
+      bool progress_due = false;
+      if (live && (w.step & 255) == 0) {
+        progress_due = std::chrono::steady_clock::now() - last_progress > std::chrono::milliseconds(500);
+      } else if (opt.progress == RunOptions::Progress::lines && w.time >= progress_share * t_end &&
+                 w.time < t_end) {  // the end is the run's own report
+        progress_due = true;
+        progress_share = next_share(w.time);
+      }
+      if (progress_due) {
         const auto now = std::chrono::steady_clock::now();
-        if (now - last_progress > std::chrono::milliseconds(500)) {
-          last_progress = now;
-          const double secs = std::chrono::duration<double>(now - t0).count();
-          const double rate = static_cast<double>(w.step - first_step) / secs;
-          const double eta = (t_end - w.time) / w.dt / rate;
-          const double szz = w.wall_force[BoxWalls::top][2] / (run.box.lx * run.box.ly);
-          std::fprintf(stderr, "\rstrain %.5f  stress %.3f MPa  crushes %lld  %.0f steps/s  ETA %.0f s   ",
-                       strain, szz / 1e6, static_cast<long long>(crushes), rate, eta);
-        }
+        last_progress = now;
+        const double secs = std::chrono::duration<double>(now - t0).count();
+        const double rate = static_cast<double>(w.step - first_step) / secs;
+        const double eta = (t_end - w.time) / w.dt / rate;
+        const double szz = w.wall_force[BoxWalls::top][2] / (run.box.lx * run.box.ly);
+        std::fprintf(stderr, "%s%3.0f %%  step %lld  strain %.5f  stress %.3f MPa  crushes %lld  bond breaks %lld  %.0f steps/s  ETA %.0f s%s",
+                     live ? "\r" : "dem-sim: ", 100 * w.time / t_end, static_cast<long long>(w.step), strain,
+                     szz / 1e6, static_cast<long long>(crushes), static_cast<long long>(bond_breaks), rate, eta,
+                     live ? "   " : "\n");
       }
     }
     check_state(w, run.box, end_strain);  // the last steps, wherever the cadence left off
@@ -483,7 +525,7 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
   }
   std::signal(SIGINT, old_handler);
   std::signal(SIGTERM, SIG_DFL);
-  if (opt.progress) std::fprintf(stderr, "\n");
+  if (opt.progress == RunOptions::Progress::live) std::fprintf(stderr, "\n");
   outcome.steps = w.step - first_step;
   outcome.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -520,6 +562,9 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
       writer.set_run("ended_at", now_utc());
       writer.set_run("status", outcome.status);  // last: the log is marked complete only now
       commit();
+      if (!writer.finish())
+        std::cerr << "dem-sim: note: a reader had " << writer.path()
+                  << " open at the end, so it stays in WAL mode (a read-only copy of it may not open)\n";
       return outcome;
     } catch (const events::LogError& e) {
       log_failure = e.what();
@@ -578,9 +623,11 @@ RunOutcome execute_run(PreparedRun& run, const RunOptions& opt) {
 RunOutcome resume_run(const std::string& path, const RunOptions& opt_in, ResumeReport* report) {
   // The writer first: it takes the log's lock, so no other dem-sim writes it meanwhile.
   auto writer = events::LogWriter::open_existing(path);
-  const events::LogReader log(path);
-  log.check_integrity();  // a damaged page is not continued on
-  const auto keys = log.run();
+  // Closed before the run goes on (log.reset() below): an open reader would keep the finished
+  // log in WAL mode.
+  auto log = std::make_unique<const events::LogReader>(path);
+  log->check_integrity();  // a damaged page is not continued on
+  const auto keys = log->run();
   auto key = [&](const std::string& k) -> std::string {
     auto it = keys.find(k);
     if (it == keys.end()) throw events::LogError(path + ": run." + k + " missing; cannot resume");
@@ -588,12 +635,12 @@ RunOutcome resume_run(const std::string& path, const RunOptions& opt_in, ResumeR
   };
   std::string why;
   if (!resumable(key("status"), why)) throw events::LogError(path + ": " + why);
-  const auto checkpoints = log.checkpoints();
+  const auto checkpoints = log->checkpoints();
   if (checkpoints.empty())
     throw events::LogError(path + ": no checkpoint to resume from (the run stopped before its first one, or ran "
                            "with output.checkpoint_every_steps = 0); run the scene again with --force");
   const auto [from, from_time] = checkpoints.back();
-  const std::optional<std::string> state = log.checkpoint_state(from);
+  const std::optional<std::string> state = log->checkpoint_state(from);
   if (!state) throw events::LogError(path + ": checkpoint at step " + std::to_string(from) + " has vanished");
   const std::string at = path + ": the checkpoint at step " + std::to_string(from);
 
@@ -624,7 +671,7 @@ RunOutcome resume_run(const std::string& path, const RunOptions& opt_in, ResumeR
     if (world.step != from || world.time != from_time)
       throw events::LogError(at + " holds the state of step " + std::to_string(world.step) + " (t = " +
                              num(world.time) + " s); refusing to resume from it");
-    for (const events::MacroRow& m : log.macro())
+    for (const events::MacroRow& m : log->macro())
       if (m.step == from && (m.particles != static_cast<std::int64_t>(world.particles.size()) ||
                              m.time != world.time || m.height != platen_height(world)))
         throw events::LogError(at + " disagrees with the macro row of its step (particles " +
@@ -643,6 +690,7 @@ RunOutcome resume_run(const std::string& path, const RunOptions& opt_in, ResumeR
   } catch (const CheckpointError& e) {
     throw events::LogError(path + ": " + e.what());
   }
+  log.reset();
 
   const int resumes = keys.count("resumes") ? std::atoi(keys.at("resumes").c_str()) + 1 : 1;
   writer->set_run("status", "running");

@@ -36,7 +36,11 @@ struct RunOptions {
   std::string out;         // the log to write
   bool overwrite = false;  // --force
   int threads = 0;         // resume: 0 = the run's own count (a run records what OpenMP uses)
-  bool progress = false;   // a progress line on stderr
+  // Progress on stderr: none; one line redrawn twice a second (a terminal); or a plain line each
+  // time another `progress_every` of the run is done (a batch log).
+  enum class Progress { none, live, lines };
+  Progress progress = Progress::none;
+  double progress_every = 0.1;
   // Called after every step once its events are logged: lets tests compare the solver's own
   // state with what the log says.
   std::function<void(const Simulation&)> on_step;

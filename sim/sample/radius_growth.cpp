@@ -1,7 +1,9 @@
 // Radius growth: random placement at a fraction of full size, then staged growth under the
-// solver (damped, with the scene's growth friction) until the grains reach full size.
+// solver (damped, with the scene's growth friction) until the grains reach full size, then
+// seating: the lid rises until no wall carries more than the seating stress.
 #include <cmath>
 #include <numbers>
+#include <sstream>
 
 #include "core/simulation.h"
 #include "sample/packing.h"
@@ -9,6 +11,51 @@
 #include "walls/walls.h"
 
 namespace dem {
+
+namespace {
+
+// The largest of the six wall stresses [Pa] (each wall's normal force over its face).
+double largest_wall_stress(const World& w, double lx, double ly) {
+  const double h = w.walls[BoxWalls::top].position;
+  const double area[6] = {ly * h, ly * h, lx * h, lx * h, lx * ly, lx * ly};
+  double s = 0;
+  for (int k = 0; k < 6; ++k) s = std::max(s, std::abs(w.wall_force[k][w.walls[k].axis]) / area[k]);
+  return s;
+}
+
+// Grains grown to a porosity in a small box are often held there under pressure: the loose
+// layers along the walls leave the core denser than a random packing can be unstressed
+// (scenes/crushing-small.toml grew to 2.5 MPa, overlaps 4.5 % of a radius, and three grains
+// crushed at step 1). The lid rises, at a speed in proportion to the largest wall stress above
+// the seating stress (capped at kLidSpeed, slow beside the grains' sound speed of ~700 m/s),
+// until every wall has carried less than it for kSettledSteps steps in a row. Frictionless
+// growth lets the lateral stress relax with the vertical one. Returns the lid's height.
+double seat(Simulation& sim, const Scene& scene) {
+  const SampleSettings& s = scene.sample;
+  constexpr double kLidSpeed = 0.5;       // [m/s]
+  constexpr double kStressScale = 1e5;    // [Pa] above the seating stress the lid moves at full speed
+  constexpr int kSettledSteps = 200, kMaxSteps = 200000;
+  World& w = sim.world();
+  Wall& lid = w.walls[BoxWalls::top];
+  int settled = 0;
+  for (int k = 0; k < kMaxSteps && settled < kSettledSteps; ++k) {
+    const double excess = largest_wall_stress(w, s.box_x, s.box_y) - s.seating_stress;
+    settled = excess < 0 ? settled + 1 : 0;
+    lid.velocity = excess > 0 ? kLidSpeed * std::min(1.0, excess / kStressScale) : 0.0;
+    sim.step();
+  }
+  if (settled < kSettledSteps) {
+    std::ostringstream m;
+    m << scene.path << ": sample: the grown sample still carries " << largest_wall_stress(w, s.box_x, s.box_y)
+      << " Pa on a wall after " << kMaxSteps << " seating steps (sample.seating_stress_Pa = "
+      << s.seating_stress << "); raise seating_stress_Pa or porosity";
+    throw SceneError(m.str());
+  }
+  lid.velocity = 0;
+  return lid.position;
+}
+
+}  // namespace
 
 Packing grow_packing(const Scene& scene) {
   const SampleSettings& s = scene.sample;
@@ -62,6 +109,7 @@ Packing grow_packing(const Scene& scene) {
     for (int k = 0; k < kStepsPerStage; ++k) sim.step();
   }
   for (int k = 0; k < kRelaxSteps; ++k) sim.step();
+  pk.height = seat(sim, scene);
 
   // Ids are in creation order and nothing was removed: index q is grain q.
   pk.centre = p.x;

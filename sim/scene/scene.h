@@ -4,6 +4,7 @@
 #pragma once
 #include <cstdint>
 #include <optional>
+#include <set>
 #include <stdexcept>
 #include <string>
 
@@ -25,6 +26,9 @@ struct SampleSettings {
   double box_x = 0, box_y = 0;              // [m] base of the box
   double porosity = 0;                      // radius_growth: porosity the grains grow to
   double growth_friction = 0;               // friction while growing (0 gives the densest)
+  // radius_growth: once grown, the lid rises until no wall carries more than this [Pa], so a
+  // run starts unstressed (the porosity ends a little above `porosity` when it had to rise).
+  double seating_stress = 1e4;
   // Pluviation (sample/pluviation.cpp): rained from a random cloud, settled under gravity.
   double column_solid_fraction = 0.30;      // solid fraction of the cloud; sets the fall height
   double pluviation_gravity = 9.81;         // [m/s^2] along -z, while raining only
@@ -90,6 +94,9 @@ struct TimeStepSettings {
 struct OutputSettings {
   int macro_every_steps = 200;
   int snapshot_every_steps = 0;    // 0: only the first and the last state
+  // Also a snapshot at the first step past every multiple of this axial strain (0: none), so that
+  // replay frames at those strains show the positions of their own strain.
+  double snapshot_every_strain = 0;
   bool snapshot_contacts = true;
   // A checkpoint (the complete solver state, for `dem-sim resume`) every this many steps, one
   // at step 0 and one at the end; 0: none at all (the run cannot be resumed).
@@ -119,7 +126,8 @@ struct Scene {
 
 // Reads and validates a scene file. Throws SceneError.
 Scene load_scene(const std::string& path);
-// The same from TOML text (path used in messages only).
-Scene parse_scene(const std::string& text, const std::string& path);
+// The same from TOML text (path used in messages only). `keys_asked`, if given, collects every
+// dotted key the loader asked for while reading this scene (tests/test_scene_docs.cpp).
+Scene parse_scene(const std::string& text, const std::string& path, std::set<std::string>* keys_asked = nullptr);
 
 }  // namespace dem

@@ -106,7 +106,7 @@ Scene load_scene(const std::string& path) {
   return parse_scene(text.str(), path);
 }
 
-Scene parse_scene(const std::string& text, const std::string& path) {
+Scene parse_scene(const std::string& text, const std::string& path, std::set<std::string>* keys_asked) {
   refuse_deep_keys(text, path);
   toml::table root;
   try {
@@ -120,7 +120,7 @@ Scene parse_scene(const std::string& text, const std::string& path) {
   Scene sc;
   sc.path = path;
   sc.text = text;
-  TomlReader top(root, path, "");
+  TomlReader top(root, path, "", keys_asked);
   if (auto seed = top.integer("seed")) {
     if (*seed < 0) top.fail("seed", "must be >= 0");
     sc.seed = static_cast<std::uint64_t>(*seed);
@@ -154,6 +154,7 @@ Scene parse_scene(const std::string& text, const std::string& path) {
   if (s.generator == "radius_growth") {
     s.porosity = sample->in_range("porosity", sample->required_number("porosity"), 0.30, 0.95);
     s.growth_friction = sample->non_negative("growth_friction", sample->number("growth_friction", 0.0));
+    s.seating_stress = sample->positive("seating_stress_Pa", sample->number("seating_stress_Pa", s.seating_stress));
   } else if (s.generator == "pluviation") {
     // Random sequential placement jams near 0.38; well below it placement is quick.
     s.column_solid_fraction = sample->in_range(
@@ -260,6 +261,10 @@ Scene parse_scene(const std::string& text, const std::string& path) {
       if (*m < 0 || *m > kMaxInterval)
         out->fail("snapshot_every_steps", "must be between 0 (first and last only) and 2e9");
       sc.output.snapshot_every_steps = static_cast<int>(*m);
+    }
+    if (auto e = out->number("snapshot_every_strain")) {
+      if (!sc.loading) out->fail("snapshot_every_strain", "needs [loading]: a run without a platen has no strain");
+      sc.output.snapshot_every_strain = out->in_range("snapshot_every_strain", *e, 1e-6, 0.9);
     }
     if (auto c = out->boolean("snapshot_contacts")) sc.output.snapshot_contacts = *c;
     if (auto m = out->integer("checkpoint_every_steps")) {
