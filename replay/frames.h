@@ -1,9 +1,10 @@
 // Which steps become frames: equal strain increments up to the last strain the log reached,
 // `--frames N` of them or one every `--every-strain D`. Each frame is the state after every
-// event at or below the frame's strain.
+// event at or below the frame's strain; where a snapshot follows the frame's strain before any
+// other record ([output] snapshot_every_strain writes one at the first step past it), the frame
+// is that snapshot, so that it shows the positions of its own strain.
 #pragma once
 #include <cstdint>
-#include <utility>
 #include <vector>
 
 #include "log_reader.h"
@@ -13,18 +14,24 @@ namespace dem::replay {
 struct Frame {
   int index = 0;           // 1-based
   double strain = 0;       // the frame's nominal strain
-  std::int64_t step = 0;   // the last recorded step at or below that strain
+  std::int64_t step = 0;   // the recorded step it shows (see above)
 };
 
-// (step, strain) of every macro row, snapshot and event, in step order.
-std::vector<std::pair<std::int64_t, double>> timeline(const events::LogReader& log);
+// A recorded step: a macro row, a snapshot or an event.
+struct TimePoint {
+  std::int64_t step = 0;
+  double strain = 0;
+  bool snapshot = false;   // a snapshot (positions) was written at this step
+};
+
+// Every recorded step of the log, in step order.
+std::vector<TimePoint> timeline(const events::LogReader& log);
 
 // More frames than this is no animation, and each is a file or three: refused.
 inline constexpr int kMaxFrames = 10000;
 
-std::vector<Frame> frames_by_count(const std::vector<std::pair<std::int64_t, double>>& timeline, int n);
+std::vector<Frame> frames_by_count(const std::vector<TimePoint>& timeline, int n);
 // Throws std::invalid_argument when d would give more than kMaxFrames frames.
-std::vector<Frame> frames_every_strain(const std::vector<std::pair<std::int64_t, double>>& timeline,
-                                       double d);
+std::vector<Frame> frames_every_strain(const std::vector<TimePoint>& timeline, double d);
 
 }  // namespace dem::replay

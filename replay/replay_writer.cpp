@@ -156,6 +156,9 @@ ReplayFiles write_replay(const events::LogReader& log, const std::vector<Frame>&
       fs_.softened += p.status == events::ParticleStatus::softened;
     }
     fs_.bonds = s.bonds.size();
+    fs_.positions_step = s.base_snapshot;
+    for (const auto& snap : rep.snapshots())
+      if (snap.step == s.base_snapshot) fs_.positions_strain = snap.strain;
     fs_.crushed_total = s.crushed_ids.size();
     for (const auto& m : marks) fs_.new_crushes += m.frame == f.index;
     out.frames.push_back(fs_);
@@ -181,11 +184,12 @@ ReplayFiles write_replay(const events::LogReader& log, const std::vector<Frame>&
 
   {
     std::ostringstream c;
-    c << "frame,step,strain,live_particles,intact,fragments,softened,bonds,crushed_total,new_crushes\n";
+    c << "frame,step,strain,live_particles,intact,fragments,softened,bonds,crushed_total,new_crushes,"
+         "positions_step,positions_strain\n";
     for (const auto& f : out.frames)
       c << f.frame.index << ',' << f.frame.step << ',' << num(f.frame.strain) << ',' << f.live << ','
         << f.intact << ',' << f.fragments << ',' << f.softened << ',' << f.bonds << ',' << f.crushed_total
-        << ',' << f.new_crushes << '\n';
+        << ',' << f.new_crushes << ',' << f.positions_step << ',' << num(f.positions_strain) << '\n';
     write_file(root / "frames.csv", c.str());
     out.files.push_back("frames.csv");
     std::ostringstream m;
@@ -206,15 +210,21 @@ ReplayFiles write_replay(const events::LogReader& log, const std::vector<Frame>&
   // One body draws frame k; PNG and GIF scripts loop over it.
   const int n = static_cast<int>(frames.size());
   std::ostringstream arrays;
-  arrays << "array S[" << n << "]\narray NEW[" << n << "]\narray ALL[" << n << "]\n";
-  for (int i = 0; i < n; ++i)
-    arrays << "S[" << i + 1 << "] = " << num(frames[static_cast<std::size_t>(i)].strain) << "; NEW[" << i + 1
-           << "] = " << out.frames[static_cast<std::size_t>(i)].new_crushes << "; ALL[" << i + 1
-           << "] = " << out.frames[static_cast<std::size_t>(i)].crushed_total << "\n";
+  arrays << "array S[" << n << "]\narray NEW[" << n << "]\narray ALL[" << n << "]\narray POS[" << n << "]\n";
+  for (int i = 0; i < n; ++i) {
+    const FrameSummary& f = out.frames[static_cast<std::size_t>(i)];
+    // POS: what the frame says about its positions when they are an earlier step's.
+    const std::string pos = f.positions_earlier() ? "\\nparticle positions (ParaView files) from step " +
+                                                        std::to_string(f.positions_step) + ", strain " +
+                                                        num(f.positions_strain) + ": no snapshot at this strain"
+                                                  : "";
+    arrays << "S[" << i + 1 << "] = " << num(f.frame.strain) << "; NEW[" << i + 1 << "] = " << f.new_crushes
+           << "; ALL[" << i + 1 << "] = " << f.crushed_total << "; POS[" << i + 1 << "] = \"" << pos << "\"\n";
+  }
   const std::string X = num(box_x * 1e3), Y = num(box_y * 1e3), Z = num(H0 * 1e3), h0 = num(H0 * 1e3);
   std::ostringstream body;
   body << "  set multiplot layout 1,2 title sprintf('Band growth, frame %d of " << n
-       << ": axial strain %.4f [-], %d new crushes (red), %d crushed so far (grey)', k, S[k], NEW[k], ALL[k])\n"
+       << ": axial strain %.4f [-], %d new crushes (red), %d crushed so far (grey)%s', k, S[k], NEW[k], ALL[k], POS[k])\n"
        << "  set title 'x-y projection'\n  set size ratio -1\n  set xrange [0:" << X << "]\n  set yrange [0:" << Y << "]\n"
        << "  set xlabel 'x [mm]'\n  set ylabel 'y [mm]'\n"
        << "  plot 'crush_frames.csv' skip 1 u ($1 < k ? $5*1e3 : 1/0):($6*1e3) w p pt 7 ps 0.5 lc rgb '#aaaaaa' notitle, \\\n"

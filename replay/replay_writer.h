@@ -22,6 +22,11 @@ struct FrameSummary {
   Frame frame;
   std::size_t live = 0, intact = 0, fragments = 0, softened = 0, bonds = 0;
   std::size_t crushed_total = 0, new_crushes = 0;
+  // The snapshot the positions come from: before frame.step when no snapshot was written at the
+  // frame's strain (the particles then stand where they were at that earlier step).
+  std::int64_t positions_step = 0;
+  double positions_strain = 0;
+  bool positions_earlier() const { return positions_step < frame.step; }
 };
 
 struct ReplayFiles {

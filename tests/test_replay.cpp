@@ -205,7 +205,7 @@ TEST_CASE("replayed state equals the generating state at random steps of a rando
 }
 
 TEST_CASE("frames are at equal strain steps and take the last step at or below each", "[replay]") {
-  std::vector<std::pair<std::int64_t, double>> t = {{0, 0}, {10, 0.01}, {20, 0.02}, {30, 0.03}, {40, 0.04}};
+  std::vector<TimePoint> t = {{0, 0}, {10, 0.01}, {20, 0.02}, {30, 0.03}, {40, 0.04}};
   auto f = frames_by_count(t, 4);
   REQUIRE(f.size() == 4);
   CHECK(f[0].step == 10);
@@ -216,6 +216,19 @@ TEST_CASE("frames are at equal strain steps and take the last step at or below e
   CHECK(g[0].step == 10);
   CHECK(g[1].step == 30);
   CHECK(g[2].step == 40);
+}
+
+TEST_CASE("a frame is the snapshot written just past its strain, not the step before it", "[replay]") {
+  // [output] snapshot_every_strain = 0.01: snapshots at the first steps past 0.01 and 0.02; a
+  // macro row at step 20 lies before the second.
+  std::vector<TimePoint> t = {{0, 0, true}, {9, 0.0099}, {10, 0.0101, true}, {20, 0.0199}, {21, 0.0201, true}, {30, 0.03}};
+  auto f = frames_every_strain(t, 0.01);
+  REQUIRE(f.size() == 3);
+  CHECK(f[0].step == 10);
+  CHECK(f[1].step == 21);
+  CHECK(f[2].step == 30);
+  t[2].snapshot = false;  // a macro row there instead: the last step at or below the strain
+  CHECK(frames_every_strain(t, 0.01)[0].step == 9);
 }
 
 TEST_CASE("a VTP file of the particles counts points and bond lines", "[replay]") {
