@@ -166,9 +166,12 @@ Report analyze(const events::LogReader& log, const AnalyzeOptions& opt) {
 
   // Front and K0.
   r.mean_heights = mean_height_per_interval(r.crushes, opt.front_bin);
-  r.front = fit_front(r.crushes, opt.front, info.H0, info.v_platen, strain, por);
-  r.front_lower = fit_half_front(r.crushes, Half::lower, opt.front, opt.front_bin, info.H0, info.v_platen, strain, por);
-  r.front_upper = fit_half_front(r.crushes, Half::upper, opt.front, opt.front_bin, info.H0, info.v_platen, strain, por);
+  FrontOptions fo = opt.front;
+  if (std::isnan(fo.start)) fo.start = smax / 3;
+  r.front_from = fo.start;
+  r.front = fit_front(r.crushes, fo, info.H0, info.v_platen, strain, por);
+  r.front_lower = fit_half_front(r.crushes, Half::lower, fo, opt.front_bin, info.H0, info.v_platen, strain, por);
+  r.front_upper = fit_half_front(r.crushes, Half::upper, fo, opt.front_bin, info.H0, info.v_platen, strain, por);
   double first_break = std::numeric_limits<double>::infinity();
   if (r.first_crush.found) first_break = r.first_crush.strain;
   if (r.first_bond_break.found) first_break = std::min(first_break, r.first_bond_break.strain);

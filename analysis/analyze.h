@@ -88,6 +88,7 @@ struct Report {
   std::vector<CrushPoint> window_crushes;
   Band band;
   std::vector<MeanHeight> mean_heights;
+  double front_from = 0;                   // the front fits' start strain (--front-from, resolved)
   Front front;                             // all crushes
   HalfFront front_lower, front_upper;      // the crushes below / above half the current height
   K0Result k0;

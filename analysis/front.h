@@ -24,7 +24,9 @@ struct MeanHeight {
 std::vector<MeanHeight> mean_height_per_interval(const std::vector<CrushPoint>& c, double bin);
 
 struct FrontOptions {
-  double start = 0.05;  // fit crushes with strain >= start (the paper: 0.05)
+  // Fit crushes with strain >= start; NaN (the default): a third of the run's largest strain,
+  // the paper's 0.05 for its runs to 0.15, and inside a short run's range too.
+  double start = std::numeric_limits<double>::quiet_NaN();
   double end = std::numeric_limits<double>::infinity();
 };
 

@@ -377,7 +377,7 @@ WrittenFiles write_report(const Report& r, const AnalyzeOptions& opt, const std:
     };
     j.begin_object("front");
     j.field("found", r.front.ok);
-    j.field("fit_from_strain_option", opt.front.start);
+    j.field("fit_from_strain_option", r.front_from);
     if (r.front.ok) {
       front_fit(r.front);
       j.field("porosity_before", r.front.porosity_before);
@@ -479,7 +479,7 @@ WrittenFiles write_report(const Report& r, const AnalyzeOptions& opt, const std:
         << txt(fr.fit.r2) << ", over strain " << txt(fr.strain_from) << " .. " << txt(fr.strain_to) << " ("
         << fr.fit.n << " crushes";
     };
-    t << "\ncrushing front (fit for strain >= " << txt(opt.front.start) << "):";
+    t << "\ncrushing front (fit for strain >= " << txt(r.front_from) << "):";
     if (r.front.ok) {
       front_fit(r.front);
       t << ")\n  front velocity " << txt(r.front.dz_dt) << " m/s = " << txt(r.front.ratio_to_platen)
@@ -638,7 +638,10 @@ WrittenFiles write_report(const Report& r, const AnalyzeOptions& opt, const std:
     std::ostringstream b;
     b << "set title " << gp_str("Crushed grains against height (" + r.window_label + ")" + src) << "\nset grid\n"
       << "set xlabel 'height above the bottom platen / mean diameter D [-]'\nset ylabel 'crushes per bin of 1 D [-]'\n"
-      << "set style fill solid 0.7 border -1\nset boxwidth 0.9 relative\nset key top right\n"
+      // An absolute width: a relative one is measured between the plotted points, and the bins
+      // each series leaves out (1/0) made its boxes several bins wide.
+      << "set style fill solid 0.7 border -1\nset boxwidth " << num(0.9 * r.band.hist.width / D)
+      << " absolute\nset key top right\n"
       << "set label 1 " << gp_str("band: " + lbl(r.band.lo / D) + " .. " + lbl(r.band.hi / D) + " D, centre " +
                                   lbl(r.band.centre / D) + " D, " + lbl(100 * r.band.share) + " % of crushes")
       << " at graph 0.02,0.95\n"

@@ -117,7 +117,7 @@ TEST_CASE("the front fit returns the planted dz/dstrain and converts it with Eq.
     c.push_back(CrushPoint{i, i, s, 0, 0, 0.01 + 0.8 * (s - 0.05)});
   }
   c.push_back(CrushPoint{0, 0, 0.01, 0, 0, 0.07});  // before the fit window: ignored
-  Front f = fit_front(c, FrontOptions{}, 0.07, 0.1, {0, 0.2}, {0.45, 0.25});
+  Front f = fit_front(c, FrontOptions{0.05}, 0.07, 0.1, {0, 0.2}, {0.45, 0.25});
   REQUIRE(f.ok);
   CHECK(f.dz_dstrain == Approx(0.8));
   CHECK(f.dz_dt == Approx(0.8 * 0.1 / 0.07));
@@ -341,13 +341,13 @@ TEST_CASE("analyze fits the front rising from the bottom and the one descending 
 TEST_CASE("a half front needs crushes in two strain intervals", "[analysis]") {
   std::vector<CrushPoint> c;  // the lower half only, within one interval of 0.0025
   for (int i = 0; i < 10; ++i) c.push_back(CrushPoint{i, i, 0.0501 + 0.0002 * i, 0, 0, 0.01 + 0.0001 * i});
-  REQUIRE(fit_front(c, FrontOptions{}, 0.07, 0.1, {}, {}).ok);  // a line fits, but over one interval
-  const HalfFront lower = fit_half_front(c, Half::lower, FrontOptions{}, 0.0025, 0.07, 0.1, {}, {});
+  REQUIRE(fit_front(c, FrontOptions{0.05}, 0.07, 0.1, {}, {}).ok);  // a line fits, but over one interval
+  const HalfFront lower = fit_half_front(c, Half::lower, FrontOptions{0.05}, 0.0025, 0.07, 0.1, {}, {});
   CHECK_FALSE(lower.found);
   CHECK(lower.mean_heights.size() == 1);
-  CHECK_FALSE(fit_half_front(c, Half::upper, FrontOptions{}, 0.0025, 0.07, 0.1, {}, {}).found);
+  CHECK_FALSE(fit_half_front(c, Half::upper, FrontOptions{0.05}, 0.0025, 0.07, 0.1, {}, {}).found);
   c.push_back(CrushPoint{10, 10, 0.0526, 0, 0, 0.012});
-  CHECK(fit_half_front(c, Half::lower, FrontOptions{}, 0.0025, 0.07, 0.1, {}, {}).found);
+  CHECK(fit_half_front(c, Half::lower, FrontOptions{0.05}, 0.0025, 0.07, 0.1, {}, {}).found);
 }
 
 TEST_CASE("dem-analyze writes non-empty plots and tables whose headers name units", "[analysis][tool]") {
