@@ -50,3 +50,12 @@ target_compile_definitions(dem_tests_robust PRIVATE DEM_SOURCE_DIR="${PROJECT_SO
                            DEM_SIM_EXE="$<TARGET_FILE:dem-sim>" DEM_ANALYZE_EXE="$<TARGET_FILE:dem-analyze>"
                            DEM_REPLAY_EXE="$<TARGET_FILE:dem-replay>")
 add_dependencies(dem_tests_robust dem-sim dem-analyze dem-replay)
+if(DEM_BUILD_BENCH)  # the conventions are checked on all four tools
+  dem_add_test(NAME dem_tests_cli SOURCES test_cli.cpp LIBS dem_events)
+  target_compile_definitions(dem_tests_cli PRIVATE DEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DEM_SIM_EXE="$<TARGET_FILE:dem-sim>"
+                             DEM_ANALYZE_EXE="$<TARGET_FILE:dem-analyze>" DEM_REPLAY_EXE="$<TARGET_FILE:dem-replay>"
+                             DEM_BENCH_EXE="$<TARGET_FILE:dem-bench>")
+  add_dependencies(dem_tests_cli dem-sim dem-analyze dem-replay dem-bench)
+endif()
+dem_add_test(NAME dem_tests_scene_docs SOURCES test_scene_docs.cpp LIBS dem_sim)
+target_compile_definitions(dem_tests_scene_docs PRIVATE DEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
