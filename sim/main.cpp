@@ -49,6 +49,9 @@ int make_sample(const dem::Scene& scene, const std::string& out, bool force) {
               << " m, at rest after " << info.time << " s simulated, " << info.steps << " steps (last dt "
               << info.dt << " s), unbalanced force " << info.force_ratio << " of the weight, rms speed "
               << info.rms_speed << " m/s\n";
+    if (s.seating_stress > 0)
+      std::cout << "seated           under " << info.seating_stress << " Pa on a platen at " << info.seated_height
+                << " m, at rest after " << info.seating_time << " s more; then the platen was taken away\n";
     if (info.unload_time > 0)
       std::cout << "unloaded         gravity off for " << info.unload_time << " s: mean contact force "
                 << info.unloaded_contact_force << " N at the scene's stiffness (under gravity "

@@ -85,7 +85,7 @@ TEST_CASE("pluviated grains settle inside the box, at rest, loose, with negligib
     CHECK(pk.centre[q][2] + r <= pk.height);  // the platen is at the highest grain's top
   }
   CHECK(st.max_overlap_ratio < 0.01);
-  CHECK(st.contacts > 120);  // a bed, not a cloud: about 3 contacts per grain
+  CHECK(st.overlapping.contacts > 120);  // a bed, not a cloud: about 3 contacts per grain
   // A narrow box (3.5 to 7 diameters across) is looser than the paper's: 0.4 to 0.6.
   CHECK(st.porosity > 0.40);
   CHECK(st.porosity < 0.62);
@@ -130,12 +130,34 @@ TEST_CASE("a rain on softened grains is unloaded to the stress of its own weight
   CHECK(info.unloaded_contact_force <= info.weight_contact_force);
   const PackingStats st = packing_stats(pk, 0.014, 0.014);
   CHECK(st.outside == 0);
-  CHECK(st.contacts > 60);  // unloaded contacts stay closed (overlap -> 0+), most of them
+  CHECK(st.overlapping.contacts > 60);  // unloaded contacts stay closed (overlap -> 0+), most of them
   // Mean overlap at the scene's stiffness (2e5 N/m per contact): the mean force under gravity.
   const double r_mean = 1.5e-3;
   CHECK(st.mean_overlap_ratio * r_mean < 3 * info.weight_contact_force / 2e5);
   CHECK(st.porosity > 0.40);
   CHECK(st.porosity < 0.62);
+}
+
+TEST_CASE("a seating load flattens the rained bed's rough top and is taken away again", "[sample][pluviation]") {
+  // The same rain with and without a platen pressed on the settled bed at 3 kPa, about the
+  // bed's own weight stress at its base here (2650 x 0.55 x 98.1 x 0.02 m). Seated, the perched
+  // grains of the rough top are pushed into the hollows: the bed is lower and many more grains
+  // reach the top plane; the saved sample is as unloaded as an unseated one.
+  Scene scene = parse_scene(kRainScene, "rain.toml");
+  scene.sample.settle_stiffness_factor = 0.1;  // so that there is an unloading stage
+  const Packing rough = pluviate_packing(scene);
+  scene.sample.seating_stress = 3000;
+  PluviationInfo info;
+  const Packing seated = pluviate_packing(scene, &info);
+  CHECK(info.seating_stress == Approx(3000).epsilon(0.05));  // held within 5 % at rest
+  CHECK(info.seated_height < rough.height);
+  CHECK(info.unloaded_contact_force <= info.weight_contact_force);
+  const PackingStats a = packing_stats(rough, 0.014, 0.014), b = packing_stats(seated, 0.014, 0.014);
+  CHECK(b.outside == 0);
+  CHECK(b.height < a.height);
+  // A full layer under a 14 x 14 mm platen holds about (14 / 3)^2 ~ 20 grains of 3 mm.
+  CHECK(b.top_grains >= 2 * std::max<std::size_t>(a.top_grains, 3));
+  CHECK(b.max_overlap_ratio < 0.01);
 }
 
 TEST_CASE("the same pluviation seed gives the same packing file, bit for bit", "[sample][pluviation][determinism]") {

@@ -41,6 +41,12 @@ struct PluviationInfo {
   double dt = 0;             // [s] the step in force
   double rms_speed = 0;      // [m/s] mass-weighted rms grain speed
   double force_ratio = 0;    // mean unbalanced force on a grain / mean grain weight
+  double settle_time = 0;    // [s] simulated when the rained bed was first at rest
+  // The settling load (seating_stress_Pa > 0): the stress the lid held at rest, where it stood,
+  // and how long it took.
+  double seating_stress = 0;  // [Pa]
+  double seated_height = 0;   // [m]
+  double seating_time = 0;    // [s] simulated
   // Unloading a softened bed (settle_stiffness_factor < 1): gravity off until the mean contact
   // force at the scene's stiffness is below the one under the bed's own weight.
   double weight_contact_force = 0;    // [N] mean contact normal force at rest under gravity
@@ -51,21 +57,35 @@ struct PluviationInfo {
 Packing pluviate_packing(const Scene& scene, PluviationInfo* info = nullptr,
                          const std::function<void(const PluviationInfo&)>& progress = {});
 
-// What a packing is: porosity in its box, its contacts (overlapping pairs) and how they are
-// shared among the grains.
+// What a packing is: porosity in its box, its contacts and how they are shared among the
+// grains. A contact is an overlapping pair, as the solver counts it; an unloaded sample's
+// contacts have opened by their former overlaps (microns), so pairs whose surfaces are within
+// a touching tolerance (1 % of the mean radius) are counted too, as the paper's "contacts" of
+// the unstressed sample at which bonds were installed.
+struct Coordination {
+  std::size_t contacts = 0;               // grain-grain pairs
+  std::vector<std::size_t> grains_with;   // [n] grains with n grain-grain contacts
+  double vertical_share = 0;              // share of contact normals within 30 deg of z (isotropic 0.134)
+  double mean(std::size_t grains) const {
+    return grains ? 2.0 * static_cast<double>(contacts) / static_cast<double>(grains) : 0;
+  }
+  // Share of grains with lo..hi contacts.
+  double share(std::size_t lo, std::size_t hi) const;
+};
 struct PackingStats {
   std::size_t grains = 0;
   double height = 0;              // [m] H0
   double porosity = 0;            // 1 - solid volume / (box_x box_y H0)
-  std::size_t contacts = 0;       // grain-grain pairs with overlap > 0
+  Coordination overlapping;       // pairs with overlap > 0
+  double touching_tolerance = 0;  // [m] 1 % of the mean radius
+  Coordination touching;          // pairs with gap <= touching_tolerance
   std::size_t wall_contacts = 0;  // grains touching one of the six box faces (counted per face)
-  std::vector<std::size_t> coordination;  // [n] grains with n grain-grain contacts
+  // Grains whose top lies within a tenth of the mean diameter of H0 (0.3 mm, a strain of 0.004
+  // for the paper's sample): how much of the top the platen meets at once; a rough top has few.
+  std::size_t top_grains = 0;
   double max_overlap_ratio = 0;   // largest overlap / smaller radius of the pair
   double mean_overlap_ratio = 0;  // over the contacts
   std::size_t outside = 0;        // grains not wholly inside the box
-  double mean_coordination() const { return grains ? 2.0 * static_cast<double>(contacts) / static_cast<double>(grains) : 0; }
-  // Share of grains with lo..hi contacts.
-  double share(std::size_t lo, std::size_t hi) const;
 };
 PackingStats packing_stats(const Packing& packing, double box_x, double box_y);
 std::string describe(const PackingStats& stats);

@@ -1,5 +1,5 @@
 // Packing statistics from geometry alone (no solver): what make-sample reports and the
-// pluviation test checks. A contact is an overlapping pair, as the solver counts it (fn > 0).
+// pluviation test checks.
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -10,25 +10,55 @@
 
 namespace dem {
 
-double PackingStats::share(std::size_t lo, std::size_t hi) const {
-  std::size_t n = 0;
-  for (std::size_t c = lo; c <= hi && c < coordination.size(); ++c) n += coordination[c];
-  return grains ? static_cast<double>(n) / static_cast<double>(grains) : 0;
+double Coordination::share(std::size_t lo, std::size_t hi) const {
+  std::size_t n = 0, all = 0;
+  for (std::size_t c = 0; c < grains_with.size(); ++c) {
+    all += grains_with[c];
+    if (c >= lo && c <= hi) n += grains_with[c];
+  }
+  return all ? static_cast<double>(n) / static_cast<double>(all) : 0;
 }
+
+namespace {
+
+// Counts one pair into a coordination tally.
+struct Tally {
+  Coordination c;
+  std::vector<std::size_t> per;
+  std::size_t vertical = 0;
+  explicit Tally(std::size_t n) : per(n, 0) {}
+  void add(std::size_t a, std::size_t b, const Vec3& d) {
+    ++c.contacts, ++per[a], ++per[b];
+    vertical += std::abs(d[2]) >= std::cos(std::numbers::pi / 6) * d.norm();
+  }
+  Coordination done() {
+    std::size_t top = 0;
+    for (std::size_t k : per) top = std::max(top, k);
+    c.grains_with.assign(top + 1, 0);
+    for (std::size_t k : per) ++c.grains_with[k];
+    c.vertical_share = c.contacts ? static_cast<double>(vertical) / static_cast<double>(c.contacts) : 0;
+    return c;
+  }
+};
+
+}  // namespace
 
 PackingStats packing_stats(const Packing& pk, double box_x, double box_y) {
   PackingStats st;
   const std::size_t n = pk.centre.size();
   st.grains = n;
   st.height = pk.height;
-  double solid = 0, r_max = 0;
+  double solid = 0, r_max = 0, r_sum = 0;
   for (double r : pk.radius) {
     solid += 4.0 / 3.0 * std::numbers::pi * r * r * r;
     r_max = std::max(r_max, r);
+    r_sum += r;
   }
   st.porosity = 1.0 - solid / (box_x * box_y * pk.height);
+  st.touching_tolerance = n ? 0.01 * r_sum / static_cast<double>(n) : 0;
+  const double tol = st.touching_tolerance;
 
-  const double cell = 2 * r_max;
+  const double cell = 2 * r_max + tol;
   auto key = [](std::int64_t a, std::int64_t b, std::int64_t c) {
     return (static_cast<std::uint64_t>(a + 2) << 42) | (static_cast<std::uint64_t>(b + 2) << 21) |
            static_cast<std::uint64_t>(c + 2);
@@ -38,23 +68,24 @@ PackingStats packing_stats(const Packing& pk, double box_x, double box_y) {
   for (std::size_t q = 0; q < n; ++q)
     grid[key(cell_of(pk.centre[q][0]), cell_of(pk.centre[q][1]), cell_of(pk.centre[q][2]))].push_back(
         static_cast<std::uint32_t>(q));
-  std::vector<std::size_t> per(n, 0);
+  Tally overlapping(n), touching(n);
   double sum_ratio = 0;
   for (std::size_t q = 0; q < n; ++q) {
     const Vec3& c = pk.centre[q];
     const std::int64_t ci = cell_of(c[0]), cj = cell_of(c[1]), ck = cell_of(c[2]);
     for (std::int64_t a = ci - 1; a <= ci + 1; ++a)
       for (std::int64_t b = cj - 1; b <= cj + 1; ++b)
-        for (std::int64_t d = ck - 1; d <= ck + 1; ++d) {
-          auto it = grid.find(key(a, b, d));
+        for (std::int64_t e = ck - 1; e <= ck + 1; ++e) {
+          auto it = grid.find(key(a, b, e));
           if (it == grid.end()) continue;
           for (std::uint32_t o : it->second) {
             if (o <= q) continue;
-            const double overlap = pk.radius[q] + pk.radius[o] - (pk.centre[o] - c).norm();
+            const Vec3 d = pk.centre[o] - c;
+            const double overlap = pk.radius[q] + pk.radius[o] - d.norm();
+            if (overlap < -tol) continue;
+            touching.add(q, o, d);
             if (overlap <= 0) continue;
-            ++st.contacts;
-            ++per[q];
-            ++per[o];
+            overlapping.add(q, o, d);
             const double ratio = overlap / std::min(pk.radius[q], pk.radius[o]);
             st.max_overlap_ratio = std::max(st.max_overlap_ratio, ratio);
             sum_ratio += ratio;
@@ -63,33 +94,39 @@ PackingStats packing_stats(const Packing& pk, double box_x, double box_y) {
     const double r = pk.radius[q];
     st.wall_contacts += (c[0] < r) + (c[0] > box_x - r) + (c[1] < r) + (c[1] > box_y - r) + (c[2] < r) +
                         (c[2] > pk.height - r);
+    st.top_grains += c[2] + r >= pk.height - 20 * tol;  // 20 x 1 % of R: a tenth of D
     // A grain may press into a wall by a contact's overlap; more than a tenth of its radius is out.
-    const double tol = 0.1 * r;
-    st.outside += c[0] < r - tol || c[0] > box_x - r + tol || c[1] < r - tol || c[1] > box_y - r + tol ||
-                  c[2] < r - tol || c[2] > pk.height - r + tol;
+    const double out = 0.1 * r;
+    st.outside += c[0] < r - out || c[0] > box_x - r + out || c[1] < r - out || c[1] > box_y - r + out ||
+                  c[2] < r - out || c[2] > pk.height - r + out;
   }
-  st.mean_overlap_ratio = st.contacts ? sum_ratio / static_cast<double>(st.contacts) : 0;
-  std::size_t top = 0;
-  for (std::size_t k : per) top = std::max(top, k);
-  st.coordination.assign(top + 1, 0);
-  for (std::size_t k : per) ++st.coordination[k];
+  st.overlapping = overlapping.done();
+  st.touching = touching.done();
+  st.mean_overlap_ratio = st.overlapping.contacts ? sum_ratio / static_cast<double>(st.overlapping.contacts) : 0;
   return st;
 }
 
 std::string describe(const PackingStats& st) {
   std::ostringstream s;
+  const auto line = [&](const char* what, const Coordination& c) {
+    s << what << c.contacts << " grain-grain, mean coordination " << c.mean(st.grains) << ", "
+      << 100 * c.share(4, 6) << " % of grains with 4-6, " << 100 * c.vertical_share
+      << " % of normals within 30 deg of z (isotropic 13.4 %)\n";
+  };
   s << "grains           " << st.grains << "\n"
-    << "height H0        " << st.height << " m (top of the highest grain)\n"
-    << "porosity         " << st.porosity << " (voids ratio " << st.porosity / (1 - st.porosity) << ")\n"
-    << "contacts         " << st.contacts << " grain-grain, mean coordination " << st.mean_coordination()
-    << "; " << st.wall_contacts << " grain-wall\n"
+    << "height H0        " << st.height << " m (top of the highest grain); the tops of " << st.top_grains
+    << " grains within " << 20 * st.touching_tolerance << " m (0.1 D) of it\n"
+    << "porosity         " << st.porosity << " (voids ratio " << st.porosity / (1 - st.porosity) << ")\n";
+  line("overlapping      ", st.overlapping);
+  line("touching         ", st.touching);
+  s << "                 (touching: surfaces at most " << st.touching_tolerance << " m apart, 1 % of the mean radius)\n"
+    << "wall contacts    " << st.wall_contacts << "\n"
     << "overlap / radius max " << st.max_overlap_ratio << ", mean " << st.mean_overlap_ratio << "\n"
-    << "grains with 4, 5 or 6 contacts  " << 100 * st.share(4, 6) << " %\n"
-    << "coordination     n: grains (share)\n";
-  for (std::size_t c = 0; c < st.coordination.size(); ++c)
-    s << "                 " << c << ": " << st.coordination[c] << " ("
-      << 100.0 * static_cast<double>(st.coordination[c]) / static_cast<double>(std::max<std::size_t>(st.grains, 1))
-      << " %)\n";
+    << "coordination     n: grains overlapping, touching\n";
+  const std::size_t rows = std::max(st.overlapping.grains_with.size(), st.touching.grains_with.size());
+  const auto at = [](const Coordination& c, std::size_t k) { return k < c.grains_with.size() ? c.grains_with[k] : 0; };
+  for (std::size_t c = 0; c < rows; ++c)
+    s << "                 " << c << ": " << at(st.overlapping, c) << ", " << at(st.touching, c) << "\n";
   if (st.outside) s << "warning          " << st.outside << " grains lie outside the box\n";
   return s.str();
 }

@@ -19,6 +19,7 @@
 #include <chrono>
 #include <cmath>
 #include <numbers>
+#include <optional>
 
 #include "core/simulation.h"
 #include "effects/gravity.h"
@@ -27,6 +28,16 @@
 #include "walls/walls.h"
 
 namespace dem {
+
+namespace {
+
+double top_of_bed(const Particles& p) {  // [m] the top of the highest grain
+  double top = 0;
+  for (std::size_t q = 0; q < p.size(); ++q) top = std::max(top, p.x[q][2] + p.radius[q]);
+  return top;
+}
+
+}  // namespace
 
 Packing pluviate_packing(const Scene& scene, PluviationInfo* info,
                          const std::function<void(const PluviationInfo&)>& progress) {
@@ -76,6 +87,7 @@ Packing pluviate_packing(const Scene& scene, PluviationInfo* info,
   solver.local_damping = *scene.local_damping;  // the loader requires [damping] for pluviation
   solver.dt_safety = scene.timestep.safety_factor;
   solver.dt_fixed = scene.timestep.fixed;
+  solver.spatial_sort = true;  // neighbours close in memory (the packing is written by id)
   Simulation sim(std::move(w), solver);
   auto gravity_effect = std::make_unique<Gravity>(Vec3(0, 0, -s.pluviation_gravity));
   Gravity& gravity = *gravity_effect;
@@ -94,6 +106,9 @@ Packing pluviate_packing(const Scene& scene, PluviationInfo* info,
   for (double m : p.mass) mass += m;
   constexpr int kCheckEvery = 200;
   auto last_report = t0;
+  // A bed that will be seated need only be near rest before the lid comes down (the creep to
+  // full rest would be redone under the lid): the seated bed must pass settle_force_ratio.
+  const double settled_ratio = s.seating_stress > 0 ? 10 * s.settle_force_ratio : s.settle_force_ratio;
   // The state of the bed: rms translational speed (a grain alone on the frictionless floor
   // may keep spinning forever, yet it is at rest) and the mean unbalanced force over the mean
   // weight (p.f holds each grain's unbalanced force of the last step: contacts and gravity).
@@ -120,7 +135,7 @@ Packing pluviate_packing(const Scene& scene, PluviationInfo* info,
   for (;;) {
     for (int k = 0; k < kCheckEvery; ++k) sim.step();
     measure();
-    if (pi.time >= pi.min_time && pi.force_ratio < s.settle_force_ratio) break;
+    if (pi.time >= pi.min_time && pi.force_ratio < settled_ratio) break;
     if (pi.time > s.settle_max_time)
       throw SceneError(scene.path + ": sample: pluviation not at rest after " + std::to_string(pi.time) +
                        " s (rms speed " + std::to_string(pi.rms_speed) +
@@ -128,34 +143,89 @@ Packing pluviate_packing(const Scene& scene, PluviationInfo* info,
                        "); raise settle_max_time_s or settle_force_ratio");
     report();
   }
+  pi.settle_time = pi.time;
+  const auto mean_contact_force = [&sim] {
+    double sum = 0;
+    std::size_t loaded = 0;
+    for (double fn : sim.world().contacts.fn)
+      if (fn > 0) sum += fn, ++loaded;
+    return loaded ? sum / static_cast<double>(loaded) : 0.0;
+  };
+  pi.weight_contact_force = mean_contact_force();  // at rest under the bed's own weight
+
+  // The settling load: the column's lid, brought down to just above the highest grain, is
+  // servo-controlled to the seating stress while gravity stays on, until the bed is at rest under it and
+  // the stress within 5 % of the target. The lid stays on while the bed is unloaded (below).
+  World& wr = sim.world();
+  Wall& lid = wr.walls[BoxWalls::top];
+  const double area = s.box_x * s.box_y;
+  // Slow against the grains' fall (10 cm/s after 5 mm at 0.3 g) and the lid's overlap a
+  // step (a micron at most, against ~1e-5 m under the target).
+  constexpr double kLidSpeed = 0.02;  // [m/s]
+  const auto lid_force = [&wr] { return wr.wall_force[BoxWalls::top][2]; };
+  // PFC's wall servo: a step closes half the force error at the stiffness of the lid's loaded
+  // contacts (so the lid never hammers a grain, however small the target), and the lid
+  // approaches at kLidSpeed while it touches nothing.
+  const auto lid_velocity = [&](double target) {
+    const WallContactList& wc = wr.wall_contacts;
+    double k = 0;  // [N/m]
+    for (std::size_t c = 0; c < wc.size(); ++c)
+      if (wc.wall[c] == BoxWalls::top && wc.fn[c] > 0) k += wc.kn[c];
+    const double v = k > 0 ? 0.5 * (target - lid_force()) / (k * wr.dt) : kLidSpeed;
+    return -std::clamp(v, -kLidSpeed, kLidSpeed);
+  };
+  // One check interval: the lid (if on) servo-controlled to `lid_target` [N]; each step's
+  // velocities multiplied by `keep` (1: none of the unloading's kinetic damping).
+  const auto advance = [&](std::optional<double> lid_target, double keep) {
+    for (int k = 0; k < kCheckEvery; ++k) {
+      if (lid_target) lid.velocity = lid_velocity(*lid_target);
+      sim.step();
+      if (keep == 1) continue;
+      for (Vec3& v : wr.particles.v) v *= keep;
+      for (Vec3& w : wr.particles.w) w *= keep;
+    }
+  };
+  const bool seated = s.seating_stress > 0;
+  if (seated) {
+    lid.position = top_of_bed(p) + 0.1 * r_min;
+    sim.particles_changed({});  // the wall pairs of the lid's new place
+    for (;;) {
+      advance(s.seating_stress * area, 1);
+      measure();
+      pi.seating_stress = lid_force() / area;
+      pi.seated_height = lid.position;
+      pi.seating_time = pi.time - pi.settle_time;
+      if (pi.force_ratio < s.settle_force_ratio && std::abs(pi.seating_stress / s.seating_stress - 1) < 0.05) break;
+      if (pi.time > s.settle_max_time)
+        throw SceneError(scene.path + ": sample: not at rest under the seating stress after " +
+                         std::to_string(pi.seating_time) + " s (stress " + std::to_string(pi.seating_stress) +
+                         " Pa, unbalanced force ratio " + std::to_string(pi.force_ratio) +
+                         "); raise settle_max_time_s or lower seating_stress_Pa");
+      report();
+    }
+  }
 
   // Softened contacts hold the self-weight with overlaps 1/soft times the scene's, which at
   // the scene's stiffness would be a pre-stress (~0.4 MPa for the paper's sample at 1e-3). So
-  // the soft bed is unloaded: gravity off, the top free, velocities cut by 10 % after every
-  // step (kinetic damping: each grain creeps by its overlaps, microns, and stops where its
-  // force vanishes; nothing is launched), until the mean contact force at the scene's stiffness is
-  // below the one the bed carried under its own weight. The saved sample is then no more
-  // stressed than a bed pluviated at the scene's stiffness (overlaps ~1e-9 m for the paper's).
+  // the soft bed is unloaded: gravity off, velocities cut by 2 % after every step (kinetic
+  // damping: each grain creeps by its overlaps, microns, and stops where its force vanishes;
+  // nothing is launched; near critical for the bed's slowest modes, where 10 % a step was 5x
+  // slower), until the mean contact force at the scene's stiffness is below the one the bed
+  // carried under its own weight. The saved sample is then no more stressed than a bed
+  // pluviated at the scene's stiffness (overlaps ~1e-9 m for the paper's). A seated bed keeps
+  // its lid on a servo at one contact's force under the bed's weight (so the whole lid carries
+  // no more than one contact does at the end): the soft bed springs back
+  // by about 1 % of its height (0.8 mm for the paper's sample), and the lid, following it up,
+  // keeps the top flat; taken away at once, the top grains sprang back unevenly and the first
+  // 0.006 of strain was seating again.
   // Bringing the stiffness back under gravity instead was tried: each step up released
   // stored energy and the bed ended rattling at mm/s, with most contacts open.
   if (soft < 1) {
-    World& wr = sim.world();
-    const auto mean_contact_force = [&wr] {
-      double sum = 0;
-      std::size_t loaded = 0;
-      for (double fn : wr.contacts.fn)
-        if (fn > 0) sum += fn, ++loaded;
-      return loaded ? sum / static_cast<double>(loaded) : 0.0;
-    };
-    pi.weight_contact_force = mean_contact_force();
+    constexpr double kUnloadKeep = 0.98;
     gravity.set_acceleration(Vec3::Zero());
     const double start = wr.time;
     for (;;) {
-      for (int k = 0; k < kCheckEvery; ++k) {
-        sim.step();
-        for (Vec3& v : wr.particles.v) v *= 0.9;
-        for (Vec3& w : wr.particles.w) w *= 0.9;
-      }
+      advance(seated ? std::optional(soft * pi.weight_contact_force) : std::nullopt, kUnloadKeep);
       measure();
       pi.unloaded_contact_force = mean_contact_force() / soft;
       pi.unload_time = wr.time - start;
@@ -168,12 +238,21 @@ Packing pluviate_packing(const Scene& scene, PluviationInfo* info,
       report();
     }
   }
+  if (seated) {  // taken away: out of reach again
+    lid.velocity = 0;
+    lid.position = column;
+    sim.particles_changed({});
+  }
 
   Packing pk;
-  pk.centre = p.x;  // nothing was removed: index q is grain q
-  pk.radius = p.radius;
-  pk.height = 0;
-  for (std::size_t q = 0; q < p.size(); ++q) pk.height = std::max(pk.height, p.x[q][2] + p.radius[q]);
+  // The particles were kept in Morton order for speed; grain q is the one with id q.
+  pk.centre.resize(p.size());
+  pk.radius.resize(p.size());
+  for (std::size_t q = 0; q < p.size(); ++q) {
+    pk.centre[static_cast<std::size_t>(p.id[q])] = p.x[q];
+    pk.radius[static_cast<std::size_t>(p.id[q])] = p.radius[q];
+  }
+  pk.height = top_of_bed(p);
   pi.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (info) *info = pi;
   return pk;

@@ -39,6 +39,11 @@ struct SampleSettings {
   // grows as 1/sqrt of it, and the overlaps under self-weight stay a tiny fraction of a radius.
   double settle_stiffness_factor = 1.0;
   double settle_max_time = 3.0;             // [s] simulated; not at rest by then is an error
+  // A light settling load: once the bed is at rest, a platen presses on its top at this stress
+  // (gravity still on) until the bed is at rest again, and is then taken away. It pushes the
+  // rough top's perched grains into the hollows, so that the loading platen later meets the
+  // top over the whole area at strain 0. 0: no seating (the platen at the highest grain).
+  double seating_stress = 0;                // [Pa] at the settling stiffness
 };
 
 struct MaterialSettings {
@@ -67,6 +72,9 @@ struct BondSettings {
   double shear_strength = 0;            // [Pa] tau_c
   std::optional<double> compressive_strength;  // [Pa] off (never breaks in compression) unless given
   double install_gap = 0;               // [m] bond pairs whose surfaces are at most this far apart
+  // Instead of install_gap: the smallest gap that bonds this many pairs (reported, so that a
+  // count taken from a paper shows what gap it needs on this sample).
+  std::optional<std::size_t> target_bonds;
   double unbonded_end_zone = 0;         // [m] grains with centres this close to a platen get none
 };
 

@@ -165,6 +165,7 @@ Scene parse_scene(const std::string& text, const std::string& path, std::set<std
     s.settle_stiffness_factor = sample->in_range(
         "settle_stiffness_factor", sample->number("settle_stiffness_factor", s.settle_stiffness_factor), 1e-6, 1.0);
     s.settle_max_time = sample->positive("settle_max_time_s", sample->number("settle_max_time_s", s.settle_max_time));
+    s.seating_stress = sample->non_negative("seating_stress_Pa", sample->number("seating_stress_Pa", 0.0));
   } else if (s.generator == "file") {
     auto file = sample->string("file");
     if (!file) sample->fail("file", "missing (generator = \"file\" needs a packing file)");
@@ -209,6 +210,11 @@ Scene parse_scene(const std::string& text, const std::string& path, std::set<std
     if (auto c = bs->number("compressive_strength_Pa"))
       b.compressive_strength = bs->positive("compressive_strength_Pa", *c);
     b.install_gap = bs->non_negative("install_gap_m", bs->number("install_gap_m", 0.0));
+    if (auto target = bs->integer("target_bonds")) {
+      if (bs->number("install_gap_m")) bs->fail("target_bonds", "conflicts with install_gap_m; give one of them");
+      if (*target < 1) bs->fail("target_bonds", "must be at least 1");
+      b.target_bonds = static_cast<std::size_t>(*target);
+    }
     b.unbonded_end_zone = bs->non_negative("unbonded_end_zone_m", bs->number("unbonded_end_zone_m", 0.0));
     bs->reject_unknown();
     sc.bonds = b;
