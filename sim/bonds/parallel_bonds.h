@@ -74,6 +74,11 @@ struct BondInstallReport {
   std::size_t bonds = 0;
   std::size_t grains = 0;              // all grains
   std::size_t bonded_zone_grains = 0;  // grains outside the unbonded end zones
+  double gap = 0;                      // [m] the install gap used (install_gap or target_bonds')
+  double mean_radius = 0;              // [m] of all grains, the scale of the gaps below
+  // Bondable pairs (both grains outside the end zones) within gaps of 0, 0.25, 0.5, 1, 2, 5 and
+  // 10 % of the mean radius: how the count depends on the touching tolerance.
+  std::vector<std::pair<double, std::size_t>> pairs_within;  // ([m], pairs)
   // Bonds per grain, counted as the paper does (19,742 bonds / 6707 bonded-zone grains = 2.9):
   double per_grain() const { return grains ? double(bonds) / double(grains) : 0; }
   double per_bonded_zone_grain() const {
@@ -86,7 +91,7 @@ class ParallelBonds final : public Effect {
   explicit ParallelBonds(const BondSettings& settings);
 
   // Bonds every pair whose surfaces are at most install_gap apart (touching, within rounding, for
-  // gap 0), except pairs with a grain whose centre lies within unbonded_end_zone of the plane
+  // gap 0; with target_bonds, the smallest gap that bonds that many), except pairs with a grain whose centre lies within unbonded_end_zone of the plane
   // z_bottom or z_top (the platens). Bonds start unloaded. Call before Simulation::initialise()
   // so that the first time step already counts the bonds' stiffness.
   BondInstallReport install(const Particles& p,

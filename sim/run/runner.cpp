@@ -159,6 +159,12 @@ static void add_scene_effects(PreparedRun& run, const Scene& scene, bool fresh) 
       run.facts.emplace_back("bonds_per_grain", num(rep.per_grain()));
       run.facts.emplace_back("bonded_zone_grains", std::to_string(rep.bonded_zone_grains));
       run.facts.emplace_back("bonds_per_bonded_zone_grain", num(rep.per_bonded_zone_grain()));
+      run.facts.emplace_back("bonds_install_gap_m", num(rep.gap));
+      run.facts.emplace_back("bonds_install_gap_per_mean_radius", num(rep.gap / rep.mean_radius));
+      std::ostringstream within;  // default precision: "0.0025", not num()'s 17 digits
+      for (const auto& [gap, pairs] : rep.pairs_within)
+        within << (within.tellp() > 0 ? ", " : "") << gap / rep.mean_radius << ": " << pairs;
+      run.facts.emplace_back("bondable_pairs_within", within.str());
     }
     run.sim->add_effect(std::move(bonds));
   }
@@ -276,8 +282,10 @@ void describe_run(const PreparedRun& run, std::ostream& out) {
         << " N/m^3, ks " << b.shear_stiffness << " N/m^3, strength tensile " << b.tensile_strength
         << " Pa, shear " << b.shear_strength << " Pa, compressive "
         << (b.compressive_strength ? num(*b.compressive_strength) + " Pa" : std::string("off"))
-        << "\n                 installed at gaps <= " << b.install_gap << " m, none within "
-        << b.unbonded_end_zone << " m of a platen\n";
+        << "\n                 installed at gaps <= "
+        << (b.target_bonds ? "the gap that gives " + std::to_string(*b.target_bonds) + " bonds"
+                           : num(b.install_gap) + " m")
+        << ", none within " << b.unbonded_end_zone << " m of a platen\n";
   }
   for (std::size_t k = 0; k < run.facts.size(); ++k)  // as the run table will record them
     out << (k == 0 ? "run facts        " : "                 ") << run.facts[k].first << " = "
