@@ -103,6 +103,10 @@ Report analyze(const events::LogReader& log, const AnalyzeOptions& opt) {
     const auto& c = r.crushes.front();
     r.first_crush = FirstEvent{true, c.step, c.strain, interpolate(strain, szz, c.strain), c.x, c.y, c.z};
   }
+  if (r.crushes.size() >= 10) {
+    const auto& c = r.crushes[9];
+    r.tenth_crush = FirstEvent{true, c.step, c.strain, interpolate(strain, szz, c.strain), c.x, c.y, c.z};
+  }
   if (r.first_bond_break.found)
     r.first_bond_break.stress = interpolate(strain, szz, r.first_bond_break.strain);
   if (!snaps.empty()) r.bonds_initial = log.snapshot_bonds(snaps.front().step).size();

@@ -78,6 +78,7 @@ struct Report {
   std::size_t bonds_initial = 0;
   std::size_t bond_breaks_before_peak = 0, crushes_before_peak = 0;
   FirstEvent first_crush, first_bond_break;
+  FirstEvent tenth_crush;  // the onset of crushing that one outlier grain cannot move
   Peak peak;
   double drop_threshold = 0;               // [Pa]
   std::vector<StressDrop> drops;

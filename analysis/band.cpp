@@ -73,6 +73,17 @@ Band find_band(const std::vector<CrushPoint>& crushes, const BandOptions& opt) {
   std::size_t after = 0, after_in = 0;
   for (std::size_t i = b.onset_index; i < crushes.size(); ++i) ++after, after_in += in[i];
   b.share_after_onset = static_cast<double>(after_in) / static_cast<double>(after);
+  std::vector<double> z_after;
+  for (std::size_t i = b.onset_index; i < crushes.size(); ++i) z_after.push_back(crushes[i].z);
+  std::sort(z_after.begin(), z_after.end());
+  const std::size_t in_5d = std::count_if(z_after.begin(), z_after.end(), [&](double z) {
+    return std::abs(z - b.centre) <= 2.5 * opt.bin;
+  });
+  b.share_after_onset_5d = static_cast<double>(in_5d) / static_cast<double>(z_after.size());
+  const std::size_t keep = static_cast<std::size_t>(std::ceil(0.99 * static_cast<double>(z_after.size())));
+  b.width99_after_onset = z_after.back() - z_after.front();
+  for (std::size_t i = 0; i + keep <= z_after.size(); ++i)
+    b.width99_after_onset = std::min(b.width99_after_onset, z_after[i + keep - 1] - z_after[i]);
 
   std::vector<double> nx, ny, nz;
   for (std::size_t i = b.onset_index; i < crushes.size() && nx.size() < std::max<std::size_t>(1, opt.nucleus_count); ++i) {

@@ -13,7 +13,11 @@
 //     band (W = onset_window); share_after_onset counts crushes from i on;
 //  5. nucleus: median x, y, z of the first `nucleus_count` crushes inside the band from the
 //     onset on (the median, so a few scattered early crushes do not pull it);
-//     growth: every band crush from the onset on with its x-y distance from the nucleus.
+//     growth: every band crush from the onset on with its x-y distance from the nucleus;
+//  6. the paper's measure (§6.1: "after point B ... more than 99 % ... in a band approximately
+//     5 mean diameters wide"), with the onset as point B: the share of crushes from the onset on
+//     inside a slab 5 bins (5 D) wide centred on the band, and the width of the narrowest slab
+//     that holds 99 % of them.
 #pragma once
 #include <cstddef>
 #include <vector>
@@ -50,6 +54,8 @@ struct Band {
   double onset_strain = 0;
   std::size_t onset_index = 0;     // into the crushes given
   double share_after_onset = 0;
+  double share_after_onset_5d = 0;  // from the onset on, inside centre +- 2.5 bins
+  double width99_after_onset = 0;   // [m] narrowest slab with 99 % of the crushes from the onset on
   double nucleus_x = 0, nucleus_y = 0, nucleus_z = 0;  // [m]
   double nucleus_strain = 0;       // strain of the last crush used for the nucleus
   double background = 0;           // mean crushes per bin outside the band

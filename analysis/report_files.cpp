@@ -301,6 +301,7 @@ WrittenFiles write_report(const Report& r, const AnalyzeOptions& opt, const std:
       j.end();
     };
     first("first_crush", r.first_crush);
+    first("tenth_crush", r.tenth_crush);
     first("first_bond_break", r.first_bond_break);
     j.begin_object("peak");
     j.field("found", r.peak.ok);
@@ -356,6 +357,8 @@ WrittenFiles write_report(const Report& r, const AnalyzeOptions& opt, const std:
       if (r.band.onset_found) {
         j.field("onset_strain", r.band.onset_strain);
         j.field("share_inside_after_onset", r.band.share_after_onset);
+        j.field("share_in_5d_after_onset", r.band.share_after_onset_5d);
+        j.field("width99_after_onset_mean_diameters", r.band.width99_after_onset / D);
         j.begin_object("nucleus");
         j.field("x_m", r.band.nucleus_x), j.field("y_m", r.band.nucleus_y), j.field("z_m", r.band.nucleus_z);
         j.field("crushes_used", std::min(opt.nucleus_count, r.band.growth.size()));
@@ -441,6 +444,8 @@ WrittenFiles write_report(const Report& r, const AnalyzeOptions& opt, const std:
     if (r.first_crush.found)
       t << "first crush: strain " << txt(r.first_crush.strain) << ", stress " << mpa(r.first_crush.stress)
         << ", z = " << txt(r.first_crush.z) << " m\n";
+    if (r.tenth_crush.found)
+      t << "tenth crush: strain " << txt(r.tenth_crush.strain) << ", stress " << mpa(r.tenth_crush.stress) << "\n";
     if (r.first_bond_break.found)
       t << "first bond break: strain " << txt(r.first_bond_break.strain) << ", stress "
         << mpa(r.first_bond_break.stress) << "\n";
@@ -471,7 +476,9 @@ WrittenFiles write_report(const Report& r, const AnalyzeOptions& opt, const std:
         << txt(100 * r.band.share) << " %)\n";
       if (r.band.onset_found)
         t << "  onset at strain " << txt(r.band.onset_strain) << ", after it "
-          << txt(100 * r.band.share_after_onset) << " % inside; nucleus at (x, y, z) = ("
+          << txt(100 * r.band.share_after_onset) << " % inside, " << txt(100 * r.band.share_after_onset_5d)
+          << " % within 2.5 D of the centre, 99 % within " << txt(r.band.width99_after_onset / D)
+          << " D; nucleus at (x, y, z) = ("
           << txt(r.band.nucleus_x) << ", " << txt(r.band.nucleus_y) << ", " << txt(r.band.nucleus_z) << ") m\n";
     } else t << " none\n";
     auto front_fit = [&](const Front& fr) {

@@ -108,6 +108,12 @@ TEST_CASE("the band of a planted uniform layer is found within one diameter", "[
   CHECK(b.onset_strain == Approx(0.05).margin(0.002));
   CHECK(b.share_after_onset == Approx(1.0));
   CHECK(b.nucleus_x == Approx(0.0305).margin(0.001));
+  // The paper's measure from point B (the onset) on: every crush within the 5 D slab around the
+  // centre, and 99 % of 500 crushes uniform in a 12 mm layer in a slab no wider than the layer
+  // and hardly narrower (dropping the 5 outermost of 500 uniform points: about 0.12 mm).
+  CHECK(b.share_after_onset_5d == Approx(1.0));
+  CHECK(b.width99_after_onset <= 0.012);
+  CHECK(b.width99_after_onset > 0.95 * 0.012);
 }
 
 TEST_CASE("the front fit returns the planted dz/dstrain and converts it with Eq. 2", "[analysis]") {
