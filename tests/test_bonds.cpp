@@ -477,6 +477,29 @@ TEST_CASE("bonds are installed at every contact of a lattice and at none in the 
     s.install_gap = 2e-5;
     CHECK(ParallelBonds(s).install(p).bonds == lattice_pairs(3, 3, 3));  // 54
   }
+  SECTION("target_bonds: the smallest gap that bonds that many, and the pairs within each gap") {
+    // x neighbours touch, y neighbours are 5 um apart, z neighbours 20 um: 18 pairs of each.
+    Particles p;
+    for (int k = 0; k < 3; ++k)
+      for (int j = 0; j < 3; ++j)
+        for (int i = 0; i < 3; ++i)
+          p.add(grain(Vec3(1e-3 + i * 2e-3, 1e-3 + j * (2e-3 + 5e-6), 1e-3 + k * (2e-3 + 2e-5)), 1e-3));
+    s.target_bonds = 36;
+    BondInstallReport r = ParallelBonds(s).install(p);
+    CHECK(r.bonds == 36);
+    CHECK_THAT(r.gap, WithinAbs(5e-6, 1e-12));
+    CHECK_THAT(r.mean_radius, WithinRel(1e-3, 1e-12));
+    // Gaps of 0, 0.25, 0.5, 1, 2, 5 and 10 % of the mean radius: 0, 2.5, 5, 10, 20, 50, 100 um.
+    const std::vector<std::size_t> within{18, 18, 36, 36, 54, 54, 54};
+    REQUIRE(r.pairs_within.size() == within.size());
+    for (std::size_t k = 0; k < within.size(); ++k) CHECK(r.pairs_within[k].second == within[k]);
+    s.target_bonds = 37;  // one more needs the z pairs' gap, which bonds all 18 of them
+    r = ParallelBonds(s).install(p);
+    CHECK(r.bonds == 54);
+    CHECK_THAT(r.gap, WithinAbs(2e-5, 1e-12));
+    s.target_bonds = 1000;  // more than the 27 grains have pairs within a grain's radius
+    CHECK_THROWS_WITH(ParallelBonds(s).install(p), Catch::Matchers::Contains("bonds.target_bonds"));
+  }
 }
 
 TEST_CASE("releasing a grain deletes its bonds as soften breaks, removing a grain drops its bonds silently", "[bonds]") {

@@ -72,8 +72,9 @@ struct BondSettings {
   double shear_strength = 0;            // [Pa] tau_c
   std::optional<double> compressive_strength;  // [Pa] off (never breaks in compression) unless given
   double install_gap = 0;               // [m] bond pairs whose surfaces are at most this far apart
-  // Instead of install_gap: the smallest gap that bonds this many pairs (reported, so that a
-  // count taken from a paper shows what gap it needs on this sample).
+  // Instead of install_gap: the smallest gap that bonds at least this many pairs (all pairs at
+  // that gap: ties can add a few); reported, so that a count taken from a paper shows what gap
+  // it needs on this sample.
   std::optional<std::size_t> target_bonds;
   double unbonded_end_zone = 0;         // [m] grains with centres this close to a platen get none
 };
