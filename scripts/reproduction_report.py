@@ -7,7 +7,7 @@ file (SAMPLE minus .txt plus .stats.txt), copies the plots beside the report (DO
 NAME/*.png) and writes REPORT. Runs that are missing or unfinished are said to be so; no number
 is made up. Standard library only.
 
-  reproduction_report.py --runs out/paper --sample samples/paper-pluviated.txt --report docs/REPRODUCTION.md
+  reproduction_report.py --runs out/paper --sample samples/paper/pluviated-s1.txt --report docs/REPRODUCTION.md
 """
 import argparse, json, os, shutil, sqlite3, subprocess, datetime
 
@@ -25,8 +25,8 @@ PLOTS = ["stress_strain.png", "crush_heights.png", "band_histogram.png", "band_g
          "porosity.png", "k0.png", "fabric.png", "force_pdf.png", "force_by_radius.png", "crushed_radius.png"]
 
 
-def load(runs, name):
-    d = os.path.join(runs, name)
+def load(runs, name, sub=""):
+    d = os.path.join(runs, name, sub)
     r = {"name": name, "dir": d, "exists": os.path.exists(os.path.join(d, "run.db"))}
     if not r["exists"]:
         return r
@@ -108,8 +108,9 @@ def main():
     ap.add_argument("--sample", required=True)
     ap.add_argument("--report", required=True)
     ap.add_argument("--fast", action="store_true")
+    ap.add_argument("--sub", default="", help="each scene's run in RUNS/NAME/SUB (an ensemble's sample, e.g. s1)")
     a = ap.parse_args()
-    R = {n: load(a.runs, n) for n, _, _ in SCENES}
+    R = {n: load(a.runs, n, a.sub) for n, _, _ in SCENES}
     docdir = os.path.dirname(os.path.abspath(a.report))
     plotroot = os.path.join(docdir, "reproduction")
     for n, r in R.items():
@@ -156,10 +157,9 @@ def main():
                 st["porosity"] = float(parts[1])
             elif line.startswith("height H0"):
                 st["H0"] = float(parts[2])
-            elif line.startswith("grains with 4, 5 or 6"):
-                st["share456"] = float(parts[-2]) / 100
-            elif line.startswith("contacts"):
-                st["coordination"] = float(parts[parts.index("coordination") + 1].rstrip(";"))
+            elif line.startswith("touching"):  # within 1 % of the mean radius (make-sample)
+                st["share456"] = float(line.split("% of grains with 4-6")[0].split(",")[-1]) / 100
+                st["coordination"] = float(parts[parts.index("coordination") + 1].rstrip(","))
             elif line.startswith("wall time"):
                 st["wall"] = float(parts[2])
 
@@ -192,8 +192,8 @@ def main():
     w("| grains | 8943, radius uniform 1-2 mm | %s |" % (stats and stats.split("grains")[1].split()[0] or "—"))
     w("| height H0 (unstressed) | 72 mm | %s |" % (num(st.get("H0", None) and st["H0"] * 1e3, "%.2f mm")))
     w("| porosity (unstressed) | 45.7 %% | %s |" % (num(st.get("porosity", None) and 100 * st["porosity"], "%.1f %%")))
-    w("| mean coordination (grain-grain) | — (2.9 bonds per bonded grain imply ~5.9 bonded contacts) | %s |" % num(st.get("coordination")))
-    w("| grains with 4, 5 or 6 contacts | about two thirds | %s |" % num(st.get("share456", None) and 100 * st["share456"], "%.0f %%"))
+    w("| mean coordination (grain-grain, touching within 1 %% of the mean radius) | — (2.9 bonds per bonded grain imply ~5.9 bonded contacts) | %s |" % num(st.get("coordination")))
+    w("| grains with 4, 5 or 6 contacts (touching) | about two thirds | %s |" % num(st.get("share456", None) and 100 * st["share456"], "%.0f %%"))
     fa = fabric_anisotropy(R["0-sample-fabric"]) if R["0-sample-fabric"]["exists"] else None
     w("| contact normals within 30° of vertical | anisotropic, transversely isotropic (Fig. 2) | %s (isotropic: 13.4 %%) |" % num(fa and 100 * fa, "%.1f %%"))
     w("| pluviation wall time | — | %s |" % num(st.get("wall"), "%.0f s"))
