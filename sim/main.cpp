@@ -51,7 +51,7 @@ int make_sample(const dem::Scene& scene, const std::string& out, bool force) {
               << info.rms_speed << " m/s\n";
     if (s.seating_stress > 0)
       std::cout << "seated           under " << info.seating_stress << " Pa on a platen at " << info.seated_height
-                << " m, at rest after " << info.seating_time << " s more; then the platen was taken away\n";
+                << " m, at rest after " << info.seating_time << " s more; it followed the bed up while it was unloaded\n";
     if (info.unload_time > 0)
       std::cout << "unloaded         gravity off for " << info.unload_time << " s: mean contact force "
                 << info.unloaded_contact_force << " N at the scene's stiffness (under gravity "

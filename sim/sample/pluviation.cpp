@@ -1,10 +1,12 @@
 // Dry pluviation (paper §3.1): the grains are placed at random, without overlap, in a column
 // over the box floor (the cloud's solid fraction sets how far they fall), rained under gravity
 // with the scene's friction and local damping, and left until the bed is at rest: the mean
-// unbalanced force on a grain a small fraction of its weight. The top platen is then put at
-// the top of the highest grain: the sample is unstressed, carries no load, and its porosity is
-// that of the settled bed and its rough top, as the paper's "45.7 % when completely
-// unstressed". Gravity is not carried into the runs that load it.
+// unbalanced force on a grain a small fraction of its weight. A light settling load
+// (seating_stress_Pa) may then flatten the rained bed's rough top: a lid pressed on it until
+// the bed is at rest again. The bed is unloaded (the lid following it up), and the top platen
+// put at the top of the highest grain: the sample is unstressed, carries no load, and its
+// porosity is that of the settled bed, as the paper's "45.7 % when completely unstressed".
+// Gravity is not carried into the runs that load it.
 //
 // Why "at rest" is judged by forces, not speeds: under self-weight a contact's overlap is
 // ~1e-9 m at the paper's stiffness, so a bed creeping at 1 mm/s is not at rest at all (its
@@ -14,7 +16,7 @@
 // Workload: the fall and the slow final creep dominate. settle_stiffness_factor softens grains
 // and walls while raining (the step grows as its inverse square root); the geometry of a bed
 // settled under gravity does not depend on the stiffness as long as the overlaps stay tiny,
-// and the stiffness is brought back before the end (below).
+// and the bed is unloaded before the end (below). The particles are kept in Morton order.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -217,7 +219,11 @@ Packing pluviate_packing(const Scene& scene, PluviationInfo* info,
   // no more than one contact does at the end): the soft bed springs back
   // by about 1 % of its height (0.8 mm for the paper's sample), and the lid, following it up,
   // keeps the top flat; taken away at once, the top grains sprang back unevenly and the first
-  // 0.006 of strain was seating again.
+  // 0.006 of strain was seating again. What unloading a soft bed cannot avoid: its contacts
+  // open by their soft overlaps (up to ~1e-5 m), and a run's first ~0.005 of strain closes them
+  // (0.8 MPa at strain 0.005 on the paper's sample, below its elastic line). Stiffening the bed
+  // back under gravity and the lid before unloading would keep them closed; tried with
+  // doubling steps and the lid's servo, it did not come to rest at the scene's stiffness.
   // Bringing the stiffness back under gravity instead was tried: each step up released
   // stored energy and the bed ended rattling at mm/s, with most contacts open.
   if (soft < 1) {

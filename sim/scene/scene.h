@@ -26,8 +26,14 @@ struct SampleSettings {
   double box_x = 0, box_y = 0;              // [m] base of the box
   double porosity = 0;                      // radius_growth: porosity the grains grow to
   double growth_friction = 0;               // friction while growing (0 gives the densest)
-  // radius_growth: once grown, the lid rises until no wall carries more than this [Pa], so a
-  // run starts unstressed (the porosity ends a little above `porosity` when it had to rise).
+  // [Pa] The stress a lid holds while the sample is made (seating_stress_Pa).
+  //  - radius_growth (default 1e4): once grown, the lid rises until no wall carries more, so a
+  //    run starts unstressed (the porosity ends a little above `porosity` when it had to rise).
+  //  - pluviation (default 0, off): a light settling load. Once the bed is near rest, a lid
+  //    presses on its top at this stress (gravity still on) until the bed is at rest again, and
+  //    follows it up while it is unloaded. It pushes the rough top's perched grains into the
+  //    hollows, so that the loading platen meets the top over the whole area from strain 0.
+  //    Applied at the settling stiffness.
   double seating_stress = 1e4;
   // Pluviation (sample/pluviation.cpp): rained from a random cloud, settled under gravity.
   double column_solid_fraction = 0.30;      // solid fraction of the cloud; sets the fall height
@@ -39,11 +45,6 @@ struct SampleSettings {
   // grows as 1/sqrt of it, and the overlaps under self-weight stay a tiny fraction of a radius.
   double settle_stiffness_factor = 1.0;
   double settle_max_time = 3.0;             // [s] simulated; not at rest by then is an error
-  // A light settling load: once the bed is at rest, a platen presses on its top at this stress
-  // (gravity still on) until the bed is at rest again, and is then taken away. It pushes the
-  // rough top's perched grains into the hollows, so that the loading platen later meets the
-  // top over the whole area at strain 0. 0: no seating (the platen at the highest grain).
-  double seating_stress = 0;                // [Pa] at the settling stiffness
 };
 
 struct MaterialSettings {
