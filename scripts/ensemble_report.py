@@ -49,7 +49,7 @@ def band(s, field, scale=1.0):
 
 
 COMMON = [
-    ("K0", "-", lambda s: get(s, "k0", "value") if get(s, "k0", "found") else None),
+    ("K0", "-", lambda s: get(s, "K0", "value") if get(s, "K0", "found") else None),
     ("first crush stress", "MPa", lambda s: (found(s, "first_crush", "stress_zz_Pa") or 0) / 1e6 if get(s, "first_crush", "found") else None),
     ("first crush strain", "-", lambda s: found(s, "first_crush", "strain")),
     ("tenth crush stress", "MPa", lambda s: found(s, "tenth_crush", "stress_zz_Pa") / 1e6 if get(s, "tenth_crush", "found") else None),
@@ -81,7 +81,7 @@ PAPER = {
                            "crushes in the largest drop": 357, "band width": 5.0,
                            "width holding 99 % of crushes after B": 5.0,
                            "share of crushes after B within 2.5 D of the band centre": 0.99,
-                           "band centre above the bottom": 16.0, "peak stress": 18.0},
+                           "peak stress": 18.0},
     "2-sandstone-fragments": {"first crush stress": 8.0, "first crush strain": 0.03,
                               "instability drop against remove": -7.0},
     "3-sandstone-soften": {"front dz/dstrain, all crushes": 0.8, "Olsson Eq. 3 ratio, all crushes": 24.0},
@@ -168,7 +168,7 @@ def main():
         w("| %s [%s] | %s | %s | %s-%s |" % (q, unit, fmt(paper), fmt(statistics.median(v)), fmt(min(v)), fmt(max(v))))
     w("")
 
-    scenes = sorted(d for d in os.listdir(a.runs) if os.path.isdir(os.path.join(a.runs, d)) and re.match(r"\d-", d))
+    scenes = sorted(d for d in os.listdir(a.runs) if os.path.isdir(os.path.join(a.runs, d)) and re.match(r"[1-9]-", d))
     runs = {}
     for name in scenes:
         for sd in sorted(os.listdir(os.path.join(a.runs, name))):
@@ -210,8 +210,9 @@ def main():
                 continue
             paper = PAPER.get(name, {}).get(q)
             inside = "—" if paper is None else ("yes" if min(v) <= paper <= max(v) else "no")
+            note = PAPER_NOTE.get(q) if name == "1-sandstone-remove" else None
             w("| %s [%s] | %s | %s | %s-%s | %d | %s |" % (
-                q, unit, PAPER_NOTE.get(q, fmt(paper)) if paper is not None else "—",
+                q, unit, note or (fmt(paper) if paper is not None else "—"),
                 fmt(statistics.median(v)), fmt(min(v)), fmt(max(v)), len(v), inside))
         w("")
     os.makedirs(os.path.dirname(os.path.abspath(a.csv)), exist_ok=True)
