@@ -156,13 +156,13 @@ Packing pluviate_packing(const Scene& scene, PluviationInfo* info,
   pi.weight_contact_force = mean_contact_force();  // at rest under the bed's own weight
 
   // The settling load: the column's lid, brought down to just above the highest grain, is
-  // servo-controlled to the seating stress while gravity stays on, until the bed is at rest under it and
-  // the stress within 5 % of the target. The lid stays on while the bed is unloaded (below).
+  // servo-controlled to the seating stress while gravity stays on, until the bed is at rest
+  // under it and the stress within 5 % of the target. The lid stays on while the bed is
+  // unloaded (below).
   World& wr = sim.world();
   Wall& lid = wr.walls[BoxWalls::top];
   const double area = s.box_x * s.box_y;
-  // Slow against the grains' fall (10 cm/s after 5 mm at 0.3 g) and the lid's overlap a
-  // step (a micron at most, against ~1e-5 m under the target).
+  // The lid's top speed: slow against the grains' fall (10 cm/s after 5 mm at 0.3 g).
   constexpr double kLidSpeed = 0.02;  // [m/s]
   const auto lid_force = [&wr] { return wr.wall_force[BoxWalls::top][2]; };
   // PFC's wall servo: a step closes half the force error at the stiffness of the lid's loaded
@@ -221,11 +221,11 @@ Packing pluviate_packing(const Scene& scene, PluviationInfo* info,
   // keeps the top flat; taken away at once, the top grains sprang back unevenly and the first
   // 0.006 of strain was seating again. What unloading a soft bed cannot avoid: its contacts
   // open by their soft overlaps (up to ~1e-5 m), and a run's first ~0.005 of strain closes them
-  // (0.8 MPa at strain 0.005 on the paper's sample, below its elastic line). Stiffening the bed
-  // back under gravity and the lid before unloading would keep them closed; tried with
-  // doubling steps and the lid's servo, it did not come to rest at the scene's stiffness.
-  // Bringing the stiffness back under gravity instead was tried: each step up released
-  // stored energy and the bed ended rattling at mm/s, with most contacts open.
+  // (0.8 MPa at strain 0.005 on the paper's sample, below its elastic line). Bringing the
+  // stiffness back under gravity before unloading would keep them closed; tried twice: in steps
+  // without the lid, each step released stored energy and the bed ended rattling at mm/s with
+  // most contacts open; doubled every 1000 steps under the lid's servo and kinetic damping, the
+  // 1200-grain bed was not at rest at the scene's stiffness after 9 CPU-minutes.
   if (soft < 1) {
     constexpr double kUnloadKeep = 0.98;
     gravity.set_acceleration(Vec3::Zero());
