@@ -125,7 +125,7 @@ Result run_one(const Sample& sample, const Setting& s, const std::string& log) {
 double rel(double a, double ref) { return std::isfinite(a) && std::isfinite(ref) && ref != 0 ? std::abs(a / ref - 1) : NAN; }
 double dif(double a, double ref) { return std::isfinite(a) && std::isfinite(ref) ? std::abs(a - ref) : NAN; }
 
-// The closed-form impacts, undamped, no friction in play (VERIFICATION.md). A head-on pair of
+// The closed-form impacts, undamped, no friction in play (docs/reference/VERIFICATION.md). A head-on pair of
 // spheres of masses m1, m2 on springs kn1, kn2 in series: contact time pi sqrt(m*/k), speeds
 // after by momentum and energy (e = 1), peak force v_rel sqrt(m* k).
 struct Impact {

@@ -30,7 +30,7 @@ inline Scene paper_compression(const std::string& packing_file, int grains_if_gr
   s.walls = {4e6, 4e6, 0.0};
   s.local_damping = 0.7;
   s.loading = LoadingSettings{0.1, 0.5};
-  s.timestep.fixed = 5e-7;  // the peers' deck (shared/bench/peers), for a like-for-like figure
+  s.timestep.fixed = 5e-7;  // the peers' deck (../shared/bench/peers on the project machines), for a like-for-like figure
   return s;
 }
 

@@ -242,7 +242,7 @@ int main(int argc, char** argv) {
   int rounds = 1;
   bool json = false;
   CLI::App* tp = app.add_subcommand("throughput", "particle-steps per second on the paper's compression");
-  tp->add_option("--packing", packing, "start packing, text 'x y z r' with '# H0' (e.g. shared/bench/peers/start.txt)");
+  tp->add_option("--packing", packing, "start packing, text 'x y z r' with '# H0' (e.g. samples/peers-start.txt)");
   tp->add_option("--grains", grains, "grains to grow when no packing is given")->check(dem::events::within(1, kInf));
   tp->add_option("--steps", steps, "timed steps")->check(dem::events::within(1, kInf));
   tp->add_option("--threads", threads, "OpenMP thread counts, e.g. --threads 1 2");

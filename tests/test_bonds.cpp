@@ -1,4 +1,4 @@
-// Parallel bonds (Potyondy & Cundall 2004) against the closed forms of VERIFICATION.md: a bonded
+// Parallel bonds (Potyondy & Cundall 2004) against the closed forms of docs/reference/VERIFICATION.md: a bonded
 // pair driven kinematically in tension, shear, bending and twist carries kappa*A*u (kappa*I*theta,
 // kappa*J*theta) and breaks where the strength says; a rigid rotation loads nothing; a free
 // bonded pair oscillates with its piecewise period and keeps its energy; installation counts.
@@ -30,7 +30,7 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-// VERIFICATION.md's table: bond radius R = 1 mm, sigma_c = tau_c = 10 MPa, kn_b = ks_b = 1e12.
+// docs/reference/VERIFICATION.md's table: bond radius R = 1 mm, sigma_c = tau_c = 10 MPa, kn_b = ks_b = 1e12.
 BondSettings table_settings() {
   BondSettings s;
   s.radius_ratio = 1.0;  // grains of 1 mm: the bond radius is 1 mm

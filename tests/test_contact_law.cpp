@@ -40,7 +40,7 @@ Impact measure_impact(Simulation& sim, double v_in, bool wall) {
 }  // namespace
 
 TEST_CASE("two equal spheres head-on rebound elastically after pi sqrt(m*/k)", "[contact]") {
-  // VERIFICATION.md: glass R = 10 mm, rho 2800, kb = 1e8 N/m, v = 20 m/s (closing speed).
+  // docs/reference/VERIFICATION.md: glass R = 10 mm, rho 2800, kb = 1e8 N/m, v = 20 m/s (closing speed).
   const double r = 0.01, kb = 1e8, v = 10.0;
   World w;
   w.particles.add(ball({0, 0, 0}, r, {0, 0, v}, kb));

@@ -13,7 +13,7 @@ using Catch::Matchers::WithinAbs;
 using Catch::Matchers::WithinRel;
 
 TEST_CASE("local damping: a ball rebounds from a wall with e = sqrt((1-a)/(1+a))", "[damping]") {
-  // Loading at k(1+a), unloading at k(1-a) (VERIFICATION.md): e = 0.9045, 0.5774, 0.4201.
+  // Loading at k(1+a), unloading at k(1-a) (docs/reference/VERIFICATION.md): e = 0.9045, 0.5774, 0.4201.
   for (double alpha : {0.1, 0.5, 0.7}) {
     const double r = 1e-3, k = 1e6, v = 0.5;
     World w;

@@ -9,7 +9,7 @@
 //   2. the few bonds the bound could not clear are judged in bond order; those whose stress
 //      reached a strength are marked broken and logged (bond_break). A broken bond applies no
 //      force this step, to either grain, so a break is symmetric whatever the order
-//      (VERIFICATION.md hazard 5);
+//      (docs/reference/VERIFICATION.md, hazard 5);
 //   3. each grain adds its surviving bonds' forces in the fixed order of a per-grain index (in
 //      parallel over grains), and the broken bonds are dropped: results and event order do not
 //      depend on the thread count.

@@ -4,7 +4,7 @@
 //    the scene's porosity); quick, and needs no input files.
 //  - dry pluviation (pluviation.cpp): rained from a random cloud under gravity and settled;
 //    the top platen at the highest grain. The paper's preparation; minutes for its sample.
-//  - a packing file in the text format of shared/bench/peers/start.txt: "# H0 <m>", then
+//  - a packing file in the text format of samples/peers-start.txt: "# H0 <m>", then
 //    "x y z r" per line, metres.
 #pragma once
 #include <cstdint>
