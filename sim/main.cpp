@@ -60,7 +60,7 @@ int make_sample(const dem::Scene& scene, const std::string& out, bool force) {
     pk = dem::grow_packing(scene);
     std::cout << "generator        radius_growth, seed " << scene.seed << "\n";
   } else {
-    pk = dem::read_packing_file(s.file, s.box_x, s.box_y);
+    pk = dem::read_packing_file(s.file, s.box_x, s.box_y, scene.material.density);
     std::cout << "generator        file " << s.file << "\n";
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -59,3 +59,4 @@ if(DEM_BUILD_BENCH)  # the conventions are checked on all four tools
 endif()
 dem_add_test(NAME dem_tests_scene_docs SOURCES test_scene_docs.cpp LIBS dem_sim)
 target_compile_definitions(dem_tests_scene_docs PRIVATE DEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+dem_add_test(NAME dem_tests_packing_file SOURCES test_packing_file.cpp LIBS dem_sim)

@@ -183,7 +183,7 @@ PreparedRun prepare_run(const Scene& scene) {
   Packing pk;
   if (scene.sample.generator == "file") {
     try {
-      pk = read_packing_file(scene.sample.file, scene.sample.box_x, scene.sample.box_y);
+      pk = read_packing_file(scene.sample.file, scene.sample.box_x, scene.sample.box_y, scene.material.density);
     } catch (const SceneError& e) {
       throw SceneError(scene.path + ": sample.file: " + e.what());
     }
@@ -214,6 +214,7 @@ PreparedRun prepare_run(const Scene& scene) {
   for (std::size_t q = 0; q < pk.centre.size(); ++q) {
     ParticleSpec spec;
     spec.position = pk.centre[q];
+    if (!pk.velocity.empty()) spec.velocity = pk.velocity[q], spec.spin = pk.spin[q];
     spec.radius = pk.radius[q];
     spec.density = scene.material.density;
     spec.kn = scene.material.kn;

@@ -21,10 +21,17 @@ struct Packing {
   std::vector<Vec3> centre;    // [m]
   std::vector<double> radius;  // [m]
   double height = 0;           // [m] top platen position (bottom at z = 0)
+  // Initial velocity [m/s] and spin [rad/s] per grain; empty: every grain at rest.
+  std::vector<Vec3> velocity, spin;
 };
 
-// Throws SceneError naming the file and line.
-Packing read_packing_file(const std::string& path, double box_x, double box_y);
+// A packing file, either this project's text format ("# H0 <m>", then "x y z r" per line, with
+// optional velocity "vx vy vz" [m/s] and then spin "wx wy wz" [rad/s] columns) or a LAMMPS
+// data file of atom style sphere (recognised by its "Atoms" section: "id type diameter density
+// x y z", an optional "Velocities" section "id vx vy vz wx wy wz"; grains in id order; H0 is the
+// top of the highest grain; a density other than `density` is refused, there being one
+// material). Throws SceneError naming the file and line.
+Packing read_packing_file(const std::string& path, double box_x, double box_y, double density = 0);
 void write_packing_file(const std::string& path, const Packing& packing);
 
 // Grows scene.sample.count grains to the scene's porosity in its box (seeded by scene.seed).
