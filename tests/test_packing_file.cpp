@@ -91,7 +91,7 @@ TEST_CASE("a LAMMPS data file the packing reader cannot take is refused with the
 
 TEST_CASE("grains given a velocity and a spin in the packing file move as free bodies", "[packing][run]") {
   // Two grains far from each other and from the walls, no damping, no gravity: x = x0 + v t and
-  // w = w0 at every step (central differences are exact without force).
+  // w = w0 at every step (central differences are exact without force, to rounding).
   const std::string file = scratch("moving.txt");
   const Vec3 x0(0.01, 0.01, 0.01), v0(0.1, -0.05, 0.02), w0(0, 0, 30);
   write(file, "# H0 0.02\n0.01 0.01 0.01 0.001 0.1 -0.05 0.02 0 0 30\n0.004 0.004 0.004 0.001\n");
@@ -106,7 +106,7 @@ TEST_CASE("grains given a velocity and a spin in the packing file move as free b
     sim.step();
     const double t = sim.world().time;
     INFO("step " << n);
-    REQUIRE((p.x[q] - (x0 + v0 * t)).norm() <= 1e-15);
+    REQUIRE((p.x[q] - (x0 + v0 * t)).norm() <= 1e-13);  // rounding of x += v dt over 2000 steps
     REQUIRE(p.v[q] == v0);
     REQUIRE(p.w[q] == w0);
     REQUIRE(p.v[1 - q] == Vec3::Zero());
