@@ -13,6 +13,7 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <limits>
 
@@ -28,9 +29,22 @@ constexpr double kInf = std::numeric_limits<double>::infinity();  // an option w
 
 // `dem-sim make-sample`: the sample alone, as every later run will load it.
 int make_sample(const dem::Scene& scene, const std::string& out, bool force) {
+  const dem::SampleSettings& s = scene.sample;
   if (!out.empty() && !force && std::filesystem::exists(out))
     throw dem::SceneError(out + " already exists; pass --force to overwrite");
-  const dem::SampleSettings& s = scene.sample;
+  // --force replaces a packing file (or an empty file), nothing else: not the scene, not a device.
+  if (!out.empty() && std::filesystem::exists(out)) {
+    bool packing = std::filesystem::is_regular_file(out);  // opening a FIFO would wait
+    if (packing) {
+      std::ifstream in(out);
+      std::string head;
+      packing = !std::getline(in, head) || head.rfind("# H0", 0) == 0;
+    }
+    if (!packing) throw dem::SceneError(out + " is not a packing file; --force replaces only a packing file (or an empty file)");
+    std::error_code ec;
+    if (s.generator == "file" && std::filesystem::equivalent(out, s.file, ec))
+      throw dem::SceneError(out + " is the packing file the scene reads");
+  }
   dem::Packing pk;
   const auto t0 = std::chrono::steady_clock::now();
   if (s.generator == "pluviation") {

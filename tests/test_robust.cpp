@@ -324,6 +324,7 @@ TEST_CASE("a full disk stops the run with a sound log up to its last commit, and
   CHECK(out.log_failed);
   CHECK_THAT(out.status, Catch::Matchers::StartsWith("stopped: the log could not be written: " + db));
   CHECK_THAT(out.status, Catch::Matchers::Contains("full"));
+  CHECK(out.log_remedy == "free space on its disk");
   CHECK(out.committed_step > 0);
   CHECK(query1(db, "PRAGMA integrity_check") == "ok");
   CHECK(query1(db, "SELECT value FROM run WHERE key = 'status'") != "completed");
@@ -666,6 +667,16 @@ TEST_CASE("run with --force replaces only a dem-sim log or an empty file, never 
   CHECK(dem_sim({"run", scene, "--out", null_link, "--force"}, out) == 2);
   CHECK_THAT(slurp(out), Catch::Matchers::Contains(null_link + " is not a regular file"));
   CHECK(fs::is_character_file("/dev/null"));
+  // make-sample --force: a packing file only, and not the one the scene reads.
+  for (const std::string& target : {scene, notes, null_link}) {
+    INFO(target);
+    CHECK(dem_sim({"make-sample", scene, "--out", target, "--force"}, out) == 2);
+    CHECK(slurp(out) == "dem-sim: " + target +
+                            " is not a packing file; --force replaces only a packing file (or an empty file)\n");
+  }
+  CHECK(dem_sim({"make-sample", scene, "--out", packing, "--force"}, out) == 2);
+  CHECK(slurp(out) == "dem-sim: " + packing + " is the packing file the scene reads\n");
+  CHECK(fs::is_character_file("/dev/null"));
   // An empty file and an old log are replaced.
   const std::string db = scratch("force.db");
   std::ofstream(db).flush();
@@ -739,4 +750,27 @@ TEST_CASE("dem-analyze and dem-replay refuse options out of range, a damaged log
     CHECK(t.status == 2);
     CHECK_THAT(t.err, Catch::Matchers::Contains(damaged + ": damaged: it fails SQLite's integrity check"));
   }
+}
+
+TEST_CASE("a log another process holds locked stops the run with that advice, not 'free space'", "[robust][cli]") {
+  Scene scene = load_scene(tiny_scene("locked.toml", "[run]\nduration_s = 0.002\n"));
+  const std::string db = scratch("locked.db");
+  PreparedRun run = prepare_run(scene);
+  RunOptions opt;
+  opt.out = db;
+  sqlite3* other = nullptr;  // from the first step on, a foreign writer holds the log
+  opt.on_step = [&](const Simulation&) {
+    if (other) return;
+    REQUIRE(sqlite3_open(db.c_str(), &other) == SQLITE_OK);
+    REQUIRE(sqlite3_exec(other, "BEGIN EXCLUSIVE", nullptr, nullptr, nullptr) == SQLITE_OK);
+  };
+  const RunOutcome r = execute_run(run, opt);  // each commit waits out the 5 s busy timeout
+  sqlite3_exec(other, "ROLLBACK", nullptr, nullptr, nullptr);
+  sqlite3_close(other);
+  INFO(r.status);
+  CHECK(r.log_failed);
+  CHECK_THAT(r.status, Catch::Matchers::EndsWith("database is locked"));
+  CHECK(r.log_remedy == "end the other process that holds a lock on it");
+  CHECK(query1(db, "PRAGMA integrity_check") == "ok");
+  CHECK(query1(db, "SELECT value FROM run WHERE key = 'status'") == "running");
 }
