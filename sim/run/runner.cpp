@@ -525,7 +525,8 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
   } catch (const InstabilityError& e) {
     outcome.status = std::string("stopped: ") + e.what();
   } catch (const std::bad_alloc&) {
-    // Resumable with more memory; the state is sound but nothing more is saved of it.
+    // Resumable from the last checkpoint with more memory; the failed step may have left the
+    // state half-updated, so nothing more is saved of it.
     outcome.status = "stopped: out of memory at step " + std::to_string(w.step) + " (" +
                      std::to_string(w.particles.size()) + " particles)";
   } catch (const events::LogError& e) {
@@ -541,9 +542,10 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
   if (log_failure.empty()) {
     try {
       // A run that blew up has no finite state worth a snapshot or a checkpoint: keep the log
-      // as of the last commit (resume would only blow up again). Out of memory, a snapshot
-      // would not fit either.
-      if (outcome.status.rfind("stopped: unstable", 0) != 0 && outcome.status.rfind("stopped: out of memory", 0) != 0) {
+      // as of the last commit (resume would only blow up again); nor has one out of memory.
+      const bool state_unsound = outcome.status.rfind("stopped: unstable", 0) == 0 ||
+                                 outcome.status.rfind("stopped: out of memory", 0) == 0;
+      if (!state_unsound) {
         macro();
         snapshot();
         if (every_checkpoint > 0) checkpoint();
