@@ -146,19 +146,19 @@ void update_bonds(const Particles& p, BondList& l, const BondStiffness& kb, doub
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(l.size());
   l.f.resize(l.size());
   l.tb.resize(l.size());
-  const double* __restrict X = p.x.data()->data();
-  const double* __restrict V = p.v.data()->data();
-  const double* __restrict W = p.w.data()->data();
+  const double* __restrict X = flat(p.x);
+  const double* __restrict V = flat(p.v);
+  const double* __restrict W = flat(p.w);
   const double* __restrict R = p.radius.data();
   const std::uint32_t* __restrict IA = l.a.data();
   const std::uint32_t* __restrict IB = l.b.data();
   double* __restrict FN = l.fn.data();
-  double* __restrict FS = l.fs.data()->data();
+  double* __restrict FS = flat(l.fs);
   double* __restrict MN = l.mn.data();
-  double* __restrict MS = l.ms.data()->data();
+  double* __restrict MS = flat(l.ms);
   double* __restrict LEN = l.length.data();
-  double* __restrict F = l.f.data()->data();
-  double* __restrict TB = l.tb.data()->data();
+  double* __restrict F = flat(l.f);
+  double* __restrict TB = flat(l.tb);
   BondFailure* __restrict FAIL = l.failure.data();
 #pragma omp parallel for simd schedule(static) if (n > kParallelMinItems)
   for (std::ptrdiff_t k = 0; k < n; ++k) {

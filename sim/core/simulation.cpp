@@ -26,20 +26,20 @@ namespace {
 template <class Law>
 void sweep_pairs(const Particles& p, ContactList& c, double dt) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(c.size());
-  const double* __restrict X = p.x.data()->data();
-  const double* __restrict V = p.v.data()->data();
-  const double* __restrict W = p.w.data()->data();
+  const double* __restrict X = flat(p.x);
+  const double* __restrict V = flat(p.v);
+  const double* __restrict W = flat(p.w);
   const double* __restrict R = p.radius.data();
   const std::uint32_t* __restrict I = c.i.data();
   const std::uint32_t* __restrict J = c.j.data();
   const double* __restrict KN = c.kn.data();
   const double* __restrict KS = c.ks.data();
   const double* __restrict MU = c.mu.data();
-  double* __restrict FS = c.fs.data()->data();
+  double* __restrict FS = flat(c.fs);
   double* __restrict SLIP = c.slip_work.data();
   double* __restrict FN = c.fn.data();
-  double* __restrict F = c.f.data()->data();
-  double* __restrict M = c.nxfs.data()->data();
+  double* __restrict F = flat(c.f);
+  double* __restrict M = flat(c.nxfs);
   double* __restrict H = c.half_overlap.data();
   // No barrier after it: the wall sweep is independent of it.
 #pragma omp for simd schedule(static) nowait
@@ -118,20 +118,20 @@ void sweep_walls(const Particles& p, const std::vector<Wall>& walls, WallContact
     wpos[k] = walls[k].position;
     wvel[k][walls[k].axis] = walls[k].velocity;
   }
-  const double* __restrict X = p.x.data()->data();
-  const double* __restrict V = p.v.data()->data();
-  const double* __restrict W = p.w.data()->data();
+  const double* __restrict X = flat(p.x);
+  const double* __restrict V = flat(p.v);
+  const double* __restrict W = flat(p.w);
   const double* __restrict R = p.radius.data();
   const std::uint32_t* __restrict P = c.particle.data();
   const std::uint8_t* __restrict WI = c.wall.data();
   const double* __restrict KN = c.kn.data();
   const double* __restrict KS = c.ks.data();
   const double* __restrict MU = c.mu.data();
-  double* __restrict FS = c.fs.data()->data();
+  double* __restrict FS = flat(c.fs);
   double* __restrict SLIP = c.slip_work.data();
   double* __restrict FN = c.fn.data();
-  double* __restrict F = c.f.data()->data();
-  double* __restrict T = c.t.data()->data();
+  double* __restrict F = flat(c.f);
+  double* __restrict T = flat(c.t);
   // The barrier at its end ends both sweeps: the gather reads the pairs'.
 #pragma omp for simd schedule(static)
   for (std::ptrdiff_t k = 0; k < n; ++k) {

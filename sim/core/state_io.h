@@ -33,8 +33,6 @@ inline std::uint64_t state_checksum(std::string_view bytes) {
   return h;
 }
 
-static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 is stored as three packed doubles");
-
 template <class T>
 inline constexpr bool kRawState = std::is_trivially_copyable_v<T> || std::is_same_v<T, Vec3>;
 

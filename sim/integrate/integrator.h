@@ -26,12 +26,12 @@ template <bool Damped>
 IntegrationResult integrate(Particles& p, const std::vector<Vec3>& x_ref, double alpha, double dt) {
   const std::ptrdiff_t np = static_cast<std::ptrdiff_t>(p.size());
   const int threads = omp_get_max_threads();
-  double* __restrict X = p.x.data()->data();
-  double* __restrict V = p.v.data()->data();
-  double* __restrict W = p.w.data()->data();
-  const double* __restrict F = p.f.data()->data();
-  const double* __restrict T = p.torque.data()->data();
-  const double* __restrict XR = x_ref.data()->data();
+  double* __restrict X = flat(p.x);
+  double* __restrict V = flat(p.v);
+  double* __restrict W = flat(p.w);
+  const double* __restrict F = flat(p.f);
+  const double* __restrict T = flat(p.torque);
+  const double* __restrict XR = flat(x_ref);
   const double* __restrict IM = p.inv_mass.data();
   const double* __restrict II = p.inv_inertia.data();
   // Per-thread partial results, combined in thread order: the same thread count gives the
