@@ -36,16 +36,19 @@ std::string scratch(const std::string& name) {
   return p;
 }
 
+// Runs a scene given as text into the log `db`.
+RunOutcome run_text(const std::string& text, const std::string& db) {
+  PreparedRun run = prepare_run(parse_scene(text, "tiny.toml"));
+  RunOptions opt;
+  opt.out = db;
+  return execute_run(run, opt);
+}
+
 }  // namespace
 
 TEST_CASE("a run writes a log whose macro rows advance and whose run table describes it", "[log][run]") {
   const std::string db = scratch("tiny.db");
-  Scene scene = parse_scene(kTinyScene, "tiny.toml");
-  PreparedRun run = prepare_run(scene);
-  RunOptions opt;
-  opt.out = db;
-  const RunOutcome r = execute_run(run, opt);
-  REQUIRE(r.ok());
+  REQUIRE(run_text(kTinyScene, db).ok());
 
   events::LogReader log(db);
   CHECK_FALSE(log.incomplete());
@@ -81,11 +84,7 @@ TEST_CASE("a run writes a log whose macro rows advance and whose run table descr
 
 TEST_CASE("a finished log is one rollback-journal file that opens read-only anywhere", "[log][run]") {
   const std::string db = scratch("journal.db");
-  Scene scene = parse_scene(kTinyScene, "tiny.toml");
-  PreparedRun run = prepare_run(scene);
-  RunOptions opt;
-  opt.out = db;
-  REQUIRE(execute_run(run, opt).ok());
+  REQUIRE(run_text(kTinyScene, db).ok());
   // Bytes 18 and 19 of the header: 1 for a rollback journal, 2 for WAL (which a reader in a
   // folder it cannot write cannot open).
   std::ifstream in(db, std::ios::binary);
@@ -112,11 +111,7 @@ TEST_CASE("snapshot_every_strain writes a snapshot at the first step past every 
   const std::string db = scratch("every-strain.db");
   std::string text = kTinyScene;
   text.replace(text.find("snapshot_every_steps = 1000"), 27, "snapshot_every_steps = 0\nsnapshot_every_strain = 0.001");
-  Scene scene = parse_scene(text, "tiny.toml");
-  PreparedRun run = prepare_run(scene);
-  RunOptions opt;
-  opt.out = db;
-  REQUIRE(execute_run(run, opt).ok());
+  REQUIRE(run_text(text, db).ok());
   events::LogReader log(db);
   const auto macro = log.macro();
   const double step_strain = 0.1 * macro.back().dt / std::stod(*log.run_value("H0"));  // v dt / H0

@@ -161,10 +161,10 @@ static void add_scene_effects(PreparedRun& run, const Scene& scene, bool fresh) 
       run.facts.emplace_back("bonds_per_bonded_zone_grain", num(rep.per_bonded_zone_grain()));
       run.facts.emplace_back("bonds_install_gap_m", num(rep.gap));
       run.facts.emplace_back("bonds_install_gap_per_mean_radius", num(rep.gap / rep.mean_radius));
-      std::ostringstream within;  // default precision: "0.0025", not num()'s 17 digits
+      std::string within;
       for (const auto& [gap, pairs] : rep.pairs_within)
-        within << (within.tellp() > 0 ? ", " : "") << gap / rep.mean_radius << ": " << pairs;
-      run.facts.emplace_back("bondable_pairs_within", within.str());
+        within += (within.empty() ? "" : ", ") + short_num(gap / rep.mean_radius) + ": " + std::to_string(pairs);
+      run.facts.emplace_back("bondable_pairs_within", within);
     }
     run.sim->add_effect(std::move(bonds));
   }
