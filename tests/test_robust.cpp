@@ -717,7 +717,7 @@ TEST_CASE("dem-analyze and dem-replay refuse options out of range, a damaged log
 
   // Events no dem-sim writes: each copy of the log gets one, and both tools name its id.
   const std::string next_id = query1(db, "SELECT coalesce(max(id), 0) + 1 FROM events");
-  for (const std::string& row : {"'particle_remove', 99, 0, 0, 0, 0.001", "'fragment_insert', 50, 9e999, 0, 0, -1",
+  for (const char* row : {"'particle_remove', 99, 0, 0, 0, 0.001", "'fragment_insert', 50, 9e999, 0, 0, -1",
                                  "'fragment_insert', 0, 0.005, 0.005, 0.002, 0.001"}) {
     INFO(row);
     const std::string copy = scratch("fabricated.db");
