@@ -15,6 +15,7 @@ option(DEM_BUILD_BENCH "Build dem-bench" ON)
 option(DEM_BUILD_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; see scripts/fuzz)" OFF)
 option(DEM_WITH_BONDS "Build the parallel-bonds effect (off: a scene with [bonds] is refused)" ON)
 option(DEM_WITH_CRUSHING "Build the grain-crushing effect (off: a scene with [crushing] is refused)" ON)
+option(DEM_BUILD_WEB "Bundle dem-replay --html's browser viewer (needs node and npm; off: --html says it is missing)" ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(SQLite3 REQUIRED)
@@ -42,6 +43,10 @@ add_custom_target(dem_version_stamp
   COMMENT "" VERBATIM)
 
 add_subdirectory(events)
+set(DEM_WEB_ASSETS_DIR ${CMAKE_BINARY_DIR}/web/dist)
+if(DEM_BUILD_WEB)
+  add_subdirectory(web)
+endif()
 add_subdirectory(sim)
 add_subdirectory(replay)
 add_subdirectory(analysis)

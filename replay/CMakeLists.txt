@@ -8,5 +8,15 @@ add_library(dem_replay_lib STATIC
 target_include_directories(dem_replay_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dem_replay_lib PUBLIC dem_events)
 
+# The browser viewer's data (--html): apart from dem_replay_lib so that only it needs
+# dem_analysis_lib (for dem-analyze's band), which in turn needs no solver either.
+add_library(dem_replay_html STATIC html_viewer.cpp)
+target_link_libraries(dem_replay_html PUBLIC dem_replay_lib dem_analysis_lib)
+
 add_executable(dem-replay dem_replay_main.cpp)
-target_link_libraries(dem-replay PRIVATE dem_replay_lib CLI11::CLI11)
+target_link_libraries(dem-replay PRIVATE dem_replay_html CLI11::CLI11)
+# The page's script and HTML, bundled from web/ at build time (web/CMakeLists.txt).
+target_compile_definitions(dem-replay PRIVATE DEM_WEB_ASSETS_DIR="${DEM_WEB_ASSETS_DIR}")
+if(TARGET dem_web)
+  add_dependencies(dem-replay dem_web)
+endif()

@@ -1,0 +1,36 @@
+// dem-replay --html: the data of the browser viewer (web/) and the page itself. Each frame's
+// particles are the replay state at that step (Replayer: snapshots + events); particles are
+// stored once per base snapshot with the frames they are live in, so scrubbing needs no
+// per-frame copy of 75,000 positions, and the events (crushes, bond breaks) once with the frame
+// in which they first show. The band is dem-analyze's (analysis/band.h), computed here.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "frames.h"
+#include "log_reader.h"
+
+namespace dem::replay {
+
+// Marker kinds of the viewer's events; the page's legend names them.
+enum class ViewerEventKind : std::uint8_t { crush = 0, bond_break = 1 };
+
+struct ViewerData {
+  std::string meta_json;  // frames, macro curve, band, run facts, buffer layout
+  // Little-endian typed arrays by name, as the page decodes them (see web/src/viewer.js).
+  std::vector<std::pair<std::string, std::string>> buffers;
+  std::size_t crushes = 0, bond_breaks = 0, particle_records = 0;
+};
+
+// `frames` as frames_by_count/frames_every_strain give them; the page adds the initial state as
+// frame 0 in front of them.
+ViewerData viewer_data(const events::LogReader& log, const std::vector<Frame>& frames);
+
+// Writes DIR/index.html, DIR/viewer.js (copied from `assets_dir`, the bundle the build made in
+// web/) and DIR/data.js (the data as base64 in a classic script: browsers refuse fetch() and
+// module scripts on file:// pages). Returns the files written, relative to `dir`.
+std::vector<std::string> write_html_viewer(const ViewerData& data, const std::string& assets_dir,
+                                           const std::string& dir);
+
+}  // namespace dem::replay
