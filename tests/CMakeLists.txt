@@ -60,3 +60,24 @@ endif()
 dem_add_test(NAME dem_tests_scene_docs SOURCES test_scene_docs.cpp LIBS dem_sim)
 target_compile_definitions(dem_tests_scene_docs PRIVATE DEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 dem_add_test(NAME dem_tests_packing_file SOURCES test_packing_file.cpp LIBS dem_sim)
+
+# The browser viewer (dem-replay --html, web/) in a real browser: a small crushing run, its page,
+# then web/test/viewer.test.mjs in headless Chromium. Only where Chromium is installed
+# (scripts/install-deps installs it).
+find_program(DEM_CHROMIUM chromium)
+find_program(DEM_NODE node)
+if(DEM_BUILD_WEB AND DEM_CHROMIUM AND DEM_NODE)
+  set(viewer_dir ${CMAKE_CURRENT_BINARY_DIR}/scratch/viewer)
+  file(MAKE_DIRECTORY ${viewer_dir})
+  add_test(NAME viewer_run COMMAND ${CMAKE_COMMAND} -E env OMP_WAIT_POLICY=passive
+           $<TARGET_FILE:dem-sim> run ${PROJECT_SOURCE_DIR}/scenes/crushing-small.toml --out ${viewer_dir}/run.db
+           --force --threads 1 --quiet)
+  add_test(NAME viewer_page COMMAND dem-replay ${viewer_dir}/run.db --html ${viewer_dir}/page)
+  add_test(NAME viewer_browser COMMAND ${DEM_NODE} --test --test-reporter=spec ${PROJECT_SOURCE_DIR}/web/test/viewer.test.mjs)
+  set_tests_properties(viewer_run PROPERTIES FIXTURES_SETUP viewer_log)
+  set_tests_properties(viewer_page PROPERTIES FIXTURES_REQUIRED viewer_log FIXTURES_SETUP viewer_page)
+  set_tests_properties(viewer_browser PROPERTIES FIXTURES_REQUIRED viewer_page TIMEOUT 300
+                       ENVIRONMENT "CHROMIUM=${DEM_CHROMIUM};DEM_VIEWER_LOG=${viewer_dir}/run.db;DEM_VIEWER_PAGE=${viewer_dir}/page")
+else()
+  message(STATUS "chromium or node not found: the viewer's browser tests are left out (scripts/install-deps installs them)")
+endif()
