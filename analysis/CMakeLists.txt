@@ -10,6 +10,11 @@ add_library(dem_analysis_lib STATIC
   fabric.cpp
   analyze.cpp
   gnuplot.cpp
+  report_parts.cpp
+  report_tables.cpp
+  report_json.cpp
+  report_text.cpp
+  report_figures.cpp
   report_files.cpp
 )
 target_include_directories(dem_analysis_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
