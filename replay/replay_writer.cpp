@@ -53,6 +53,17 @@ void data_array(std::ostringstream& o, const char* type, const char* name, std::
   o << "</DataArray>\n";
 }
 
+// Ends the point data and writes the n points, each its own vertex (what ParaView draws).
+template <class F>
+void points_as_verts(std::ostringstream& o, std::size_t n, F xyz) {
+  o << "</PointData>\n<Points>\n";
+  data_array(o, "Float64", "", n, xyz, 3);
+  o << "</Points>\n<Verts>\n";
+  data_array(o, "Int64", "connectivity", n, [](std::size_t i) { return std::to_string(i); });
+  data_array(o, "Int64", "offsets", n, [](std::size_t i) { return std::to_string(i + 1); });
+  o << "</Verts>\n";
+}
+
 }  // namespace
 
 std::string particles_vtp(const ReplayState& s) {
@@ -76,12 +87,8 @@ std::string particles_vtp(const ReplayState& s) {
   data_array(o, "Int32", "status", n, [&](std::size_t i) { return std::to_string(int(p[i]->status)); });
   data_array(o, "Int64", "id", n, [&](std::size_t i) { return std::to_string(p[i]->id); });
   data_array(o, "Int32", "crushed", n, [&](std::size_t i) { return std::to_string(int(p[i]->crushed)); });
-  o << "</PointData>\n<Points>\n";
-  data_array(o, "Float64", "", n, [&](std::size_t i) { return num(p[i]->x) + " " + num(p[i]->y) + " " + num(p[i]->z); }, 3);
-  o << "</Points>\n<Verts>\n";
-  data_array(o, "Int64", "connectivity", n, [](std::size_t i) { return std::to_string(i); });
-  data_array(o, "Int64", "offsets", n, [](std::size_t i) { return std::to_string(i + 1); });
-  o << "</Verts>\n<Lines>\n";
+  points_as_verts(o, n, [&](std::size_t i) { return num(p[i]->x) + " " + num(p[i]->y) + " " + num(p[i]->z); });
+  o << "<Lines>\n";
   data_array(o, "Int64", "connectivity", nl, [&](std::size_t i) { return std::to_string(lines[i].first) + " " + std::to_string(lines[i].second); });
   data_array(o, "Int64", "offsets", nl, [](std::size_t i) { return std::to_string(2 * (i + 1)); });
   o << "</Lines>\n</Piece>\n</PolyData>\n</VTKFile>\n";
@@ -104,12 +111,8 @@ std::string crushes_vtp(const std::vector<CrushMark>& all, int frame) {
   data_array(o, "Int64", "id", n, [&](std::size_t i) { return std::to_string(c[i]->particle); });
   data_array(o, "Int64", "step", n, [&](std::size_t i) { return std::to_string(c[i]->step); });
   data_array(o, "Int32", "is_new", n, [&](std::size_t i) { return std::to_string(int(c[i]->frame == frame)); });
-  o << "</PointData>\n<Points>\n";
-  data_array(o, "Float64", "", n, [&](std::size_t i) { return num(c[i]->x) + " " + num(c[i]->y) + " " + num(c[i]->z); }, 3);
-  o << "</Points>\n<Verts>\n";
-  data_array(o, "Int64", "connectivity", n, [](std::size_t i) { return std::to_string(i); });
-  data_array(o, "Int64", "offsets", n, [](std::size_t i) { return std::to_string(i + 1); });
-  o << "</Verts>\n</Piece>\n</PolyData>\n</VTKFile>\n";
+  points_as_verts(o, n, [&](std::size_t i) { return num(c[i]->x) + " " + num(c[i]->y) + " " + num(c[i]->z); });
+  o << "</Piece>\n</PolyData>\n</VTKFile>\n";
   return o.str();
 }
 
