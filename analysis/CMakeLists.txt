@@ -9,7 +9,6 @@ add_library(dem_analysis_lib STATIC
   elastic.cpp
   fabric.cpp
   analyze.cpp
-  gnuplot.cpp
   report_parts.cpp
   report_tables.cpp
   report_json.cpp
@@ -18,7 +17,7 @@ add_library(dem_analysis_lib STATIC
   report_files.cpp
 )
 target_include_directories(dem_analysis_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(dem_analysis_lib PUBLIC dem_events)
+target_link_libraries(dem_analysis_lib PUBLIC dem_events PRIVATE dem_plot)
 
 add_executable(dem-analyze dem_analyze_main.cpp)
 # dem_replay_lib for its rules, which refuse events they cannot apply.

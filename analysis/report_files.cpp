@@ -13,9 +13,9 @@ namespace {
 // Writes gnuplot/NAME.gp and runs it; false unless both NAME.png and NAME.svg came out.
 bool draw(const report::Figure& fig, report::Folder& f) {
   const std::string script = "gnuplot/" + fig.name + ".gp";
-  f.write(script, gnuplot_two_terminals(fig.name, fig.body, fig.name == "fabric" ? 1200 : 900,
-                                              fig.name == "crush_heights" ? 800 : 650));  // its key is below
-  bool ok = run_gnuplot(f.dir(), script, "gnuplot/" + fig.name + ".log");
+  f.write(script, plot::gnuplot_two_terminals(fig.name, fig.body, fig.name == "fabric" ? 1200 : 900,
+                                                    fig.name == "crush_heights" ? 800 : 650));  // its key is below
+  bool ok = plot::run_gnuplot(f.dir(), script, "gnuplot/" + fig.name + ".log");
   for (const char* ext : {".png", ".svg"}) {
     std::error_code ec;
     auto p = std::filesystem::path(f.dir()) / (fig.name + ext);
@@ -34,7 +34,7 @@ WrittenFiles write_report(const Report& r, const AnalyzeOptions& opt, const std:
   report::write_tables(r, f);
   f.write("summary.json", report::summary_json(r, opt));
   f.write("summary.txt", report::summary_text(r, opt));
-  if (plots && !gnuplot_available()) {
+  if (plots && !plot::gnuplot_available()) {
     out.notes.push_back("gnuplot not found: wrote the CSV tables and summaries but no plots "
                         "(install gnuplot-nox, see scripts/install-deps)");
   } else if (plots) {

@@ -6,7 +6,7 @@ add_library(dem_replay_lib STATIC
   replay_writer.cpp
 )
 target_include_directories(dem_replay_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(dem_replay_lib PUBLIC dem_events)
+target_link_libraries(dem_replay_lib PUBLIC dem_events PRIVATE dem_plot)
 
 # The browser viewer's data (--html): apart from dem_replay_lib so that only it needs
 # dem_analysis_lib (for dem-analyze's band), which in turn needs no solver either.

@@ -5,12 +5,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 #include <unordered_map>
+
+#include "gnuplot.h"
 
 namespace dem::replay {
 namespace {
@@ -20,14 +21,6 @@ std::string num(double v) {
   std::snprintf(b, sizeof b, "%.9g", v);
   return b;
 }
-
-std::string shell_quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += (c == '\'') ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-bool gnuplot_available() { return std::system("gnuplot --version >/dev/null 2>&1") == 0; }
 
 void write_file(const std::filesystem::path& p, const std::string& text) {
   std::filesystem::create_directories(p.parent_path());
@@ -205,7 +198,7 @@ ReplayFiles write_replay(const events::LogReader& log, const std::vector<Frame>&
   }
 
   if (!(opt.png || opt.gif) || frames.empty()) return out;
-  if (!gnuplot_available()) {
+  if (!plot::gnuplot_available()) {
     out.notes.push_back("gnuplot not found: wrote VTK and CSV but no PNG frames or GIF "
                         "(install gnuplot-nox, see scripts/install-deps)");
     return out;
@@ -245,8 +238,7 @@ ReplayFiles write_replay(const events::LogReader& log, const std::vector<Frame>&
     write_file(root / "gnuplot/frames.gp", s);
     fs::create_directories(root / "frames");
     out.files.push_back("gnuplot/frames.gp");
-    std::string cmd = "cd " + shell_quote(dir) + " && gnuplot gnuplot/frames.gp >gnuplot/frames.log 2>&1";
-    bool ok = std::system(cmd.c_str()) == 0;
+    bool ok = plot::run_gnuplot(dir, "gnuplot/frames.gp", "gnuplot/frames.log");
     for (const auto& f : frames) {
       const std::string name = "frames/" + frame_name("frame", f.index, ".png");
       std::error_code ec;
@@ -261,9 +253,9 @@ ReplayFiles write_replay(const events::LogReader& log, const std::vector<Frame>&
                     "do for [k=1:" + std::to_string(n) + "] {\n" + body.str() + "}\nunset output\n";
     write_file(root / "gnuplot/band_growth_gif.gp", s);
     out.files.push_back("gnuplot/band_growth_gif.gp");
-    std::string cmd = "cd " + shell_quote(dir) + " && gnuplot gnuplot/band_growth_gif.gp >gnuplot/band_growth_gif.log 2>&1";
     std::error_code ec;
-    if (std::system(cmd.c_str()) == 0 && fs::file_size(root / "band_growth.gif", ec) > 0 && !ec)
+    if (plot::run_gnuplot(dir, "gnuplot/band_growth_gif.gp", "gnuplot/band_growth_gif.log") &&
+        fs::file_size(root / "band_growth.gif", ec) > 0 && !ec)
       out.files.push_back("band_growth.gif");
     else
       out.notes.push_back("gnuplot failed on gnuplot/band_growth_gif.gp (see gnuplot/band_growth_gif.log)");

@@ -25,6 +25,7 @@
 
 namespace fs = std::filesystem;
 using namespace dem::analysis;
+using dem::plot::gnuplot_available;
 
 
 namespace {

@@ -11,6 +11,7 @@
 #include <random>
 
 #include "frames.h"
+#include "gnuplot.h"
 #include "log_reader.h"
 #include "log_writer.h"
 #include "tool_run.h"
@@ -260,12 +261,12 @@ TEST_CASE("dem-replay writes PNG frames, a GIF and a ParaView series", "[replay]
     CHECK(fs::file_size(out / b) > 0);
     std::snprintf(b, sizeof b, "vtk/crushes_%04d.vtp", k);
     CHECK(fs::file_size(out / b) > 0);
-    if (std::system("gnuplot --version >/dev/null 2>&1") == 0) {
+    if (dem::plot::gnuplot_available()) {
       std::snprintf(b, sizeof b, "frames/frame_%04d.png", k);
       CHECK(fs::file_size(out / b) > 1000);
     }
   }
-  if (std::system("gnuplot --version >/dev/null 2>&1") == 0) CHECK(fs::file_size(out / "band_growth.gif") > 1000);
+  if (dem::plot::gnuplot_available()) CHECK(fs::file_size(out / "band_growth.gif") > 1000);
   std::ifstream fr(out / "frames.csv");
   std::string header;
   std::getline(fr, header);

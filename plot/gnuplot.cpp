@@ -3,20 +3,23 @@
 
 #include <cstdlib>
 
-namespace dem::analysis {
+namespace dem::plot {
+namespace {
 
-bool gnuplot_available() {
-  static const bool ok = std::system("gnuplot --version >/dev/null 2>&1") == 0;
-  return ok;
-}
-
-std::string shell_quote(const std::string& s) {
+std::string shell_quote(const std::string& s) {  // for /bin/sh
   std::string q = "'";
   for (char c : s) {
     if (c == '\'') q += "'\\''";
     else q += c;
   }
   return q + "'";
+}
+
+}  // namespace
+
+bool gnuplot_available() {
+  static const bool ok = std::system("gnuplot --version >/dev/null 2>&1") == 0;
+  return ok;
 }
 
 std::string gnuplot_two_terminals(const std::string& name, const std::string& body, int width,
@@ -38,4 +41,4 @@ bool run_gnuplot(const std::string& dir, const std::string& script, const std::s
   return std::system(cmd.c_str()) == 0;
 }
 
-}  // namespace dem::analysis
+}  // namespace dem::plot
