@@ -1,6 +1,6 @@
 #include "core/particles.h"
 
-#include <numbers>
+#include "core/sphere.h"
 
 namespace dem {
 
@@ -27,7 +27,7 @@ std::size_t Particles::add(const ParticleSpec& s) {
 
 void Particles::set_radius(std::size_t p, double r, double density) {
   radius[p] = r;
-  mass[p] = density * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  mass[p] = sphere_mass(r, density);
   inv_mass[p] = 1.0 / mass[p];
   inv_inertia[p] = 1.0 / (0.4 * mass[p] * r * r);
 }
@@ -70,8 +70,8 @@ std::vector<std::int64_t> Particles::compact(const std::vector<bool>& keep) {
 
 double Particles::volume() const {
   double v = 0;
-  for (double r : radius) v += r * r * r;
-  return v * 4.0 / 3.0 * std::numbers::pi;
+  for (double r : radius) v += sphere_volume(r);
+  return v;
 }
 
 }  // namespace dem

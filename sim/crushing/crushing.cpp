@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numbers>
 #include <stdexcept>
 
 #include "core/simulation.h"
+#include "core/sphere.h"
 #include "core/state_io.h"
 #include "crushing/fragments.h"
 #include "measure/measurements.h"
@@ -20,8 +20,6 @@ constexpr double kNever = std::numeric_limits<double>::infinity();
 // Independent streams from the scene seed, distinct from the sample generator's (which uses
 // the seed itself).
 std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t salt) { return Random(seed ^ salt).next(); }
-
-double sphere_volume(double r) { return 4.0 / 3.0 * std::numbers::pi * r * r * r; }
 
 events::Event grain_event(events::EventKind kind, const Particles& p, std::size_t q) {
   events::Event e;

@@ -11,12 +11,12 @@
 #include <iomanip>
 #include <iostream>
 #include <limits>
-#include <numbers>
 #include <sstream>
 
 #include "bonds/make_bonds.h"
 #include "crushing/make_crushing.h"
 #include "effects/gravity.h"
+#include "core/sphere.h"
 #include "core/state_io.h"
 #include "log_reader.h"
 #include "log_writer.h"
@@ -197,7 +197,7 @@ PreparedRun prepare_run(const Scene& scene) {
   } else {
     pk = grow_packing(scene);
     double solid = 0;
-    for (double r : pk.radius) solid += 4.0 / 3.0 * std::numbers::pi * r * r * r;
+    for (double r : pk.radius) solid += sphere_volume(r);
     run.sample_origin = "radius growth of " + std::to_string(scene.sample.count) + " grains to porosity " +
                         short_num(scene.sample.porosity) + ", seated below " + short_num(scene.sample.seating_stress) +
                         " Pa at porosity " + short_num(1 - solid / (scene.sample.box_x * scene.sample.box_y * pk.height)) +

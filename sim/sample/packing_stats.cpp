@@ -6,6 +6,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "core/sphere.h"
 #include "sample/packing.h"
 
 namespace dem {
@@ -50,7 +51,7 @@ PackingStats packing_stats(const Packing& pk, double box_x, double box_y) {
   st.height = pk.height;
   double solid = 0, r_max = 0, r_sum = 0;
   for (double r : pk.radius) {
-    solid += 4.0 / 3.0 * std::numbers::pi * r * r * r;
+    solid += sphere_volume(r);
     r_max = std::max(r_max, r);
     r_sum += r;
   }

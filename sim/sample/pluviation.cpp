@@ -20,10 +20,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <numbers>
 #include <optional>
 
 #include "core/simulation.h"
+#include "core/sphere.h"
 #include "effects/gravity.h"
 #include "sample/packing.h"
 #include "sample/placement.h"
@@ -50,7 +50,7 @@ Packing pluviate_packing(const Scene& scene, PluviationInfo* info,
   double solid = 0;
   for (double& rq : r) {
     rq = rng.uniform(s.radius_min, s.radius_max);
-    solid += 4.0 / 3.0 * std::numbers::pi * rq * rq * rq;
+    solid += sphere_volume(rq);
   }
   const double column = std::max(solid / (s.column_solid_fraction * s.box_x * s.box_y), 2.5 * s.radius_max);
   // Largest first: small grains fill the gaps left between large ones, so a dense cloud is

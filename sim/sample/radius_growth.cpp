@@ -2,10 +2,10 @@
 // solver (damped, with the scene's growth friction) until the grains reach full size, then
 // seating: the lid rises until no wall carries more than the seating stress.
 #include <cmath>
-#include <numbers>
 #include <sstream>
 
 #include "core/simulation.h"
+#include "core/sphere.h"
 #include "sample/packing.h"
 #include "sample/placement.h"
 #include "walls/walls.h"
@@ -64,7 +64,7 @@ Packing grow_packing(const Scene& scene) {
   double solid = 0;
   for (double& r : r_full) {
     r = rng.uniform(s.radius_min, s.radius_max);
-    solid += 4.0 / 3.0 * std::numbers::pi * r * r * r;
+    solid += sphere_volume(r);
   }
   Packing pk;
   pk.height = solid / ((1.0 - s.porosity) * s.box_x * s.box_y);
