@@ -64,11 +64,12 @@ Scene small_sandstone(const Sample& sample, const Setting& s) {
   sc.local_damping = s.damping;
   // End zones scaled with the sample (the paper: 9 mm of a 60 mm base).
   const double end_zone = 9e-3 * sample.box / 0.06;
-  sc.bonds = paper_bonds();
-  sc.bonds->install_gap = 1e-4;  // as scenes/paper/
-  sc.bonds->unbonded_end_zone = end_zone;
-  sc.crushing = paper_crushing(CrushMode::fragments);
-  sc.crushing->no_crush_end_zone = end_zone;
+  BondSettings bonds = paper_bonds();
+  bonds.install_gap = 1e-4;  // as scenes/paper/
+  bonds.unbonded_end_zone = end_zone;
+  CrushingSettings crushing = paper_crushing(CrushMode::fragments);
+  crushing.no_crush_end_zone = end_zone;
+  sc.effects = {std::make_shared<BondSettings>(bonds), std::make_shared<CrushingSettings>(crushing)};
   sc.skin = s.skin_frac * sample.r_min;
   sc.output.macro_every_steps = s.macro_every;
   sc.output.snapshot_every_steps = 20000;  // as scenes/paper/

@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "bonds/bond_settings.h"
+#include "crushing/crushing_settings.h"
 #include "scene/scene.h"
 
 namespace dem::bench {
@@ -55,14 +57,16 @@ inline CrushingSettings paper_crushing(CrushMode mode = CrushMode::fragments) {
   return c;
 }
 
-// The benchmark variants by name: "unbonded", "bonded", "fragments" (bonded + crushing).
-inline Scene paper_variant(const std::string& variant, const std::string& packing_file, int grains) {
+// The benchmark variants by name: "unbonded", "bonded", "fragments" (bonded + crushing); the
+// bonded ones with `bonds`.
+inline Scene paper_variant(const std::string& variant, const std::string& packing_file, int grains,
+                           const BondSettings& bonds = paper_bonds()) {
   Scene s = paper_compression(packing_file, grains);
   if (variant == "bonded" || variant == "fragments") {
-    s.bonds = paper_bonds();
+    s.effects.push_back(std::make_shared<BondSettings>(bonds));
     s.timestep.fixed = 4e-7;  // the bonds' stiffness puts the estimate at 4.85e-7 s on the peers' packing
   }
-  if (variant == "fragments") s.crushing = paper_crushing();
+  if (variant == "fragments") s.effects.push_back(std::make_shared<CrushingSettings>(paper_crushing()));
   if (variant != "unbonded" && variant != "bonded" && variant != "fragments")
     throw std::invalid_argument("unknown variant '" + variant + "' (unbonded, bonded, fragments)");
   return s;

@@ -21,9 +21,8 @@
 #include <vector>
 
 #include "accuracy.h"
-#include "bonds/make_bonds.h"
 #include "bonds/parallel_bonds.h"
-#include "crushing/make_crushing.h"
+#include "core/effect_settings.h"
 #include "cli_checks.h"
 #include "program.h"
 #include "bench_scene.h"
@@ -75,14 +74,6 @@ struct Figures {
   dem::events::MacroRow macro;
   double dt = 0;
 };
-
-// The effect a variant needs that this build was compiled without (DEM_WITH_BONDS,
-// DEM_WITH_CRUSHING), or null: only that skips a variant; any other refusal is an error.
-const char* missing_effect(const dem::Scene& scene) {
-  if (scene.bonds && !dem::built_with_bonds()) return "bonds";
-  if (scene.crushing && !dem::built_with_crushing()) return "crushing";
-  return nullptr;
-}
 
 // Times `steps` steps of a prepared run after 200 warm-up steps.
 Figures time_run(dem::PreparedRun& run, long steps) {
@@ -170,13 +161,12 @@ void throughput_variant(const std::string& packing, int grains, long steps, cons
       omp_set_num_threads(threads[t]);
       dem::Scene scene = dem::bench::paper_variant(variant, packing, grains);
       scene.spatial_sort = sort == "on";
-      if (const char* missing = missing_effect(scene)) {
-        std::printf("throughput %-9s skipped: this build has no %s\n", variant.c_str(), missing);
-        return;
-      }
       dem::PreparedRun run;
       try {
         run = dem::prepare_run(scene);
+      } catch (const dem::EffectNotBuilt& e) {  // only an effect compiled out skips a variant
+        std::printf("throughput %-9s skipped: %s\n", variant.c_str(), e.what());
+        return;
       } catch (const dem::SceneError& e) {  // the bench's own scene refused: say with which options
         throw std::runtime_error("throughput --variant " + variant + " with " +
                                  (packing.empty() ? "--grains " + std::to_string(grains) + " grown in the paper's 60 x 60 mm base"
@@ -207,17 +197,18 @@ int scaling(const std::vector<long>& sizes, long steps, const std::vector<int>& 
     for (const std::string& v : variants)
       for (int t : threads) {
         omp_set_num_threads(t);
-        dem::Scene scene = dem::bench::paper_variant(v, path, 0);
+        dem::BondSettings lattice_bonds = dem::bench::paper_bonds();
+        lattice_bonds.install_gap = 0.1e-3;  // bond lattice neighbours: about 3 bonds per grain
+        lattice_bonds.unbonded_end_zone = 0;
+        dem::Scene scene = dem::bench::paper_variant(v, path, 0, lattice_bonds);
         scene.sample.box_x = scene.sample.box_y = side;
-        if (scene.bonds) {
-          scene.bonds->install_gap = 0.1e-3;  // bond lattice neighbours: about 3 bonds per grain
-          scene.bonds->unbonded_end_zone = 0;
-        }
-        if (const char* missing = missing_effect(scene)) {
-          std::printf("scaling %-9s skipped: this build has no %s\n", v.c_str(), missing);
+        dem::PreparedRun run;
+        try {
+          run = dem::prepare_run(scene);
+        } catch (const dem::EffectNotBuilt& e) {
+          std::printf("scaling %-9s skipped: %s\n", v.c_str(), e.what());
           continue;
         }
-        dem::PreparedRun run = dem::prepare_run(scene);
         // Fewer steps for bigger samples: about 2e8 particle-steps at most.
         const long s = std::max(20L, std::min(steps, 200'000'000L / n));
         print("scaling", v, t, s, time_run(run, s), json);

@@ -10,7 +10,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string text(reinterpret_cast<const char*>(data), size);
   try {
     const dem::Scene s = dem::parse_scene(text, "fuzz.toml");
-    (void)s.effects();
+    (void)s.effect_names();
   } catch (const dem::SceneError&) {
   }
   return 0;

@@ -15,13 +15,19 @@ add_library(dem_sim STATIC
   sample/packing_stats.cpp
   scene/toml_reader.cpp
   scene/scene_loader.cpp
+  effects/registry.cpp
+  effects/gravity.cpp
+  bonds/bond_settings.cpp
+  crushing/crushing_settings.cpp
+  rolling/rolling_resistance.cpp
   run/runner.cpp
   run/state_checks.cpp
 )
 # Effects that can be compiled out (DESIGN: a scene without them runs as fast as a build that
-# has neither). Off, each is replaced by a stub that refuses a scene naming it.
+# has neither). Off, each one's build() is a stub that refuses a scene naming it; its settings
+# still parse, so the scene's keys are checked either way.
 if(DEM_WITH_BONDS)
-  target_sources(dem_sim PRIVATE bonds/parallel_bonds.cpp bonds/make_bonds.cpp)
+  target_sources(dem_sim PRIVATE bonds/parallel_bonds.cpp bonds/bond_install.cpp bonds/make_bonds.cpp)
 else()
   target_sources(dem_sim PRIVATE bonds/bonds_off.cpp)
 endif()

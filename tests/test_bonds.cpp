@@ -570,12 +570,13 @@ macro_every_steps = 50
 
 TEST_CASE("the [bonds] section is validated and switches the effect on", "[bonds][scene]") {
   const Scene sc = parse_scene(kBondedScene, "/tmp/x.toml");
-  REQUIRE(sc.bonds);
-  CHECK(sc.bonds->radius_ratio == 0.4);
-  CHECK(sc.bonds->unbonded_end_zone == 0.0025);
-  CHECK(sc.bonds->install_gap == 0);
-  CHECK(!sc.bonds->compressive_strength);
-  CHECK(sc.effects().find("bonds") != std::string::npos);
+  const BondSettings* bonds = sc.find<BondSettings>();
+  REQUIRE(bonds);
+  CHECK(bonds->radius_ratio == 0.4);
+  CHECK(bonds->unbonded_end_zone == 0.0025);
+  CHECK(bonds->install_gap == 0);
+  CHECK(!bonds->compressive_strength);
+  CHECK(sc.effect_names().find("bonds") != std::string::npos);
   auto error_of = [](const std::string& text) {
     try {
       parse_scene(text, "s.toml");

@@ -87,6 +87,14 @@ Rig make_rig(World w, const CrushingSettings& c, double damping = 0.7,
   return r;
 }
 
+// Breaks chosen grains now, as the checks stage does for the grains that met the criterion, and
+// applies what that changes.
+void break_now(Rig& rig, const std::vector<Crushing::Candidate>& grains, std::vector<Event>& ev) {
+  StepChanges changes;
+  rig.crush->break_grains(rig.sim->world(), grains, changes, ev);
+  rig.sim->apply(changes, ev);
+}
+
 std::vector<Event> of_kind(const std::vector<Event>& ev, EventKind k) {
   std::vector<Event> out;
   for (const Event& e : ev)
@@ -285,7 +293,7 @@ TEST_CASE("fragments carry the parent's rigid-body motion, material and mass bal
   const double m_parent = sphere_mass(r);
   const double dt_before = sim.world().dt;
   std::vector<Event> ev;
-  rig.crush->break_grains(sim, {{0, 50e6, 450.0, 1.25}}, ev);
+  break_now(rig, {{0, 50e6, 450.0, 1.25}}, ev);
 
   const Particles& p = sim.world().particles;
   REQUIRE(p.size() == 1 + kFragments);
@@ -368,7 +376,7 @@ TEST_CASE("inserted fragments overlap a neighbour no more than the parent did", 
       before[p.id[q]] = r + p.radius[q] - (p.x[q] - c).norm();
     const double wall_before = r - c.z();
     std::vector<Event> ev;
-    rig.crush->break_grains(sim, {{0, 1e8, 900, 2}}, ev);
+    break_now(rig, {{0, 1e8, 900, 2}}, ev);
     for (std::size_t f = 0; f < p.size(); ++f) {
       if (p.status[f] != ParticleStatus::fragment) continue;
       CHECK(p.radius[f] - p.x[f].z() <= wall_before * (1 + 1e-9));
@@ -468,7 +476,7 @@ TEST_CASE("soften divides the grain's kn, ks by the factor: its contacts follow 
   CHECK(f0 == Approx(kBall / 2 * o0).epsilon(1e-12));
 
   std::vector<Event> ev;
-  rig.crush->break_grains(sim, {{0, 45e6, 180, 1.1}}, ev);
+  break_now(rig, {{0, 45e6, 180, 1.1}}, ev);
   CHECK(wd.particles.kn[0] == kBall / 2);
   CHECK(wd.particles.ks[0] == kBall / 2);
   CHECK(wd.particles.status[0] == ParticleStatus::softened);
@@ -488,7 +496,7 @@ TEST_CASE("soften divides the grain's kn, ks by the factor: its contacts follow 
   CHECK(wall_force(1) == Approx(in_series(kBall, kWall) * ov).epsilon(1e-12));
 
   ev.clear();
-  rig.crush->break_grains(sim, {{1, 45e6, 180, 1.1}}, ev);
+  break_now(rig, {{1, 45e6, 180, 1.1}}, ev);
   auto [f2, o2] = pair_force();
   CHECK(f2 == Approx(kBall / 4 * o2).epsilon(1e-12));  // both softened: half the intact k/2
   CHECK(bonds->released == std::vector<std::int64_t>{0, 1});
@@ -663,9 +671,9 @@ TEST_CASE("event sourcing: the initial sample plus the crushing events give the 
 class EnergyProbe final : public Effect {
  public:
   std::string name() const override { return "energy_probe"; }
-  void after_step(Simulation& sim, std::vector<Event>&) override {
-    kinetic = kinetic_energy(sim.world().particles);
-    elastic = elastic_energy(sim.world());
+  void after_step(World& w, StepChanges&, std::vector<Event>&) override {
+    kinetic = kinetic_energy(w.particles);
+    elastic = elastic_energy(w);
   }
   double kinetic = 0, elastic = 0;  // [J]
 };
@@ -799,16 +807,17 @@ weibull_reference_diameter_m = 3e-3
 soften_factor = 2.0
 no_crush_end_zone_m = 0.009
 )", "test.toml");
-  REQUIRE(sc.crushing);
-  CHECK(sc.crushing->mode == CrushMode::soften);
-  CHECK(sc.crushing->strength == 4e7);
-  CHECK(*sc.crushing->weibull_modulus == 3.0);
-  CHECK(sc.crushing->weibull_reference_diameter == 3e-3);
-  CHECK(sc.crushing->soften_factor == 2.0);
-  CHECK(sc.crushing->comminution_radius == 0);
-  CHECK(sc.crushing->no_crush_end_zone == 0.009);
-  CHECK(sc.effects() == "contacts,damping,loading,crushing(soften)");
-  CHECK(!parse_scene(kSceneHead, "test.toml").crushing);  // absent: off
+  const CrushingSettings* crushing = sc.find<CrushingSettings>();
+  REQUIRE(crushing);
+  CHECK(crushing->mode == CrushMode::soften);
+  CHECK(crushing->strength == 4e7);
+  CHECK(*crushing->weibull_modulus == 3.0);
+  CHECK(crushing->weibull_reference_diameter == 3e-3);
+  CHECK(crushing->soften_factor == 2.0);
+  CHECK(crushing->comminution_radius == 0);
+  CHECK(crushing->no_crush_end_zone == 0.009);
+  CHECK(sc.effect_names() == "contacts,damping,loading,crushing(soften)");
+  CHECK(!parse_scene(kSceneHead, "test.toml").find<CrushingSettings>());  // absent: off
 
   using Catch::Matchers::Contains;
   CHECK_THAT(scene_error("[crushing]\nmode = \"remove\"\nstrength_Pa = 4e7\nstrenght = 1\n"),

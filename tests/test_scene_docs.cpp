@@ -34,7 +34,7 @@ std::set<std::string> documented_keys() {
 }
 
 // What the repository's scenes leave out: gravity, a run without loading, the neighbour list,
-// a fixed step with mass scaling, a compressive bond limit.
+// a fixed step with mass scaling, a compressive bond limit, rolling resistance.
 const char* kRareSections = R"(
 [sample]
 box_x_m = 0.01
@@ -69,6 +69,8 @@ shear_stiffness_N_m3 = 1e12
 tensile_strength_Pa = 1e6
 shear_strength_Pa = 1e6
 compressive_strength_Pa = 1e7
+[rolling_resistance]
+coefficient = 0.1
 )";
 
 }  // namespace

@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "bonds/bond_settings.h"
+#include "crushing/crushing_settings.h"
 #include "measure/measurements.h"
 #include "run/runner.h"
 #include "sim_fixtures.h"
@@ -117,7 +119,7 @@ TEST_CASE("bond stiffness 100x the contact stiffness: the time step follows and 
   b.normal_stiffness = b.shear_stiffness = 100 * 2e6 / (3.14159265 * 0.4e-3 * 0.4e-3);
   b.tensile_strength = b.shear_strength = 400e6;
   b.install_gap = 1e-5;
-  s.bonds = b;
+  s.effects.push_back(std::make_shared<BondSettings>(b));
   PreparedRun run = prepare_run(s);
   const double dt = run.sim->world().dt;
   INFO("dt " << dt);
@@ -136,7 +138,7 @@ TEST_CASE("a soften factor of 10 with many crushes stays bounded", "[stability]"
   c.strength = 2e6;  // weak: most grains break within the run
   c.soften_factor = 10;
   c.comminution_radius = 0.25e-3;
-  s.crushing = c;
+  s.effects.push_back(std::make_shared<CrushingSettings>(c));
   PreparedRun run = prepare_run(s);
   const EnergyBudget e0 = energy_budget(run.sim->world());
   const Watch wt = step_and_watch(run, 6000);
@@ -153,7 +155,7 @@ TEST_CASE("crushing down to the comminution limit (radius ratio 24) stays bounde
   c.mode = CrushMode::fragments;
   c.strength = 1e6;
   c.comminution_radius = 2e-3 / 8;  // R/3 of a 0.25 mm particle: 2 mm / 24
-  s.crushing = c;
+  s.effects.push_back(std::make_shared<CrushingSettings>(c));
   PreparedRun run = prepare_run(s);
   const EnergyBudget e0 = energy_budget(run.sim->world());
   Simulation& sim = *run.sim;
@@ -189,7 +191,7 @@ TEST_CASE("fragments under mass scaling: the step is held at its start and the r
   c.mode = CrushMode::fragments;
   c.strength = 1e6;
   c.comminution_radius = 2e-3 / 8;
-  s.crushing = c;
+  s.effects.push_back(std::make_shared<CrushingSettings>(c));
   s.timestep.mass_scaling = true;
   PreparedRun run = prepare_run(s);
   const EnergyBudget e0 = energy_budget(run.sim->world());

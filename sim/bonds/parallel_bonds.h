@@ -27,9 +27,9 @@
 #include <type_traits>
 #include <vector>
 
+#include "bonds/bond_settings.h"
 #include "bonds/parallel_bond.h"
 #include "core/effect.h"
-#include "scene/scene.h"
 
 namespace dem {
 
@@ -91,9 +91,10 @@ class ParallelBonds final : public Effect {
   explicit ParallelBonds(const BondSettings& settings);
 
   // Bonds every pair whose surfaces are at most install_gap apart (touching, within rounding, for
-  // gap 0; with target_bonds, the smallest gap that bonds that many), except pairs with a grain whose centre lies within unbonded_end_zone of the plane
-  // z_bottom or z_top (the platens). Bonds start unloaded. Call before Simulation::initialise()
-  // so that the first time step already counts the bonds' stiffness.
+  // gap 0; with target_bonds, the smallest gap that bonds that many), except pairs with a grain
+  // whose centre lies within unbonded_end_zone of the plane z_bottom or z_top (the platens).
+  // Bonds start unloaded. Call before Simulation::initialise() so that the first time step
+  // already counts the bonds' stiffness. The report is kept for the run facts.
   BondInstallReport install(const Particles& p,
                             double z_bottom = -std::numeric_limits<double>::infinity(),
                             double z_top = std::numeric_limits<double>::infinity());
@@ -117,12 +118,15 @@ class ParallelBonds final : public Effect {
 
   std::string name() const override { return "bonds"; }
   void add_forces(World& w) override;
-  void after_step(Simulation&, std::vector<events::Event>& out) override { take_events(out); }
+  void after_step(World&, StepChanges&, std::vector<events::Event>& out) override { take_events(out); }
   void add_stiffness(const World& w, std::vector<double>& k_trans,
                      std::vector<double>& k_rot) const override;
   void on_particles_changed(World& w, const std::vector<std::int64_t>& remap) override;
   void release_particle(World& w, std::size_t p, std::vector<events::Event>& out) override;
   void fill_macro(const World&, events::MacroRow& m) const override;
+  void describe(std::ostream& out) const override;
+  // What installation found: bonds_installed, the gap used, the bondable pairs per gap.
+  void start_facts(RunFacts& facts) const override;
   void fill_snapshot(const World& w, std::vector<events::SnapshotBond>& out) const override;
   void save_state(StateWriter& out) const override;
   void load_state(StateReader& in, const World& w) override;
@@ -146,6 +150,7 @@ class ParallelBonds final : public Effect {
   std::vector<std::uint32_t> by_grain_first_, by_grain_entry_;
   bool index_stale_ = true;
   std::vector<events::Event> pending_;
+  BondInstallReport installed_;  // the last install()
 };
 
 }  // namespace dem

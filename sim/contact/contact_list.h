@@ -17,6 +17,11 @@ struct ContactList {
   std::vector<Vec3> fs;            // [N] shear force on i (history); zero while not touching
   std::vector<double> slip_work;   // [J] energy lost to sliding, per pair since the last rebuild
   double retired_slip_work = 0;    // [J] the same, of all lists before this one
+  // Effects' own per-contact history (Effect::contact_slots): slots_per_pair vectors per pair,
+  // pair k's at [k slots_per_pair, (k + 1) slots_per_pair), each a quantity on i (a moment) that
+  // the neighbour list carries like fs. Empty when no effect declares any.
+  std::uint32_t slots_per_pair = 0;
+  std::vector<Vec3> slots;
   // Results of this step.
   std::vector<double> fn;          // [N] normal force, > 0 touching, 0 apart
   std::vector<Vec3> f;             // [N] total force on i (on j: -f)
@@ -37,6 +42,8 @@ struct WallContactList {
   std::vector<Vec3> fs;            // [N] shear force on the particle (history)
   std::vector<double> slip_work;   // [J] as in ContactList
   double retired_slip_work = 0;    // [J]
+  std::uint32_t slots_per_pair = 0;  // as in ContactList, on the particle
+  std::vector<Vec3> slots;
   std::vector<double> fn;          // [N] normal force this step
   std::vector<Vec3> f, t;          // [N], [N m] force and moment on the particle this step
 
@@ -50,13 +57,14 @@ template <class V, class C>
   requires std::is_same_v<std::remove_const_t<C>, ContactList>
 void visit_state(V& v, C& c) {
   v(c.i), v(c.j), v(c.kn), v(c.ks), v(c.mu), v(c.fs), v(c.slip_work), v(c.retired_slip_work);
+  v(c.slots_per_pair), v(c.slots);
   v(c.fn), v(c.f), v(c.nxfs), v(c.half_overlap), v(c.first), v(c.entry);
 }
 template <class V, class C>
   requires std::is_same_v<std::remove_const_t<C>, WallContactList>
 void visit_state(V& v, C& c) {
   v(c.particle), v(c.wall), v(c.kn), v(c.ks), v(c.mu), v(c.fs), v(c.slip_work);
-  v(c.retired_slip_work), v(c.fn), v(c.f), v(c.t);
+  v(c.retired_slip_work), v(c.slots_per_pair), v(c.slots), v(c.fn), v(c.f), v(c.t);
 }
 
 // Series stiffness of two springs (PFC: a contact's stiffness from its two bodies').

@@ -1,8 +1,14 @@
 // An effect is a piece of physics a scene can switch on (gravity, bonds, crushing...). It
 // subscribes to the stages of the step it needs by overriding them; the loop only ever calls
-// the effects the scene built, so an effect that is off costs nothing.
+// the effects the scene built, so an effect that is off costs nothing. Effects never call back
+// into the simulation or into each other: what one changes in the particle set it hands back
+// as StepChanges, and the simulation applies it once and tells every effect.
 #pragma once
+#include <cstdint>
+#include <iosfwd>
+#include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/world.h"
@@ -10,33 +16,69 @@
 
 namespace dem {
 
-class Simulation;
 class StateReader;
 class StateWriter;
+
+// What the "checks" stage changed, for the simulation to apply after it (Simulation::apply).
+struct StepChanges {
+  // Particles that leave (indices now); the survivors keep their order.
+  std::vector<std::size_t> removed;
+  // New particles, appended in this order after the removals. `event`: the index, in this
+  // step's events, of a fragment_insert the simulation completes with the new particle's id,
+  // place, radius and mass once it exists (npos: none).
+  struct Insertion {
+    ParticleSpec spec;
+    std::size_t event = std::numeric_limits<std::size_t>::max();
+  };
+  std::vector<Insertion> added;
+  // Particles that stay but lose every link an effect holds to them (soften mode deletes a
+  // grain's bonds), in this order.
+  std::vector<std::size_t> released;
+  // Some particle's kn, ks or friction changed: the contacts' springs and the time step follow.
+  bool springs = false;
+
+  bool empty() const { return removed.empty() && added.empty() && released.empty() && !springs; }
+};
+
+// Run-table facts as key/value text, in the order they are recorded.
+using RunFacts = std::vector<std::pair<std::string, std::string>>;
 
 class Effect {
  public:
   virtual ~Effect() = default;
   virtual std::string name() const = 0;
+  // Per-contact history this effect keeps: how many vectors per pair (ContactList::slots), and,
+  // from the simulation when it is added, the index of its first among each pair's.
+  virtual std::uint32_t contact_slots() const { return 0; }
+  virtual void set_contact_slot(std::uint32_t /*first*/) {}
   // Stage "forces": after contact and wall forces, before integration.
   virtual void add_forces(World&) {}
-  // Stage "checks": after integration. May change the particle set through the simulation
-  // (which then brings lists and time step up to date) and appends its events.
-  virtual void after_step(Simulation&, std::vector<events::Event>&) {}
+  // Stage "checks": after integration. Appends its events and what it changes in the particle
+  // set; may change particle properties in place (then it says so in `changes`).
+  virtual void after_step(World&, StepChanges& /*changes*/, std::vector<events::Event>&) {}
   // Time step: adds this effect's springs to each particle's translational and rotational
   // stiffness sums [N/m], [N m/rad].
   virtual void add_stiffness(const World&, std::vector<double>& /*k_trans*/,
                              std::vector<double>& /*k_rot*/) const {}
   // The particle set changed: old index -> new index, or -1 for a particle that left.
   virtual void on_particles_changed(World&, const std::vector<std::int64_t>& /*remap*/) {}
-  // Drop every link this effect holds to particle p (soften mode deletes a grain's bonds),
-  // appending an event for each (bond_break with mode "soften").
+  // Drop every link this effect holds to particle p (StepChanges::released), appending an event
+  // for each (bond_break with mode "soften").
   virtual void release_particle(World&, std::size_t /*p*/, std::vector<events::Event>&) {}
   // Elastic energy held in this effect's own springs [J] (the bonds'), for an energy budget.
   virtual double stored_energy(const World&) const { return 0; }
+  // [J] The most work this effect's body forces can do on the particles over a run in a sample
+  // of this height (gravity's m g H): the energy guard counts it as supplied.
+  virtual double supplied_energy_bound(const World&, double /*height*/) const { return 0; }
   // Measurements for the log.
   virtual void fill_macro(const World&, events::MacroRow&) const {}
   virtual void fill_snapshot(const World&, std::vector<events::SnapshotBond>&) const {}
+  // Its lines of `dem-sim check` (each "name             text\n", the name padded to 17).
+  virtual void describe(std::ostream&) const {}
+  // Run-table facts: when the run starts (settings and what building it found), and when it
+  // ends (totals). A resumed run writes the end facts again, never the start ones.
+  virtual void start_facts(RunFacts&) const {}
+  virtual void end_facts(RunFacts&) const {}
   // Checkpoints (core/state_io.h): everything this effect holds that changes during a run
   // (histories, per-particle data, random streams), so that a restart continues exactly.
   // Settings that come from the scene are not saved: the resumed run builds the effect from

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 
 #include "contact/linear_contact.h"
 #include "core/parallel.h"
@@ -174,12 +175,17 @@ Simulation::Simulation(World world, SolverSettings settings)
 }
 
 void Simulation::add_effect(std::unique_ptr<Effect> e) {
+  if (const std::uint32_t n = e->contact_slots()) {
+    e->set_contact_slot(contact_slots_);
+    contact_slots_ += n;
+  }
   effect_ptrs_.push_back(e.get());
   effects_.push_back(std::move(e));
 }
 
 void Simulation::initialise() {
   world_.wall_force.assign(world_.walls.size(), Vec3::Zero());
+  world_.contacts.slots_per_pair = world_.wall_contacts.slots_per_pair = contact_slots_;
   rebuild(sort_particles({}));
   evaluate_normal_forces();
 }
@@ -243,6 +249,37 @@ std::vector<std::int64_t> Simulation::sort_particles(const std::vector<std::int6
   for (std::size_t q = 0; q < remap.size(); ++q)
     both[q] = remap[q] < 0 ? -1 : moved[static_cast<std::size_t>(remap[q])];
   return both;
+}
+
+void Simulation::apply(const StepChanges& ch, std::vector<events::Event>& events) {
+  for (std::size_t q : ch.released)
+    for (Effect* e : effect_ptrs_) e->release_particle(world_, q, events);
+  if (ch.removed.empty() && ch.added.empty()) {
+    if (ch.springs) springs_changed();
+    return;
+  }
+  Particles& p = world_.particles;
+  std::vector<std::int64_t> remap;
+  if (!ch.removed.empty()) {
+    std::vector<bool> keep(p.size(), true);
+    for (std::size_t q : ch.removed) {
+      if (!keep[q]) throw std::logic_error("a particle removed twice in one step");
+      keep[q] = false;
+    }
+    remap = p.compact(keep);
+  }
+  for (const StepChanges::Insertion& a : ch.added) {
+    const std::size_t q = p.add(a.spec);
+    if (a.event == StepChanges::Insertion{}.event) continue;
+    events::Event& e = events.at(a.event);
+    e.particle = p.id[q];
+    e.x = p.x[q][0], e.y = p.x[q][1], e.z = p.x[q][2];
+    e.radius = p.radius[q];
+    e.mass = p.mass[q];
+  }
+  // Lists, contact histories (carried over for the survivors), every effect's per-particle data
+  // (the new particles' crushing strengths among them) and the time step.
+  particles_changed(remap);
 }
 
 void Simulation::springs_changed() {
@@ -314,7 +351,9 @@ void Simulation::step() {
   }
   max_disp2_ = r.max_disp2;
 
-  for (Effect* e : effect_ptrs_) e->after_step(*this, events_);
+  StepChanges changes;
+  for (Effect* e : effect_ptrs_) e->after_step(w, changes, events_);
+  apply(changes, events_);
   if (builder_.rebuild_due(max_disp2_, w.walls)) rebuild({});
 }
 

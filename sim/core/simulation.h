@@ -3,7 +3,8 @@
 //   forces    - effects' forces (gravity, bonds...)
 //   integrate - PFC's explicit central-difference update with local damping
 //   walls     - walls move at their set velocity (strain control)
-//   checks    - effects' checks (crushing, bond breaking), which may change the particle set
+//   checks    - effects' checks (crushing, bond breaking); what they change in the particle set
+//               is applied once, after all of them (apply)
 //   rebuild   - the Verlet list, only when some particle moved more than half the skin
 // Forces are summed per particle in a fixed order, so a run's results do not depend on the
 // thread count.
@@ -55,6 +56,12 @@ class Simulation {
   // it moved so far in one step that contacts could be missed.
   void step();
 
+  // Applies what the checks changed (StepChanges, core/effect.h): every effect drops its links
+  // to the released particles (appending their events to `events`), the removed particles go,
+  // the new ones are appended and their fragment_insert events completed; then lists,
+  // histories and the time step are brought up to date once. step() calls it after the checks;
+  // tests call it to apply a change they made by hand.
+  void apply(const StepChanges& changes, std::vector<events::Event>& events);
   // The particle set changed (compact() and/or add()): lists, histories and time step are
   // brought up to date at once. remap: old index -> new index or -1 (empty if only appended).
   void particles_changed(const std::vector<std::int64_t>& remap);
@@ -105,6 +112,7 @@ class Simulation {
   std::vector<std::unique_ptr<Effect>> effects_;
   std::vector<Effect*> effect_ptrs_;
   std::vector<events::Event> events_;
+  std::uint32_t contact_slots_ = 0;  // the effects' per-contact history vectors, per pair
   double max_disp2_ = 0;  // [m^2] largest squared displacement since the last rebuild
   // [m] the smallest radius, taken at every rebuild (radii change only with the particle set,
   // and every change rebuilds): the per-step guard's scale.

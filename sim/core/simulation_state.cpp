@@ -152,6 +152,11 @@ void Simulation::load_state(std::string_view state) {
   World w;
   visit_state(r, w);
   check_world(r, w);
+  r.require(w.contacts.slots_per_pair == contact_slots_ && w.wall_contacts.slots_per_pair == contact_slots_,
+            "effects' contact history of another layout");
+  r.require(w.contacts.slots.size() == w.contacts.size() * contact_slots_ &&
+                w.wall_contacts.slots.size() == w.wall_contacts.size() * contact_slots_,
+            "effects' contact history for another contact count");
   VerletBuilder b(settings_.skin);
   visit_state(r, b);
   r.require(b.reference_positions().size() == w.particles.size(), "reference positions for another particle count");

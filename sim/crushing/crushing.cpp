@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <ostream>
 #include <stdexcept>
 
-#include "core/simulation.h"
+#include "core/number_text.h"
 #include "core/sphere.h"
 #include "core/state_io.h"
+#include "crushing/criterion.h"
 #include "crushing/fragments.h"
 #include "measure/measurements.h"
 
@@ -88,67 +90,53 @@ void Crushing::on_particles_changed(World& world, const std::vector<std::int64_t
   for (std::size_t q = strength_.size(); q < p.size(); ++q) strength_.push_back(new_strength(p.radius[q]));
 }
 
-void Crushing::after_step(Simulation& sim, std::vector<events::Event>& out) {
-  const World& w = sim.world();
+void Crushing::after_step(World& w, StepChanges& changes, std::vector<events::Event>& out) {
   const Particles& p = w.particles;
   max_normal_force(w, fmax_);
   candidates_.clear();
-  for (std::size_t q = 0; q < p.size(); ++q) {
-    const double d2 = 4 * p.radius[q] * p.radius[q];
-    if (fmax_[q] >= strength_[q] * d2) {  // never true for +inf
-      const double sigma_ch = fmax_[q] / d2;
+  for (std::size_t q = 0; q < p.size(); ++q)
+    if (CrushCriterion::breaks(fmax_[q], p.radius[q], strength_[q])) {
+      const double sigma_ch = CrushCriterion::characteristic_stress(fmax_[q], p.radius[q]);
       candidates_.push_back({q, sigma_ch, fmax_[q], sigma_ch / strength_[q]});
     }
-  }
   if (candidates_.empty()) return;
   std::sort(candidates_.begin(), candidates_.end(), [&](const Candidate& a, const Candidate& b) {
     if (a.ratio != b.ratio) return a.ratio > b.ratio;
     return p.id[a.slot] < p.id[b.slot];
   });
-  break_grains(sim, candidates_, out);
+  break_grains(w, candidates_, changes, out);
 }
 
-void Crushing::break_grains(Simulation& sim, const std::vector<Candidate>& grains,
+void Crushing::break_grains(World& w, const std::vector<Candidate>& grains, StepChanges& changes,
                             std::vector<events::Event>& out) {
   if (grains.empty()) return;
-  World& w = sim.world();
   Particles& p = w.particles;
   const char* mode = crush_mode_name(settings_.mode);
-  auto crush_event = [&](const Candidate& c) {
-    events::Event e = grain_event(events::EventKind::crush, p, c.slot);
-    e.value = c.sigma_ch;
-    e.force = c.fmax;
-    e.mode = mode;
-    return e;
-  };
   totals_.crushes += static_cast<std::int64_t>(grains.size());
-
-  if (settings_.mode == CrushMode::soften) {
-    for (const Candidate& c : grains) {
-      out.push_back(crush_event(c));
-      p.kn[c.slot] /= settings_.soften_factor;
-      p.ks[c.slot] /= settings_.soften_factor;
-      p.status[c.slot] = ParticleStatus::softened;
-      strength_[c.slot] = kNever;
-      events::Event e = grain_event(events::EventKind::stiffness_reduce, p, c.slot);
-      e.value = settings_.soften_factor;
-      out.push_back(e);
-      for (Effect* fx : sim.effects()) fx->release_particle(w, c.slot, out);
-    }
-    sim.springs_changed();
-    return;
-  }
-
-  // remove and fragments: the grains leave; fragments are appended after the compaction.
-  std::vector<bool> keep(p.size(), true);
-  std::vector<events::Event> head;        // per grain: crush, particle_remove
-  std::vector<ParticleSpec> fragments;    // kFragments per grain, in grain order
   for (const Candidate& c : grains) {
     const std::size_t q = c.slot;
-    if (!keep[q]) throw std::logic_error("crushing: a grain listed twice in one step");
-    keep[q] = false;
-    head.push_back(crush_event(c));
-    head.push_back(grain_event(events::EventKind::particle_remove, p, q));
+    events::Event crush = grain_event(events::EventKind::crush, p, q);
+    crush.value = c.sigma_ch;
+    crush.force = c.fmax;
+    crush.mode = mode;
+    out.push_back(crush);
+
+    if (settings_.mode == CrushMode::soften) {
+      p.kn[q] /= settings_.soften_factor;
+      p.ks[q] /= settings_.soften_factor;
+      p.status[q] = ParticleStatus::softened;
+      strength_[q] = kNever;
+      events::Event e = grain_event(events::EventKind::stiffness_reduce, p, q);
+      e.value = settings_.soften_factor;
+      out.push_back(e);
+      changes.released.push_back(q);
+      changes.springs = true;
+      continue;
+    }
+
+    // remove and fragments: the grain leaves; its fragments are appended after the removals.
+    changes.removed.push_back(q);
+    out.push_back(grain_event(events::EventKind::particle_remove, p, q));
     const double volume = sphere_volume(p.radius[q]);
     if (settings_.mode == CrushMode::remove) {
       totals_.dust_mass += p.mass[q];
@@ -169,33 +157,52 @@ void Crushing::break_grains(Simulation& sim, const std::vector<Candidate>& grain
       s.friction = p.friction[q];
       s.material = p.material[q];
       s.status = ParticleStatus::fragment;
-      fragments.push_back(s);
+      events::Event e;  // completed by Simulation::apply once the fragment exists
+      e.kind = events::EventKind::fragment_insert;
+      e.other = p.id[q];
+      changes.added.push_back({s, out.size()});
+      out.push_back(e);
       kept_volume += sphere_volume(f.radius);
       kept_mass += density * sphere_volume(f.radius);
+      ++totals_.fragments_inserted;
     }
     totals_.dust_mass += p.mass[q] - kept_mass;
     totals_.dust_volume += volume - kept_volume;
   }
+}
 
-  const std::vector<std::int64_t> remap = p.compact(keep);
-  const std::size_t first_new = p.size();
-  for (const ParticleSpec& s : fragments) p.add(s);
-  totals_.fragments_inserted += static_cast<std::int64_t>(fragments.size());
+void Crushing::describe(std::ostream& out) const {
+  const CrushingSettings& c = settings_;
+  out << "crushing         mode " << crush_mode_name(c.mode) << ", strength " << c.strength << " Pa";
+  if (c.weibull_modulus)
+    out << " (Weibull sigma0, modulus " << *c.weibull_modulus << ", D0 " << c.weibull_reference_diameter << " m)";
+  else
+    out << " (uniform)";
+  if (c.mode == CrushMode::soften) out << ", soften factor " << c.soften_factor;
+  out << ", comminution radius " << c.comminution_radius << " m, end zones " << c.no_crush_end_zone << " m ("
+      << totals_.end_zone_grains << " grains never break)\n";
+}
 
-  for (std::size_t g = 0; g < grains.size(); ++g) {
-    out.push_back(head[2 * g]);
-    out.push_back(head[2 * g + 1]);
-    if (settings_.mode != CrushMode::fragments) continue;
-    for (int k = 0; k < kFragments; ++k) {
-      const std::size_t q = first_new + g * kFragments + static_cast<std::size_t>(k);
-      events::Event e = grain_event(events::EventKind::fragment_insert, p, q);
-      e.other = head[2 * g].particle;
-      out.push_back(e);
-    }
+void Crushing::start_facts(RunFacts& f) const {
+  const CrushingSettings& c = settings_;
+  f.emplace_back("crushing_mode", crush_mode_name(c.mode));
+  f.emplace_back("crushing_strength_Pa", exact_text(c.strength));
+  f.emplace_back("crushing_strength_law", c.weibull_modulus ? "weibull" : "uniform");
+  if (c.weibull_modulus) {
+    f.emplace_back("crushing_weibull_modulus", exact_text(*c.weibull_modulus));
+    f.emplace_back("crushing_weibull_reference_diameter_m", exact_text(c.weibull_reference_diameter));
   }
-  // Lists, contact histories (carried over for the survivors), every effect's per-particle
-  // data (ours included: the fragments draw their strengths there) and the time step.
-  sim.particles_changed(remap);
+  if (c.mode == CrushMode::soften) f.emplace_back("crushing_soften_factor", exact_text(c.soften_factor));
+  f.emplace_back("crushing_comminution_radius_m", exact_text(c.comminution_radius));
+  f.emplace_back("crushing_no_crush_end_zone_m", exact_text(c.no_crush_end_zone));
+  f.emplace_back("crushing_end_zone_grains", std::to_string(totals_.end_zone_grains));
+}
+
+void Crushing::end_facts(RunFacts& f) const {
+  f.emplace_back("crushing_crushes", std::to_string(totals_.crushes));
+  f.emplace_back("crushing_fragments_inserted", std::to_string(totals_.fragments_inserted));
+  f.emplace_back("crushing_dust_mass_kg", exact_text(totals_.dust_mass));
+  f.emplace_back("crushing_dust_volume_m3", exact_text(totals_.dust_volume));
 }
 
 template <class V, class T>

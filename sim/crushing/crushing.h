@@ -4,8 +4,8 @@
 //   remove    - deleted (crushed to dust that leaves the simulation);
 //   fragments - replaced by the 8 fragments of crushing/fragments.h (47.2 % of its volume; the
 //               rest is dust that leaves), which can break again down to the comminution limit;
-//   soften    - its kn and ks are divided by a factor, its bonds are released (every effect's
-//               release_particle), and it never breaks again.
+//   soften    - its kn and ks are divided by a factor, its bonds are released (StepChanges::
+//               released: every effect's release_particle), and it never breaks again.
 // Several grains may reach their strength in one step: all of them break in that step, in
 // decreasing order of sigma_ch / sigma_crush (ties by id). The criterion is evaluated on this
 // step's forces for all grains before any of them breaks, so the order decides only the order
@@ -22,9 +22,9 @@
 #include <vector>
 
 #include "core/effect.h"
+#include "core/random.h"
+#include "crushing/crushing_settings.h"
 #include "crushing/strength.h"
-#include "sample/packing.h"
-#include "scene/scene.h"
 
 namespace dem {
 
@@ -51,15 +51,22 @@ class Crushing final : public Effect {
   Crushing(const CrushingSettings& settings, std::uint64_t seed, const World& world);
 
   std::string name() const override;
-  void after_step(Simulation& sim, std::vector<events::Event>& out) override;
+  void after_step(World& world, StepChanges& changes, std::vector<events::Event>& out) override;
   void on_particles_changed(World& world, const std::vector<std::int64_t>& remap) override;
+  void describe(std::ostream& out) const override;
+  // The settings as run keys (crushing_mode, crushing_strength_Pa, ...) and the end-zone grains.
+  void start_facts(RunFacts& facts) const override;
+  // The totals: crushing_crushes, crushing_fragments_inserted, crushing_dust_mass_kg, ..._m3.
+  void end_facts(RunFacts& facts) const override;
   // The per-particle strengths, both random streams and the totals.
   void save_state(StateWriter& out) const override;
   void load_state(StateReader& in, const World& w) override;
 
-  // Breaks these grains now, in this order, as after_step does for the grains that met the
-  // criterion. Public so that tests can break a chosen grain.
-  void break_grains(Simulation& sim, const std::vector<Candidate>& grains, std::vector<events::Event>& out);
+  // Breaks these grains, in this order, as after_step does for the grains that met the
+  // criterion: their events go to `out`, the particles they leave or become to `changes`
+  // (Simulation::apply makes them so). Public so that tests can break a chosen grain.
+  void break_grains(World& world, const std::vector<Candidate>& grains, StepChanges& changes,
+                    std::vector<events::Event>& out);
 
   double strength(std::size_t slot) const { return strength_[slot]; }  // [Pa]; +inf: never breaks
   const CrushingSettings& settings() const { return settings_; }

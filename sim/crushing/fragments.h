@@ -8,7 +8,7 @@
 #include <array>
 
 #include "core/vec.h"
-#include "sample/packing.h"
+#include "core/random.h"
 
 namespace dem {
 

@@ -10,7 +10,7 @@
 #include <cmath>
 #include <optional>
 
-#include "sample/packing.h"
+#include "core/random.h"
 
 namespace dem {
 

@@ -1,9 +1,14 @@
-// Gravity as an effect: a body force m g on every particle; off unless the scene has [gravity].
+// [gravity]: a body force m g on every particle; off unless the scene has the section.
 #pragma once
+#include <memory>
+
 #include "core/effect.h"
+#include "core/effect_settings.h"
 #include "core/parallel.h"
 
 namespace dem {
+
+class TomlReader;
 
 class Gravity final : public Effect {
  public:
@@ -16,9 +21,22 @@ class Gravity final : public Effect {
 #pragma omp parallel for schedule(static) if (n > kParallelMinItems)
     for (std::ptrdiff_t q = 0; q < n; ++q) p.f[q] += p.mass[q] * g_;
   }
+  double supplied_energy_bound(const World& w, double height) const override;
+  void describe(std::ostream& out) const override;
 
  private:
   Vec3 g_;  // [m/s^2]
 };
+
+struct GravitySettings final : EffectSettings {
+  Vec3 acceleration = Vec3::Zero();  // [m/s^2]
+  std::string log_name() const override { return "gravity"; }
+  std::unique_ptr<Effect> build(const World&, std::uint64_t) const override {
+    return std::make_unique<Gravity>(acceleration);
+  }
+};
+
+// Parses the [gravity] section (effects/registry.cpp).
+std::shared_ptr<const EffectSettings> parse_gravity(TomlReader& section);
 
 }  // namespace dem

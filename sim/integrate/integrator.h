@@ -1,7 +1,7 @@
 // PFC's explicit scheme: velocities live at half steps, positions at whole steps,
 //   v(t+dt/2) = v(t-dt/2) + (F + F_damp) dt / m,   x(t+dt) = x(t) + v(t+dt/2) dt,
-// and the same for spin with the moment and I. Local damping (Cundall) acts per component:
-// F_damp = -alpha |F| sign(v), so it removes energy only where a particle accelerates.
+// and the same for spin with the moment and I, with local damping (integrate/local_damping.h)
+// on each component when it is on.
 #pragma once
 #include <omp.h>
 
@@ -10,6 +10,7 @@
 
 #include "core/parallel.h"
 #include "core/particles.h"
+#include "integrate/local_damping.h"
 
 namespace dem {
 
@@ -54,8 +55,8 @@ IntegrationResult integrate(Particles& p, const std::vector<Vec3>& x_ref, double
         const double v0 = V[k], w0 = W[k];
         double fd = 0, md = 0;
         if constexpr (Damped) {
-          fd = -alpha * std::abs(f) * (v0 > 0 ? 1.0 : (v0 < 0 ? -1.0 : 0.0));
-          md = -alpha * std::abs(m) * (w0 > 0 ? 1.0 : (w0 < 0 ? -1.0 : 0.0));
+          fd = LocalDamping::force(alpha, f, v0);
+          md = LocalDamping::force(alpha, m, w0);
           f += fd;
           m += md;
         }

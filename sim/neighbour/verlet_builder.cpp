@@ -155,6 +155,8 @@ void VerletBuilder::rebuild(const Particles& p, const std::vector<Wall>& walls, 
     std::uint64_t key;
     Vec3 fs;
     double fn;
+    std::uint32_t from;  // its old index: the effects' slots are copied from there
+    double sign;         // -1 when a reordering swapped the pair (slots hold quantities on i)
   };
   std::vector<Carried> old_pairs;
   old_pairs.reserve(c.size());
@@ -167,22 +169,32 @@ void VerletBuilder::rebuild(const Particles& p, const std::vector<Wall>& walls, 
     }
     if (!(c.fn[k] > 0 || c.fs[k].squaredNorm() > 0)) continue;
     // A reordering may swap the pair: fs is the shear force on i, so it changes sign.
+    const auto from = static_cast<std::uint32_t>(k);
     if (a < b)
-      old_pairs.push_back({key(static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b)), c.fs[k], c.fn[k]});
+      old_pairs.push_back({key(static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b)), c.fs[k], c.fn[k], from, 1.0});
     else
-      old_pairs.push_back({key(static_cast<std::uint32_t>(b), static_cast<std::uint32_t>(a)), -c.fs[k], c.fn[k]});
+      old_pairs.push_back({key(static_cast<std::uint32_t>(b), static_cast<std::uint32_t>(a)), -c.fs[k], c.fn[k], from, -1.0});
   }
   std::vector<Carried> old_walls;
   for (std::size_t k = 0; k < wc.size(); ++k) {
     std::int64_t a = wc.particle[k];
     if (!remap.empty() && (a = remap[a]) < 0) continue;
     if (wc.fn[k] > 0 || wc.fs[k].squaredNorm() > 0)
-      old_walls.push_back({key(static_cast<std::uint32_t>(a), wc.wall[k]), wc.fs[k], wc.fn[k]});
+      old_walls.push_back({key(static_cast<std::uint32_t>(a), wc.wall[k]), wc.fs[k], wc.fn[k], static_cast<std::uint32_t>(k), 1.0});
   }
   // Removals keep the order; a reordering of the particles does not.
   const auto by_key = [](const Carried& x, const Carried& y) { return x.key < y.key; };
   for (std::vector<Carried>* v : {&old_pairs, &old_walls})
     if (!std::is_sorted(v->begin(), v->end(), by_key)) std::sort(v->begin(), v->end(), by_key);
+
+  std::vector<Vec3> old_slots, old_wall_slots;
+  old_slots.swap(c.slots);
+  old_wall_slots.swap(wc.slots);
+  // An effect's history of a surviving pair, from its old place (S vectors a pair).
+  auto carry_slots = [](const std::vector<Vec3>& from, std::vector<Vec3>& to, std::uint32_t S, std::size_t k,
+                        const Carried& old) {
+    for (std::uint32_t s = 0; s < S; ++s) to[k * S + s] = old.sign * from[std::size_t(old.from) * S + s];
+  };
 
   // Ball-ball pairs, with the history of those that survive.
   const std::vector<std::uint64_t> pairs = find_pairs(p, skin_);
@@ -200,6 +212,7 @@ void VerletBuilder::rebuild(const Particles& p, const std::vector<Wall>& walls, 
   c.f.assign(n, Vec3::Zero());
   c.nxfs.assign(n, Vec3::Zero());
   c.half_overlap.assign(n, 0.0);
+  c.slots.assign(n * c.slots_per_pair, Vec3::Zero());
   std::size_t o = 0;
   for (std::size_t k = 0; k < n; ++k) {
     c.i[k] = static_cast<std::uint32_t>(pairs[k] >> 32);
@@ -208,6 +221,7 @@ void VerletBuilder::rebuild(const Particles& p, const std::vector<Wall>& walls, 
     if (o < old_pairs.size() && old_pairs[o].key == pairs[k]) {
       c.fs[k] = old_pairs[o].fs;
       c.fn[k] = old_pairs[o].fn;
+      carry_slots(old_slots, c.slots, c.slots_per_pair, k, old_pairs[o]);
     }
   }
 
@@ -231,6 +245,7 @@ void VerletBuilder::rebuild(const Particles& p, const std::vector<Wall>& walls, 
   wc.fn.assign(nw, 0.0);
   wc.f.assign(nw, Vec3::Zero());
   wc.t.assign(nw, Vec3::Zero());
+  wc.slots.assign(nw * wc.slots_per_pair, Vec3::Zero());
   o = 0;
   for (std::size_t k = 0; k < nw; ++k) {
     const std::uint64_t kk = key(wc.particle[k], wc.wall[k]);
@@ -238,6 +253,7 @@ void VerletBuilder::rebuild(const Particles& p, const std::vector<Wall>& walls, 
     if (o < old_walls.size() && old_walls[o].key == kk) {
       wc.fs[k] = old_walls[o].fs;
       wc.fn[k] = old_walls[o].fn;
+      carry_slots(old_wall_slots, wc.slots, wc.slots_per_pair, k, old_walls[o]);
     }
   }
 

@@ -13,9 +13,8 @@
 #include <limits>
 #include <sstream>
 
-#include "bonds/make_bonds.h"
-#include "crushing/make_crushing.h"
-#include "effects/gravity.h"
+#include "core/effect_settings.h"
+#include "core/number_text.h"
 #include "core/sphere.h"
 #include "core/state_io.h"
 #include "log_reader.h"
@@ -39,12 +38,6 @@ std::string now_utc() {
   return buf;
 }
 
-std::string num(double v) {
-  std::ostringstream s;
-  s << std::setprecision(17) << v;
-  return s.str();
-}
-
 // [s] when the run ends: the loading's end strain reached, or [run] duration_s.
 double end_time(const Scene& sc, const BoxGeometry& box) {
   return sc.loading ? sc.loading->end_strain * box.h0 / sc.loading->platen_velocity : sc.duration.value_or(0);
@@ -55,16 +48,6 @@ double end_time(const Scene& sc, const BoxGeometry& box) {
 constexpr double kMaxSteps = 1e12;
 // `check` warns when the platen moves more than this fraction of the smallest radius a step.
 constexpr double kPlatenTravelWarning = 0.01;
-
-// The fragments mode's comminution radius may be at most this far below the largest radius:
-// 5 generations, 8^5 = 32768 particles from one grain (the paper's 2 mm and 0.25 mm: 3).
-constexpr double kMaxFragmentGenerationsRatio = 32;
-
-std::string short_num(double v) {  // as a user writes it, not to the last bit
-  std::ostringstream o;
-  o << v;
-  return o.str();
-}
 
 // A run whose energy balance gains more than this share of all it was given is blowing up.
 constexpr double kMadeEnergyLimit = 0.5;
@@ -78,40 +61,13 @@ double mean_diameter(const Particles& p) {
   return p.size() ? sum / static_cast<double>(p.size()) : 0;
 }
 
-// Settings that only conflict once the sample is known: refused with the key and the numbers.
+// Settings that only conflict once the sample is known: each effect's, refused with the key and
+// the numbers.
 void check_against_sample(const Scene& scene, const Packing& pk) {
-  const double h = pk.height;
-  double r_max = 0;
-  for (double r : pk.radius) r_max = std::max(r_max, r);
-  auto fail = [&](const std::string& key, const std::string& what) {
-    throw SceneError(scene.path + ": " + key + ": " + what);
-  };
-  auto num = [](double v) {  // as a user writes it, not to the last bit
-    std::ostringstream o;
-    o << v;
-    return o.str();
-  };
-  if (scene.bonds && 2 * scene.bonds->unbonded_end_zone >= h)
-    fail("bonds.unbonded_end_zone_m", num(scene.bonds->unbonded_end_zone) + " m at both platens covers the whole sample (height " +
-         num(h) + " m), so no grain could be bonded; it must be below half the height");
-  if (scene.crushing) {
-    const CrushingSettings& c = *scene.crushing;
-    if (2 * c.no_crush_end_zone >= h)
-      fail("crushing.no_crush_end_zone_m", num(c.no_crush_end_zone) + " m at both platens covers the whole sample (height " +
-           num(h) + " m), so no grain could break; it must be below half the height");
-    if (c.comminution_radius > r_max)
-      fail("crushing.comminution_radius_m", num(c.comminution_radius) + " m exceeds every grain's radius (largest " +
-           num(r_max) + " m), so no grain could break");
-    // A fragment is at most half its parent's radius and is itself crushed while above the
-    // limit: a grain can become 8^g particles in g generations, g = log2(r_max / limit). The
-    // fragments of an overloaded grain are overloaded at once, so a low limit is a cascade that
-    // takes all memory within steps.
-    if (c.mode == CrushMode::fragments && c.comminution_radius * kMaxFragmentGenerationsRatio < r_max)
-      fail("crushing.comminution_radius_m", num(c.comminution_radius) + " m lets the largest grain (" + num(r_max) +
-           " m) break through " + num(std::ceil(std::log2(r_max / c.comminution_radius))) +
-           " generations of 8 fragments each; it must be at least 1/" + num(kMaxFragmentGenerationsRatio) +
-           " of the largest radius");
-  }
+  SampleFacts facts;
+  facts.height = pk.height;
+  for (double r : pk.radius) facts.radius_max = std::max(facts.radius_max, r);
+  for (const auto& fx : scene.effects) fx->check_sample(facts, scene.path);
 }
 
 // An input packing whose grains overlap by more than this fraction of the smaller radius is
@@ -139,41 +95,22 @@ void refuse_large_overlaps(const World& w, const Scene& scene) {
 
 }  // namespace
 
-// The scene's effects, in a fixed order (gravity, bonds, crushing): a checkpoint stores their
-// states in this order. `fresh`: a new run (bonds are installed now); otherwise a resume, whose
-// effects get their state from the checkpoint.
+// The scene's effects, in the registry's order (effects/registry.h): a checkpoint stores their
+// states in this order. Built before initialise(), so that the first time step counts their
+// springs (the bonds'); on a resume the checkpoint's state then replaces what building made.
+// `fresh`: a new run, whose run table records what building the effects found.
 static void add_scene_effects(PreparedRun& run, const Scene& scene, bool fresh) {
-  if (scene.gravity) run.sim->add_effect(std::make_unique<Gravity>(*scene.gravity));
-  if (scene.bonds) {
-    // Installed before initialise(), so that the first time step counts the bonds' stiffness;
-    // on a resume the checkpoint's bond list replaces the installed one.
-    BondInstallReport rep;
-    std::unique_ptr<Effect> bonds;
+  for (const auto& settings : scene.effects) {
+    std::unique_ptr<Effect> fx;
     try {
-      bonds = make_parallel_bonds(*scene.bonds, run.sim->world(), rep);
-    } catch (const SceneError& e) {  // a build without bonds
+      fx = settings->build(run.sim->world(), scene.seed);
+    } catch (const EffectNotBuilt& e) {
+      throw EffectNotBuilt(scene.path + ": " + e.what());
+    } catch (const SceneError& e) {  // e.g. more target_bonds than the sample has pairs
       throw SceneError(scene.path + ": " + e.what());
     }
-    if (fresh) {
-      run.facts.emplace_back("bonds_installed", std::to_string(rep.bonds));
-      run.facts.emplace_back("bonds_per_grain", num(rep.per_grain()));
-      run.facts.emplace_back("bonded_zone_grains", std::to_string(rep.bonded_zone_grains));
-      run.facts.emplace_back("bonds_per_bonded_zone_grain", num(rep.per_bonded_zone_grain()));
-      run.facts.emplace_back("bonds_install_gap_m", num(rep.gap));
-      run.facts.emplace_back("bonds_install_gap_per_mean_radius", num(rep.gap / rep.mean_radius));
-      std::string within;
-      for (const auto& [gap, pairs] : rep.pairs_within)
-        within += (within.empty() ? "" : ", ") + short_num(gap / rep.mean_radius) + ": " + std::to_string(pairs);
-      run.facts.emplace_back("bondable_pairs_within", within);
-    }
-    run.sim->add_effect(std::move(bonds));
-  }
-  if (scene.crushing) {
-    try {
-      run.sim->add_effect(make_crushing(*scene.crushing, scene.seed, run.sim->world(), run.crushing));
-    } catch (const SceneError& e) {  // a build without crushing
-      throw SceneError(scene.path + ": " + e.what());
-    }
+    if (fresh) fx->start_facts(run.facts);
+    run.sim->add_effect(std::move(fx));
   }
 }
 
@@ -192,15 +129,15 @@ PreparedRun prepare_run(const Scene& scene) {
     PluviationInfo info;
     pk = pluviate_packing(scene, &info);
     run.sample_origin = "pluviation of " + std::to_string(scene.sample.count) + " grains from a " +
-                        num(info.column_height) + " m column, at rest after " + num(info.time) +
+                        exact_text(info.column_height) + " m column, at rest after " + exact_text(info.time) +
                         " s (seed " + std::to_string(scene.seed) + ")";
   } else {
     pk = grow_packing(scene);
     double solid = 0;
     for (double r : pk.radius) solid += sphere_volume(r);
     run.sample_origin = "radius growth of " + std::to_string(scene.sample.count) + " grains to porosity " +
-                        short_num(scene.sample.porosity) + ", seated below " + short_num(scene.sample.seating_stress) +
-                        " Pa at porosity " + short_num(1 - solid / (scene.sample.box_x * scene.sample.box_y * pk.height)) +
+                        short_text(scene.sample.porosity) + ", seated below " + short_text(scene.sample.seating_stress) +
+                        " Pa at porosity " + short_text(1 - solid / (scene.sample.box_x * scene.sample.box_y * pk.height)) +
                         " (seed " + std::to_string(scene.seed) + ")";
   }
   run.box = {scene.sample.box_x, scene.sample.box_y, pk.height};
@@ -238,8 +175,8 @@ PreparedRun prepare_run(const Scene& scene) {
   refuse_large_overlaps(run.sim->world(), scene);
   const TimeStepEstimate& est = run.sim->time_step_estimate();
   if (scene.timestep.fixed && *scene.timestep.fixed > est.critical)
-    throw SceneError(scene.path + ": timestep.fixed_s = " + num(*scene.timestep.fixed) +
-                     " s exceeds the stability estimate " + num(est.critical) +
+    throw SceneError(scene.path + ": timestep.fixed_s = " + exact_text(*scene.timestep.fixed) +
+                     " s exceeds the stability estimate " + exact_text(est.critical) +
                      " s; lower it, or use safety_factor to scale the estimate");
   const double t_end = end_time(scene, run.box), dt = run.sim->world().dt;
   if (!(t_end / dt <= kMaxSteps)) {  // also a step of 0 (a mass or stiffness at a double's limits)
@@ -265,7 +202,7 @@ void describe_run(const PreparedRun& run, std::ostream& out) {
   for (double r : p.radius) r_lo = std::min(r_lo, r), r_hi = std::max(r_hi, r);
   const events::MacroRow m = measure_macro(w, run.box, sim.effects());
   out << "scene            " << sc.path << "\n"
-      << "effects          " << sc.effects() << "\n"
+      << "effects          " << sc.effect_names() << "\n"
       << "seed             " << sc.seed << "\n"
       << "sample           " << run.sample_origin << "\n"
       << "particles        " << p.size() << ", radius " << r_lo << " .. " << r_hi << " m\n"
@@ -277,38 +214,17 @@ void describe_run(const PreparedRun& run, std::ostream& out) {
       << sc.walls.friction << "\n"
       << "damping          local alpha " << sim.settings().local_damping << "\n"
       << "verlet skin      " << sim.settings().skin << " m\n";
-  if (sc.bonds) {
-    const BondSettings& b = *sc.bonds;
-    out << "bonds            radius " << b.radius_ratio << " x min(R1, R2), kn " << b.normal_stiffness
-        << " N/m^3, ks " << b.shear_stiffness << " N/m^3, strength tensile " << b.tensile_strength
-        << " Pa, shear " << b.shear_strength << " Pa, compressive "
-        << (b.compressive_strength ? num(*b.compressive_strength) + " Pa" : std::string("off"))
-        << "\n                 installed at gaps <= "
-        << (b.target_bonds ? "the gap that gives " + std::to_string(*b.target_bonds) + " bonds"
-                           : num(b.install_gap) + " m")
-        << ", none within " << b.unbonded_end_zone << " m of a platen\n";
-  }
+  for (const Effect* fx : sim.effects()) fx->describe(out);
   for (std::size_t k = 0; k < run.facts.size(); ++k)  // as the run table will record them
     out << (k == 0 ? "run facts        " : "                 ") << run.facts[k].first << " = "
         << run.facts[k].second << "\n";
   if (sc.loading)
     out << "loading          platen " << sc.loading->platen_velocity << " m/s (strain rate "
         << sc.loading->platen_velocity / run.box.h0 << " 1/s) to strain " << sc.loading->end_strain << "\n";
-  if (sc.crushing) {
-    const CrushingSettings& c = *sc.crushing;
-    out << "crushing         mode " << crush_mode_name(c.mode) << ", strength " << c.strength << " Pa";
-    if (c.weibull_modulus)
-      out << " (Weibull sigma0, modulus " << *c.weibull_modulus << ", D0 " << c.weibull_reference_diameter << " m)";
-    else
-      out << " (uniform)";
-    if (c.mode == CrushMode::soften) out << ", soften factor " << c.soften_factor;
-    out << ", comminution radius " << c.comminution_radius << " m, end zones " << c.no_crush_end_zone
-        << " m (" << run.crushing->totals().end_zone_grains << " grains never break)\n";
-  }
   const TimeStepEstimate& est = sim.time_step_estimate();
   out << "time step        " << w.dt << " s = "
       << (sc.timestep.fixed ? std::string("fixed by timestep.fixed_s")
-                            : "safety factor " + num(sc.timestep.safety_factor) + " x critical")
+                            : "safety factor " + exact_text(sc.timestep.safety_factor) + " x critical")
       << "\n                 " << est.explain() << "\n";
   if (sc.timestep.mass_scaling)
     out << "mass scaling     on: the critical step is held at " << est.critical
@@ -353,33 +269,19 @@ void write_start_keys(events::LogWriter& writer, const PreparedRun& run) {
   writer.set_run("seed", std::to_string(sc.seed));
   // What OpenMP will really use (dem-sim sets it from --threads), not what was asked for.
   writer.set_run("threads", std::to_string(omp_get_max_threads()));
-  writer.set_run("effects", sc.effects());
-  writer.set_run("dt", num(w.dt));
+  writer.set_run("effects", sc.effect_names());
+  writer.set_run("dt", exact_text(w.dt));
   writer.set_run("dt_reason", sim.time_step_estimate().explain());
   writer.set_run("started_at", now_utc());
-  writer.set_run("box_x", num(run.box.lx));
-  writer.set_run("box_y", num(run.box.ly));
-  writer.set_run("H0", num(run.box.h0));
-  writer.set_run("platen_velocity", num(sc.loading ? sc.loading->platen_velocity : 0.0));
-  writer.set_run("mean_diameter", num(mean_diameter(w.particles)));
+  writer.set_run("box_x", exact_text(run.box.lx));
+  writer.set_run("box_y", exact_text(run.box.ly));
+  writer.set_run("H0", exact_text(run.box.h0));
+  writer.set_run("platen_velocity", exact_text(sc.loading ? sc.loading->platen_velocity : 0.0));
+  writer.set_run("mean_diameter", exact_text(mean_diameter(w.particles)));
   writer.set_run("particles_initial", std::to_string(w.particles.size()));
   writer.set_run("sample", run.sample_origin);
   writer.set_run("checkpoint_every_steps", std::to_string(sc.output.checkpoint_every_steps));
   for (const auto& [key, value] : run.facts) writer.set_run(key, value);
-  if (sc.crushing) {
-    const CrushingSettings& c = *sc.crushing;
-    writer.set_run("crushing_mode", crush_mode_name(c.mode));
-    writer.set_run("crushing_strength_Pa", num(c.strength));
-    writer.set_run("crushing_strength_law", c.weibull_modulus ? "weibull" : "uniform");
-    if (c.weibull_modulus) {
-      writer.set_run("crushing_weibull_modulus", num(*c.weibull_modulus));
-      writer.set_run("crushing_weibull_reference_diameter_m", num(c.weibull_reference_diameter));
-    }
-    if (c.mode == CrushMode::soften) writer.set_run("crushing_soften_factor", num(c.soften_factor));
-    writer.set_run("crushing_comminution_radius_m", num(c.comminution_radius));
-    writer.set_run("crushing_no_crush_end_zone_m", num(c.no_crush_end_zone));
-    writer.set_run("crushing_end_zone_grains", std::to_string(run.crushing->totals().end_zone_grains));
-  }
 }
 
 // Steps the run from where it stands to its end, writing the log. The log is committed at
@@ -428,12 +330,8 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
   };
   const EnergyBudget e0 = energy_budget(w);
   const double books0 = books(e0), held0 = books0 - e0.balance() + e0.kinetic + e0.strain;
-  double gravity_scale = 0;
-  if (sc.gravity) {
-    double mass = 0;
-    for (double m : w.particles.mass) mass += m;
-    gravity_scale = mass * sc.gravity->norm() * std::max(run.box.h0, 1e-3);
-  }
+  double gravity_scale = 0;  // what body forces (gravity) can supply over the run
+  for (const Effect* fx : sim.effects()) gravity_scale += fx->supplied_energy_bound(w, run.box.h0);
   auto check_energy = [&](const World& wd) {
     const EnergyBudget b = energy_budget(wd);
     const double made = books(b) - books0 - gravity_scale;
@@ -552,13 +450,9 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
       }
       writer.set_run("steps", std::to_string(w.step));
       writer.set_run("neighbour_builds", std::to_string(sim.neighbour_builds()));
-      if (run.crushing) {
-        const Crushing::Totals& t = run.crushing->totals();
-        writer.set_run("crushing_crushes", std::to_string(t.crushes));
-        writer.set_run("crushing_fragments_inserted", std::to_string(t.fragments_inserted));
-        writer.set_run("crushing_dust_mass_kg", num(t.dust_mass));
-        writer.set_run("crushing_dust_volume_m3", num(t.dust_volume));
-      }
+      RunFacts totals;
+      for (const Effect* fx : sim.effects()) fx->end_facts(totals);
+      for (const auto& [key, value] : totals) writer.set_run(key, value);
       if (run.scene.timestep.mass_scaling) {
         std::int64_t scaled = 0;
         double mass = 0;
@@ -567,9 +461,9 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
           mass += w.particles.mass[q];
         }
         writer.set_run("mass_scaled_particles", std::to_string(scaled));
-        writer.set_run("mass_scaling_added_fraction", num(added_inertial_mass(w.particles) / mass));
+        writer.set_run("mass_scaling_added_fraction", exact_text(added_inertial_mass(w.particles) / mass));
       }
-      writer.set_run("wall_seconds", num(outcome.wall_seconds));
+      writer.set_run("wall_seconds", exact_text(outcome.wall_seconds));
       writer.set_run("ended_at", now_utc());
       writer.set_run("status", outcome.status);  // last: the log is marked complete only now
       commit();
@@ -681,7 +575,7 @@ RunOutcome resume_run(const std::string& path, const RunOptions& opt_in, ResumeR
     // copied from another step would log its events a second time.
     if (world.step != from || world.time != from_time)
       throw events::LogError(at + " holds the state of step " + std::to_string(world.step) + " (t = " +
-                             num(world.time) + " s); refusing to resume from it");
+                             exact_text(world.time) + " s); refusing to resume from it");
     for (const events::MacroRow& m : log->macro())
       if (m.step == from && (m.particles != static_cast<std::int64_t>(world.particles.size()) ||
                              m.time != world.time || m.height != platen_height(world)))

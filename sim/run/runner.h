@@ -16,8 +16,6 @@
 
 namespace dem {
 
-class Crushing;
-
 struct PreparedRun {
   Scene scene;
   BoxGeometry box;
@@ -25,8 +23,7 @@ struct PreparedRun {
   std::unique_ptr<Simulation> sim;
   // Facts the effects found while the run was prepared (e.g. bonds_installed), as run-table
   // key/value pairs: `dem-sim check` prints them and the log's run table records them.
-  std::vector<std::pair<std::string, std::string>> facts;
-  const Crushing* crushing = nullptr;  // the crushing effect (owned by sim) when on: run facts
+  RunFacts facts;
 };
 
 // Throws SceneError for a bad sample (file, packing).

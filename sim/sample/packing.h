@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "core/random.h"
 #include "core/vec.h"
 #include "scene/scene.h"
 
@@ -96,26 +97,5 @@ struct PackingStats {
 };
 PackingStats packing_stats(const Packing& packing, double box_x, double box_y);
 std::string describe(const PackingStats& stats);
-
-// Deterministic uniform numbers in [0, 1) from a 64-bit generator (splitmix64), the same on
-// every platform and library, unlike std::uniform_real_distribution.
-class Random {
- public:
-  explicit Random(std::uint64_t seed) : state_(seed) {}
-  std::uint64_t next() {
-    std::uint64_t z = (state_ += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-  }
-  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
-  double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
-  // The whole generator state, for checkpoints.
-  std::uint64_t state() const { return state_; }
-  void set_state(std::uint64_t s) { state_ = s; }
-
- private:
-  std::uint64_t state_;
-};
 
 }  // namespace dem

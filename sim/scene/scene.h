@@ -1,16 +1,21 @@
 // Scene settings as plain data: parsed and validated once from TOML (scene_loader.cpp), stored
 // verbatim in the log, and turned into runtime objects by the runner. SI units; every key is
-// documented by example in scenes/demo.toml. A section's presence switches its effect on.
+// in docs/SCENES.md. A section's presence switches its effect on: the effects' own settings
+// (bonds, crushing, gravity, ...) live in their folders and are listed by effects/registry.h.
 #pragma once
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "core/vec.h"
 
 namespace dem {
+
+class EffectSettings;
 
 // A bad scene: the message names the file, the key and what was expected.
 class SceneError : public std::runtime_error {
@@ -63,38 +68,6 @@ struct LoadingSettings {    // uniaxial strain control: the top platen moves dow
   double end_strain = 0;
 };
 
-// [bonds]: Potyondy-Cundall parallel bonds installed at the contacts of the initial sample.
-// The first five are required (no silent default for a material property).
-struct BondSettings {
-  double radius_ratio = 0;              // lambda: bond radius = lambda * min(R1, R2)
-  double normal_stiffness = 0;          // [N/m^3] kn per unit area (paper: kappa)
-  double shear_stiffness = 0;           // [N/m^3] ks per unit area
-  double tensile_strength = 0;          // [Pa] sigma_c
-  double shear_strength = 0;            // [Pa] tau_c
-  std::optional<double> compressive_strength;  // [Pa] off (never breaks in compression) unless given
-  double install_gap = 0;               // [m] bond pairs whose surfaces are at most this far apart
-  // Instead of install_gap: the smallest gap that bonds at least this many pairs (all pairs at
-  // that gap: ties can add a few); reported, so that a count taken from a paper shows what gap
-  // it needs on this sample.
-  std::optional<std::size_t> target_bonds;
-  double unbonded_end_zone = 0;         // [m] grains with centres this close to a platen get none
-};
-
-// [crushing]: grain crushing by the paper's Eq. 1 (F_max / D^2 >= sigma_crush) and what
-// becomes of a broken grain. See docs/CRUSHING.md and scenes/crushing-small.toml.
-enum class CrushMode { remove, fragments, soften };
-const char* crush_mode_name(CrushMode m);
-
-struct CrushingSettings {
-  CrushMode mode = CrushMode::remove;
-  double strength = 0;                     // [Pa] sigma_crush (uniform), or the Weibull scale sigma0
-  std::optional<double> weibull_modulus;   // m > 0; absent: every grain has `strength`
-  double weibull_reference_diameter = 0;   // [m] D0 of the Weibull size effect (with the modulus)
-  double soften_factor = 2;                // soften: kn and ks are divided by this (> 1)
-  double comminution_radius = 0;           // [m] particles with a smaller radius never break
-  double no_crush_end_zone = 0;            // [m] grains starting this close to a platen never break
-};
-
 struct TimeStepSettings {
   double safety_factor = 0.8;      // dt = safety * estimated critical step
   std::optional<double> fixed;     // [s] forces dt; refused if above the estimate
@@ -121,17 +94,24 @@ struct Scene {
   MaterialSettings material;
   WallSettings walls;
   std::optional<LoadingSettings> loading;
-  std::optional<BondSettings> bonds;     // [bonds]
   std::optional<double> local_damping;  // [damping] alpha, 0 < alpha < 1
-  std::optional<Vec3> gravity;          // [gravity] [m/s^2]
-  std::optional<CrushingSettings> crushing;  // [crushing]
+  // The effects the scene names, in the registry's order (effects/registry.h), which is the
+  // order they act in each stage and are saved in a checkpoint.
+  std::vector<std::shared_ptr<const EffectSettings>> effects;
   std::optional<double> duration;       // [run] duration_s: end time when there is no loading
   std::optional<double> skin;           // [m] Verlet skin; default 0.05 * the smallest initial radius
   bool spatial_sort = true;             // [neighbour] keep particles in Morton order (speed only)
   TimeStepSettings timestep;
   OutputSettings output;
 
-  std::string effects() const;  // comma list of the active effects, as logged
+  std::string effect_names() const;  // comma list of the active effects, as logged (run.effects)
+  // The settings of the effect of type S, or null when the scene does not name it.
+  template <class S>
+  const S* find() const {
+    for (const auto& e : effects)
+      if (const auto* s = dynamic_cast<const S*>(e.get())) return s;
+    return nullptr;
+  }
 };
 
 // Reads and validates a scene file. Throws SceneError.

@@ -1,28 +1,19 @@
-// Parses a scene file into Scene, validating every value once. Unknown keys are errors.
+// Parses a scene file into Scene, validating every value once; each effect's section is parsed
+// by its own folder (effects/registry.h). Unknown keys are errors.
 #include <fstream>
 #include <sstream>
 
+#include "effects/registry.h"
 #include "scene/scene.h"
 #include "scene/toml_reader.h"
 
 namespace dem {
 
-const char* crush_mode_name(CrushMode m) {
-  switch (m) {
-    case CrushMode::remove: return "remove";
-    case CrushMode::fragments: return "fragments";
-    case CrushMode::soften: return "soften";
-  }
-  return "unknown";
-}
-
-std::string Scene::effects() const {
+std::string Scene::effect_names() const {
   std::string e = "contacts";
-  if (bonds) e += ",bonds";
   if (local_damping) e += ",damping";
-  if (gravity) e += ",gravity";
   if (loading) e += ",loading";
-  if (crushing) e += std::string(",crushing(") + crush_mode_name(crushing->mode) + ")";
+  for (const auto& fx : effects) e += "," + fx->log_name();
   return e;
 }
 
@@ -58,42 +49,6 @@ void refuse_deep_keys(const std::string& text, const std::string& path) {
                        " dots outside strings: a key nested that deep is refused (at most " +
                        std::to_string(kMaxDotsPerLine) + ")");
   }
-}
-
-CrushingSettings parse_crushing(TomlReader& t) {
-  CrushingSettings c;
-  const auto mode = t.string("mode");
-  if (!mode) t.fail("mode", "missing (\"remove\", \"fragments\" or \"soften\")");
-  if (*mode == "remove") c.mode = CrushMode::remove;
-  else if (*mode == "fragments") c.mode = CrushMode::fragments;
-  else if (*mode == "soften") c.mode = CrushMode::soften;
-  else t.fail("mode", "expected \"remove\", \"fragments\" or \"soften\", got \"" + *mode + "\"");
-  c.strength = t.positive("strength_Pa", t.required_number("strength_Pa"));
-  if (auto m = t.number("weibull_modulus")) {
-    c.weibull_modulus = t.positive("weibull_modulus", *m);
-    if (!t.has("weibull_reference_diameter_m"))
-      t.fail("weibull_reference_diameter_m", "missing (the Weibull size effect needs D0 with weibull_modulus)");
-    c.weibull_reference_diameter =
-        t.positive("weibull_reference_diameter_m", t.required_number("weibull_reference_diameter_m"));
-  } else if (t.has("weibull_reference_diameter_m")) {
-    t.fail("weibull_reference_diameter_m", "given without weibull_modulus (uniform strength has no size effect)");
-  }
-  if (t.has("soften_factor")) {
-    if (c.mode != CrushMode::soften) t.fail("soften_factor", "only for mode = \"soften\"");
-    c.soften_factor = t.required_number("soften_factor");
-    if (!(c.soften_factor > 1)) t.fail("soften_factor", "must be > 1 (kn and ks are divided by it)");
-  } else if (c.mode == CrushMode::soften) {
-    t.fail("soften_factor", "missing (the paper divides kn and ks by 2)");
-  }
-  if (t.has("comminution_radius_m"))
-    c.comminution_radius = t.non_negative("comminution_radius_m", t.required_number("comminution_radius_m"));
-  else if (c.mode == CrushMode::fragments)
-    t.fail("comminution_radius_m", "missing (fragments mode needs a comminution limit; the paper's is 0.25e-3)");
-  if (c.mode == CrushMode::fragments && !(c.comminution_radius > 0))
-    t.fail("comminution_radius_m", "must be > 0 in fragments mode, or fragments would break without end");
-  c.no_crush_end_zone = t.non_negative("no_crush_end_zone_m", t.number("no_crush_end_zone_m", 0.0));
-  t.reject_unknown();
-  return c;
 }
 
 }  // namespace
@@ -199,39 +154,14 @@ Scene parse_scene(const std::string& text, const std::string& path, std::set<std
     load->reject_unknown();
     sc.loading = l;
   }
-  if (auto bs = top.section("bonds")) {
-    BondSettings b;
-    b.radius_ratio = bs->required_number("radius_ratio");
-    if (!(b.radius_ratio > 0 && b.radius_ratio <= 1)) bs->fail("radius_ratio", "must be in (0, 1]");
-    b.normal_stiffness = bs->positive("normal_stiffness_N_m3", bs->required_number("normal_stiffness_N_m3"));
-    b.shear_stiffness = bs->positive("shear_stiffness_N_m3", bs->required_number("shear_stiffness_N_m3"));
-    b.tensile_strength = bs->positive("tensile_strength_Pa", bs->required_number("tensile_strength_Pa"));
-    b.shear_strength = bs->positive("shear_strength_Pa", bs->required_number("shear_strength_Pa"));
-    if (auto c = bs->number("compressive_strength_Pa"))
-      b.compressive_strength = bs->positive("compressive_strength_Pa", *c);
-    b.install_gap = bs->non_negative("install_gap_m", bs->number("install_gap_m", 0.0));
-    if (auto target = bs->integer("target_bonds")) {
-      if (bs->number("install_gap_m")) bs->fail("target_bonds", "conflicts with install_gap_m; give one of them");
-      if (*target < 1) bs->fail("target_bonds", "must be at least 1");
-      b.target_bonds = static_cast<std::size_t>(*target);
-    }
-    b.unbonded_end_zone = bs->non_negative("unbonded_end_zone_m", bs->number("unbonded_end_zone_m", 0.0));
-    bs->reject_unknown();
-    sc.bonds = b;
-  }
   if (auto damp = top.section("damping")) {
     const double a = damp->required_number("local");
     if (!(a >= 0 && a < 1)) damp->fail("local", "must be in [0, 1)");
     sc.local_damping = a;
     damp->reject_unknown();
   }
-  if (auto grav = top.section("gravity")) {
-    auto g = grav->vector3("acceleration_m_s2");
-    if (!g) grav->fail("acceleration_m_s2", "missing (e.g. [0, 0, -9.81])");
-    sc.gravity = *g;
-    grav->reject_unknown();
-  }
-  if (auto crush = top.section("crushing")) sc.crushing = parse_crushing(*crush);
+  for (const EffectType& type : effect_types())
+    if (auto section = top.section(type.section)) sc.effects.push_back(type.parse(*section));
   if (auto run = top.section("run")) {
     if (auto d = run->number("duration_s")) sc.duration = run->positive("duration_s", *d);
     if (sc.duration && sc.loading)

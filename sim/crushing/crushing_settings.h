@@ -1,0 +1,35 @@
+// [crushing]: grain crushing by the paper's Eq. 1 (F_max / D^2 >= sigma_crush) and what becomes
+// of a broken grain (crushing/crushing.h). See docs/CRUSHING.md and scenes/crushing-small.toml.
+#pragma once
+#include <memory>
+#include <optional>
+
+#include "core/effect_settings.h"
+
+namespace dem {
+
+class TomlReader;
+
+enum class CrushMode { remove, fragments, soften };
+const char* crush_mode_name(CrushMode m);
+
+struct CrushingSettings final : EffectSettings {
+  CrushMode mode = CrushMode::remove;
+  double strength = 0;                     // [Pa] sigma_crush (uniform), or the Weibull scale sigma0
+  std::optional<double> weibull_modulus;   // m > 0; absent: every grain has `strength`
+  double weibull_reference_diameter = 0;   // [m] D0 of the Weibull size effect (with the modulus)
+  double soften_factor = 2;                // soften: kn and ks are divided by this (> 1)
+  double comminution_radius = 0;           // [m] particles with a smaller radius never break
+  double no_crush_end_zone = 0;            // [m] grains starting this close to a platen never break
+
+  std::string log_name() const override { return std::string("crushing(") + crush_mode_name(mode) + ")"; }
+  void check_sample(const SampleFacts& sample, const std::string& scene_path) const override;
+  // The effect, its grains' strengths drawn from `seed` (crushing/make_crushing.cpp; in a
+  // build without crushing, crushing_off.cpp refuses with EffectNotBuilt).
+  std::unique_ptr<Effect> build(const World& world, std::uint64_t seed) const override;
+};
+
+// Parses and validates the [crushing] section (effects/registry.cpp).
+std::shared_ptr<const EffectSettings> parse_crushing(TomlReader& section);
+
+}  // namespace dem
