@@ -8,8 +8,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "bonds/bond_settings.h"
-#include "crushing/crushing_settings.h"
+#include "effects/bonds/bond_settings.h"
+#include "effects/crushing/crushing_settings.h"
 #include "scene/scene.h"
 
 namespace dem::bench {

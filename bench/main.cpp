@@ -21,7 +21,7 @@
 #include <vector>
 
 #include "accuracy.h"
-#include "bonds/parallel_bonds.h"
+#include "effects/bonds/parallel_bonds.h"
 #include "core/effect_settings.h"
 #include "cli_checks.h"
 #include "program.h"

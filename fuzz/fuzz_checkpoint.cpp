@@ -8,10 +8,10 @@
 #include <string>
 #include <string_view>
 
-#include "bonds/parallel_bonds.h"
+#include "effects/bonds/parallel_bonds.h"
 #include "core/simulation.h"
 #include "core/state_io.h"
-#include "crushing/crushing.h"
+#include "effects/crushing/crushing.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   // The input is a state without its checksum (the seeds are cut so): the checksum is added

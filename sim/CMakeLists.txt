@@ -16,25 +16,28 @@ add_library(dem_sim STATIC
   scene/toml_reader.cpp
   scene/scene_loader.cpp
   effects/registry.cpp
-  effects/gravity.cpp
-  bonds/bond_settings.cpp
-  crushing/crushing_settings.cpp
-  rolling/rolling_resistance.cpp
-  run/runner.cpp
+  effects/gravity/gravity.cpp
+  effects/bonds/bond_settings.cpp
+  effects/crushing/crushing_settings.cpp
+  effects/rolling/rolling_resistance.cpp
+  run/prepare_run.cpp
+  run/describe_run.cpp
+  run/run_steps.cpp
+  run/resume_run.cpp
   run/state_checks.cpp
 )
 # Effects that can be compiled out (DESIGN: a scene without them runs as fast as a build that
 # has neither). Off, each one's build() is a stub that refuses a scene naming it; its settings
 # still parse, so the scene's keys are checked either way.
 if(DEM_WITH_BONDS)
-  target_sources(dem_sim PRIVATE bonds/parallel_bonds.cpp bonds/bond_install.cpp bonds/make_bonds.cpp)
+  target_sources(dem_sim PRIVATE effects/bonds/parallel_bonds.cpp effects/bonds/bond_install.cpp effects/bonds/make_bonds.cpp)
 else()
-  target_sources(dem_sim PRIVATE bonds/bonds_off.cpp)
+  target_sources(dem_sim PRIVATE effects/bonds/bonds_off.cpp)
 endif()
 if(DEM_WITH_CRUSHING)
-  target_sources(dem_sim PRIVATE crushing/crushing.cpp crushing/fragments.cpp crushing/make_crushing.cpp)
+  target_sources(dem_sim PRIVATE effects/crushing/crushing.cpp effects/crushing/fragments.cpp effects/crushing/make_crushing.cpp)
 else()
-  target_sources(dem_sim PRIVATE crushing/crushing_off.cpp)
+  target_sources(dem_sim PRIVATE effects/crushing/crushing_off.cpp)
 endif()
 target_include_directories(dem_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dem_sim PUBLIC dem_events Eigen3::Eigen OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus)

@@ -12,7 +12,7 @@
 #include <sstream>
 #include <numbers>
 
-#include "bonds/parallel_bonds.h"
+#include "effects/bonds/parallel_bonds.h"
 #include "core/parallel.h"
 #include "core/simulation.h"
 #include "integrate/time_step.h"

@@ -15,9 +15,9 @@
 
 #include "contact/contact_list.h"
 #include "core/simulation.h"
-#include "crushing/crushing.h"
-#include "crushing/fragments.h"
-#include "crushing/strength.h"
+#include "effects/crushing/crushing.h"
+#include "effects/crushing/fragments.h"
+#include "effects/crushing/strength.h"
 #include "log_reader.h"
 #include "measure/measurements.h"
 #include "run/runner.h"

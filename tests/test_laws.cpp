@@ -1,12 +1,12 @@
 // The small laws on their own: PFC's local damping (integrate/local_damping.h) and the paper's
-// crushing criterion (crushing/criterion.h), each against its closed form at every step.
+// crushing criterion (effects/crushing/criterion.h), each against its closed form at every step.
 #include <omp.h>
 
 #include <catch2/catch.hpp>
 #include <limits>
 
-#include "crushing/criterion.h"
-#include "effects/gravity.h"
+#include "effects/crushing/criterion.h"
+#include "effects/gravity/gravity.h"
 #include "integrate/local_damping.h"
 #include "sim_fixtures.h"
 

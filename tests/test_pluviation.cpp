@@ -8,7 +8,7 @@
 #include <sstream>
 
 #include "core/simulation.h"
-#include "effects/gravity.h"
+#include "effects/gravity/gravity.h"
 #include "sample/packing.h"
 #include "scene/scene.h"
 #include "walls/walls.h"

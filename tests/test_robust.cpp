@@ -20,10 +20,10 @@
 #include <random>
 #include <thread>
 
-#include "bonds/parallel_bonds.h"
+#include "effects/bonds/parallel_bonds.h"
 #include "core/simulation.h"
 #include "core/state_io.h"
-#include "crushing/crushing.h"
+#include "effects/crushing/crushing.h"
 #include "log_reader.h"
 #include "log_writer.h"
 #include "program.h"

@@ -1,4 +1,4 @@
-// Rolling resistance (rolling/rolling_law.h, PFC's rrlinear): the law alone against its closed
+// Rolling resistance (effects/rolling/rolling_law.h, PFC's rrlinear): the law alone against its closed
 // form at every step, a ball rolling on a floor decelerating at 5/7 mu_r g until it stops, the
 // moment carried through a neighbour rebuild and a checkpoint, and the scene section.
 #include <omp.h>
@@ -7,9 +7,9 @@
 #include <cmath>
 #include <numbers>
 
-#include "effects/gravity.h"
-#include "rolling/rolling_law.h"
-#include "rolling/rolling_resistance.h"
+#include "effects/gravity/gravity.h"
+#include "effects/rolling/rolling_law.h"
+#include "effects/rolling/rolling_resistance.h"
 #include "scene/scene.h"
 #include "scene_text.h"
 #include "sim_fixtures.h"

@@ -10,9 +10,9 @@
 #include <set>
 #include <tuple>
 
-#include "bonds/parallel_bonds.h"
+#include "effects/bonds/parallel_bonds.h"
 #include "core/simulation.h"
-#include "crushing/crushing.h"
+#include "effects/crushing/crushing.h"
 #include "neighbour/spatial_order.h"
 #include "sample/packing.h"
 #include "sim_fixtures.h"

@@ -8,8 +8,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "bonds/bond_settings.h"
-#include "crushing/crushing_settings.h"
+#include "effects/bonds/bond_settings.h"
+#include "effects/crushing/crushing_settings.h"
 #include "measure/measurements.h"
 #include "run/runner.h"
 #include "sim_fixtures.h"

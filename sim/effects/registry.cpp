@@ -1,10 +1,10 @@
 // The registry of effects (effects/registry.h).
 #include "effects/registry.h"
 
-#include "bonds/bond_settings.h"
-#include "crushing/crushing_settings.h"
-#include "effects/gravity.h"
-#include "rolling/rolling_resistance.h"
+#include "effects/bonds/bond_settings.h"
+#include "effects/crushing/crushing_settings.h"
+#include "effects/gravity/gravity.h"
+#include "effects/rolling/rolling_resistance.h"
 
 namespace dem {
 

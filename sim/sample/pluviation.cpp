@@ -24,7 +24,7 @@
 
 #include "core/simulation.h"
 #include "core/sphere.h"
-#include "effects/gravity.h"
+#include "effects/gravity/gravity.h"
 #include "sample/packing.h"
 #include "sample/placement.h"
 #include "walls/walls.h"

@@ -1,6 +1,6 @@
 // [crushing]: parsing and the checks against the sample. Built in every configuration, so that
 // a dem-sim without crushing still validates a scene's keys before refusing to build the effect.
-#include "crushing/crushing_settings.h"
+#include "effects/crushing/crushing_settings.h"
 
 #include <cmath>
 

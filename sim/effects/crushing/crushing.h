@@ -2,7 +2,7 @@
 // stress sigma_ch = F_max / D^2 (F_max its largest normal contact force, walls included, D its
 // diameter) has reached its strength breaks, and becomes what the scene's mode says:
 //   remove    - deleted (crushed to dust that leaves the simulation);
-//   fragments - replaced by the 8 fragments of crushing/fragments.h (47.2 % of its volume; the
+//   fragments - replaced by the 8 fragments of effects/crushing/fragments.h (47.2 % of its volume; the
 //               rest is dust that leaves), which can break again down to the comminution limit;
 //   soften    - its kn and ks are divided by a factor, its bonds are released (StepChanges::
 //               released: every effect's release_particle), and it never breaks again.
@@ -23,8 +23,8 @@
 
 #include "core/effect.h"
 #include "core/random.h"
-#include "crushing/crushing_settings.h"
-#include "crushing/strength.h"
+#include "effects/crushing/crushing_settings.h"
+#include "effects/crushing/strength.h"
 
 namespace dem {
 

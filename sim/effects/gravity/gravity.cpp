@@ -1,5 +1,5 @@
 // [gravity]: its parse, its line of `dem-sim check` and the bound on the work it can do.
-#include "effects/gravity.h"
+#include "effects/gravity/gravity.h"
 
 #include <algorithm>
 #include <ostream>

@@ -1,4 +1,4 @@
-// [bonds]: the settings of the Potyondy-Cundall parallel bonds (bonds/parallel_bonds.h),
+// [bonds]: the settings of the Potyondy-Cundall parallel bonds (effects/bonds/parallel_bonds.h),
 // installed at the contacts of the initial sample. The first five are required (no silent
 // default for a material property).
 #pragma once

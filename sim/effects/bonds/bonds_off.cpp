@@ -1,6 +1,6 @@
 // BondSettings::build in a build without bonds (DEM_WITH_BONDS=OFF): a scene naming [bonds] is
 // refused (STYLE: a feature compiled out is a stub, never #ifdefs at the call sites).
-#include "bonds/bond_settings.h"
+#include "effects/bonds/bond_settings.h"
 
 namespace dem {
 

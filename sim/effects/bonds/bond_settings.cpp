@@ -1,6 +1,6 @@
 // [bonds]: parsing and the checks against the sample. Built in every configuration, so that a
 // dem-sim without bonds still validates a scene's keys before refusing to build the effect.
-#include "bonds/bond_settings.h"
+#include "effects/bonds/bond_settings.h"
 
 #include "core/number_text.h"
 #include "scene/toml_reader.h"

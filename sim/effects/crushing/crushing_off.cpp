@@ -1,6 +1,6 @@
 // CrushingSettings::build in a build without crushing (DEM_WITH_CRUSHING=OFF): a scene naming
 // [crushing] is refused.
-#include "crushing/crushing_settings.h"
+#include "effects/crushing/crushing_settings.h"
 
 namespace dem {
 

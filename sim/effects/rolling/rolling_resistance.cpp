@@ -1,11 +1,11 @@
 // [rolling_resistance]: its parse, the moment sweep over the contact lists, its springs in the
 // time step and the energy books.
-#include "rolling/rolling_resistance.h"
+#include "effects/rolling/rolling_resistance.h"
 
 #include <ostream>
 
 #include "core/state_io.h"
-#include "rolling/rolling_law.h"
+#include "effects/rolling/rolling_law.h"
 #include "scene/toml_reader.h"
 
 namespace dem {

@@ -1,4 +1,4 @@
-#include "crushing/crushing.h"
+#include "effects/crushing/crushing.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,8 +9,8 @@
 #include "core/number_text.h"
 #include "core/sphere.h"
 #include "core/state_io.h"
-#include "crushing/criterion.h"
-#include "crushing/fragments.h"
+#include "effects/crushing/criterion.h"
+#include "effects/crushing/fragments.h"
 #include "measure/measurements.h"
 
 namespace dem {

@@ -1,4 +1,4 @@
-#include "crushing/fragments.h"
+#include "effects/crushing/fragments.h"
 
 #include <cmath>
 #include <numbers>

@@ -1,5 +1,5 @@
 // [crushing]: grain crushing by the paper's Eq. 1 (F_max / D^2 >= sigma_crush) and what becomes
-// of a broken grain (crushing/crushing.h). See docs/CRUSHING.md and scenes/crushing-small.toml.
+// of a broken grain (effects/crushing/crushing.h). See docs/CRUSHING.md and scenes/crushing-small.toml.
 #pragma once
 #include <memory>
 #include <optional>
@@ -24,7 +24,7 @@ struct CrushingSettings final : EffectSettings {
 
   std::string log_name() const override { return std::string("crushing(") + crush_mode_name(mode) + ")"; }
   void check_sample(const SampleFacts& sample, const std::string& scene_path) const override;
-  // The effect, its grains' strengths drawn from `seed` (crushing/make_crushing.cpp; in a
+  // The effect, its grains' strengths drawn from `seed` (effects/crushing/make_crushing.cpp; in a
   // build without crushing, crushing_off.cpp refuses with EffectNotBuilt).
   std::unique_ptr<Effect> build(const World& world, std::uint64_t seed) const override;
 };

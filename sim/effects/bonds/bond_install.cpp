@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <ostream>
 
-#include "bonds/parallel_bonds.h"
+#include "effects/bonds/parallel_bonds.h"
 #include "core/number_text.h"
 #include "core/state_io.h"
 #include "neighbour/verlet_builder.h"

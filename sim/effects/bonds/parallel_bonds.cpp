@@ -1,4 +1,4 @@
-#include "bonds/parallel_bonds.h"
+#include "effects/bonds/parallel_bonds.h"
 
 #include <algorithm>
 #include <cmath>

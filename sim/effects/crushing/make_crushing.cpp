@@ -1,5 +1,5 @@
 // CrushingSettings::build in a build with crushing (DEM_WITH_CRUSHING=ON).
-#include "crushing/crushing.h"
+#include "effects/crushing/crushing.h"
 
 namespace dem {
 

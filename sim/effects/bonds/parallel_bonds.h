@@ -27,8 +27,8 @@
 #include <type_traits>
 #include <vector>
 
-#include "bonds/bond_settings.h"
-#include "bonds/parallel_bond.h"
+#include "effects/bonds/bond_settings.h"
+#include "effects/bonds/parallel_bond.h"
 #include "core/effect.h"
 
 namespace dem {

@@ -1,4 +1,4 @@
-// [rolling_resistance]: a resisting moment at every contact (rolling/rolling_law.h), for grains
+// [rolling_resistance]: a resisting moment at every contact (effects/rolling/rolling_law.h), for grains
 // that are not perfect spheres (angular sand) or cemented at their contacts. Its per-contact
 // history (the moment) is a slot of the contact lists (core/effect.h contact_slots), which the
 // neighbour list carries with the shear force. A scene without the section never builds it.

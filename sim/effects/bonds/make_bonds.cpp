@@ -1,6 +1,6 @@
 // BondSettings::build in a build with bonds (DEM_WITH_BONDS=ON).
-#include "bonds/bond_settings.h"
-#include "bonds/parallel_bonds.h"
+#include "effects/bonds/bond_settings.h"
+#include "effects/bonds/parallel_bonds.h"
 #include "walls/walls.h"
 
 namespace dem {

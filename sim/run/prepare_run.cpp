@@ -1,0 +1,158 @@
+// From a scene to a simulation ready to step: the sample (read, rained or grown), the world,
+// the solver settings, the scene's effects, and the checks that need the sample (overlaps, the
+// effects' own, a run that could never end).
+#include <algorithm>
+#include <sstream>
+
+#include "core/effect_settings.h"
+#include "core/number_text.h"
+#include "core/sphere.h"
+#include "run/run_parts.h"
+#include "sample/packing.h"
+#include "walls/walls.h"
+
+namespace dem {
+
+namespace {
+
+// More steps than this is no run that ends (10 days at a million steps a second); far beyond
+// it, time + dt == time and the run would never end at all.
+constexpr double kMaxSteps = 1e12;
+
+// Settings that only conflict once the sample is known: each effect's, refused with the key and
+// the numbers.
+void check_against_sample(const Scene& scene, const Packing& pk) {
+  SampleFacts facts;
+  facts.height = pk.height;
+  for (double r : pk.radius) facts.radius_max = std::max(facts.radius_max, r);
+  for (const auto& fx : scene.effects) fx->check_sample(facts, scene.path);
+}
+
+// An input packing whose grains overlap by more than this fraction of the smaller radius is
+// refused: relaxing it would release a spring energy of order k (overlap)^2 per pair in a few
+// steps, which either explodes or rearranges the sample into something else than was given.
+// (A packing loaded to a few MPa has overlaps of a few % of a radius.)
+constexpr double kMaxInputOverlap = 0.25;
+
+void refuse_large_overlaps(const World& w, const Scene& scene) {
+  const Particles& p = w.particles;
+  const ContactList& c = w.contacts;
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const std::uint32_t a = c.i[k], b = c.j[k];
+    const double overlap = p.radius[a] + p.radius[b] - (p.x[b] - p.x[a]).norm();
+    const double r = std::min(p.radius[a], p.radius[b]);
+    if (overlap > kMaxInputOverlap * r) {
+      std::ostringstream m;
+      m << scene.path << ": sample: grains " << p.id[a] << " and " << p.id[b] << " overlap by " << overlap
+        << " m, " << overlap / r << " of the smaller radius (at most " << kMaxInputOverlap
+        << " is accepted); relax the packing before loading it";
+      throw SceneError(m.str());
+    }
+  }
+}
+
+}  // namespace
+
+double end_time(const Scene& sc, const BoxGeometry& box) {
+  return sc.loading ? sc.loading->end_strain * box.h0 / sc.loading->platen_velocity : sc.duration.value_or(0);
+}
+
+// The scene's effects, in the registry's order (effects/registry.h): a checkpoint stores their
+// states in this order. Built before initialise(), so that the first time step counts their
+// springs (the bonds'); on a resume the checkpoint's state then replaces what building made.
+// `fresh`: a new run, whose run table records what building the effects found.
+void add_scene_effects(PreparedRun& run, const Scene& scene, bool fresh) {
+  for (const auto& settings : scene.effects) {
+    std::unique_ptr<Effect> fx;
+    try {
+      fx = settings->build(run.sim->world(), scene.seed);
+    } catch (const EffectNotBuilt& e) {
+      throw EffectNotBuilt(scene.path + ": " + e.what());
+    } catch (const SceneError& e) {  // e.g. more target_bonds than the sample has pairs
+      throw SceneError(scene.path + ": " + e.what());
+    }
+    if (fresh) fx->start_facts(run.facts);
+    run.sim->add_effect(std::move(fx));
+  }
+}
+
+PreparedRun prepare_run(const Scene& scene) {
+  PreparedRun run;
+  run.scene = scene;
+  Packing pk;
+  if (scene.sample.generator == "file") {
+    try {
+      pk = read_packing_file(scene.sample.file, scene.sample.box_x, scene.sample.box_y, scene.material.density);
+    } catch (const SceneError& e) {
+      throw SceneError(scene.path + ": sample.file: " + e.what());
+    }
+    run.sample_origin = "packing file " + scene.sample.file;
+  } else if (scene.sample.generator == "pluviation") {
+    PluviationInfo info;
+    pk = pluviate_packing(scene, &info);
+    run.sample_origin = "pluviation of " + std::to_string(scene.sample.count) + " grains from a " +
+                        exact_text(info.column_height) + " m column, at rest after " + exact_text(info.time) +
+                        " s (seed " + std::to_string(scene.seed) + ")";
+  } else {
+    pk = grow_packing(scene);
+    double solid = 0;
+    for (double r : pk.radius) solid += sphere_volume(r);
+    run.sample_origin = "radius growth of " + std::to_string(scene.sample.count) + " grains to porosity " +
+                        short_text(scene.sample.porosity) + ", seated below " + short_text(scene.sample.seating_stress) +
+                        " Pa at porosity " + short_text(1 - solid / (scene.sample.box_x * scene.sample.box_y * pk.height)) +
+                        " (seed " + std::to_string(scene.seed) + ")";
+  }
+  run.box = {scene.sample.box_x, scene.sample.box_y, pk.height};
+
+  World w;
+  const double v_platen = scene.loading ? scene.loading->platen_velocity : 0.0;
+  w.walls = BoxWalls::make(run.box.lx, run.box.ly, pk.height, scene.walls.kn, scene.walls.ks,
+                           scene.walls.friction, v_platen);
+  double r_min = pk.radius[0];
+  w.particles.reserve(pk.centre.size());
+  for (std::size_t q = 0; q < pk.centre.size(); ++q) {
+    ParticleSpec spec;
+    spec.position = pk.centre[q];
+    if (!pk.velocity.empty()) spec.velocity = pk.velocity[q], spec.spin = pk.spin[q];
+    spec.radius = pk.radius[q];
+    spec.density = scene.material.density;
+    spec.kn = scene.material.kn;
+    spec.ks = scene.material.ks;
+    spec.friction = scene.material.friction;
+    w.particles.add(spec);
+    r_min = std::min(r_min, pk.radius[q]);
+  }
+  SolverSettings solver;
+  solver.skin = scene.skin ? *scene.skin : 0.05 * r_min;
+  solver.local_damping = scene.local_damping.value_or(0.0);
+  solver.dt_safety = scene.timestep.safety_factor;
+  solver.dt_fixed = scene.timestep.fixed;
+  solver.mass_scaling = scene.timestep.mass_scaling;
+  solver.spatial_sort = scene.spatial_sort;
+  check_against_sample(scene, pk);
+  run.sim = std::make_unique<Simulation>(std::move(w), solver);
+  add_scene_effects(run, scene, true);
+  run.sim->initialise();
+
+  refuse_large_overlaps(run.sim->world(), scene);
+  const TimeStepEstimate& est = run.sim->time_step_estimate();
+  if (scene.timestep.fixed && *scene.timestep.fixed > est.critical)
+    throw SceneError(scene.path + ": timestep.fixed_s = " + exact_text(*scene.timestep.fixed) +
+                     " s exceeds the stability estimate " + exact_text(est.critical) +
+                     " s; lower it, or use safety_factor to scale the estimate");
+  const double t_end = end_time(scene, run.box), dt = run.sim->world().dt;
+  if (!(t_end / dt <= kMaxSteps)) {  // also a step of 0 (a mass or stiffness at a double's limits)
+    std::ostringstream m;
+    m << scene.path << ": the run would take about " << t_end / dt << " steps, more than the " << kMaxSteps
+      << " any run can take: to t = " << t_end << " s ("
+      << (scene.loading ? "loading.end_strain x H0 / loading.platen_velocity_m_s" : "run.duration_s") << ") at dt = "
+      << dt << " s ("
+      << (scene.timestep.fixed ? std::string("timestep.fixed_s")
+                               : "the " + est.explain() + ", from material.density_kg_m3, kn_N_m and ks_N_m")
+      << ")";
+    throw SceneError(m.str());
+  }
+  return run;
+}
+
+}  // namespace dem

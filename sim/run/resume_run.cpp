@@ -1,0 +1,120 @@
+// `dem-sim resume`: a logged run continued from its last checkpoint, after checking that the
+// checkpoint, the log and the scene it records agree.
+#include <omp.h>
+
+#include <memory>
+
+#include "core/number_text.h"
+#include "core/state_io.h"
+#include "log_reader.h"
+#include "log_writer.h"
+#include "run/run_parts.h"
+#include "walls/walls.h"
+
+namespace dem {
+
+namespace {
+
+bool resumable(const std::string& status, std::string& why) {
+  if (status == "completed") why = "the run completed; there is nothing to resume";
+  else if (status.rfind("stopped: unstable", 0) == 0)
+    why = "the run stopped as numerically unstable (" + status +
+          "); resuming would fail the same way: fix the scene and run it again";
+  else return true;
+  return false;
+}
+
+}  // namespace
+
+RunOutcome resume_run(const std::string& path, const RunOptions& opt_in, ResumeReport* report) {
+  // The writer first: it takes the log's lock, so no other dem-sim writes it meanwhile.
+  auto writer = events::LogWriter::open_existing(path);
+  // Closed before the run goes on (log.reset() below): an open reader would keep the finished
+  // log in WAL mode.
+  auto log = std::make_unique<const events::LogReader>(path);
+  log->check_integrity();  // a damaged page is not continued on
+  const auto keys = log->run();
+  auto key = [&](const std::string& k) -> std::string {
+    auto it = keys.find(k);
+    if (it == keys.end()) throw events::LogError(path + ": run." + k + " missing; cannot resume");
+    return it->second;
+  };
+  std::string why;
+  if (!resumable(key("status"), why)) throw events::LogError(path + ": " + why);
+  const auto checkpoints = log->checkpoints();
+  if (checkpoints.empty())
+    throw events::LogError(path + ": no checkpoint to resume from (the run stopped before its first one, or ran "
+                           "with output.checkpoint_every_steps = 0); run the scene again with --force");
+  const auto [from, from_time] = checkpoints.back();
+  const std::optional<std::string> state = log->checkpoint_state(from);
+  if (!state) throw events::LogError(path + ": checkpoint at step " + std::to_string(from) + " has vanished");
+  const std::string at = path + ": the checkpoint at step " + std::to_string(from);
+
+  Scene scene = parse_scene(key("scene"), key("scene_path"));
+  try {
+    scene.seed = std::stoull(key("seed"));
+  } catch (const std::logic_error&) {
+    throw events::LogError(path + ": run.seed is not an integer: " + key("seed"));
+  }
+  const int recorded_threads = std::atoi(key("threads").c_str());
+  RunOptions opt = opt_in;
+  opt.out = path;
+  if (opt.threads <= 0) opt.threads = recorded_threads > 0 ? recorded_threads : 1;
+  omp_set_num_threads(opt.threads);
+
+  PreparedRun run;
+  run.scene = scene;
+  try {
+    run.box = {std::stod(key("box_x")), std::stod(key("box_y")), std::stod(key("H0"))};
+  } catch (const std::logic_error&) {
+    throw events::LogError(path + ": run.box_x, box_y or H0 is not a number");
+  }
+  run.sample_origin = keys.count("sample") ? keys.at("sample") : "";
+  try {
+    auto [settings, world] = Simulation::read_state_world(*state);
+    // Its own clock and the rows logged with it must agree with where the log files it: a blob
+    // copied from another step would log its events a second time.
+    if (world.step != from || world.time != from_time)
+      throw events::LogError(at + " holds the state of step " + std::to_string(world.step) + " (t = " +
+                             exact_text(world.time) + " s); refusing to resume from it");
+    for (const events::MacroRow& m : log->macro())
+      if (m.step == from && (m.particles != static_cast<std::int64_t>(world.particles.size()) ||
+                             m.time != world.time || m.height != platen_height(world)))
+        throw events::LogError(at + " disagrees with the macro row of its step (particles " +
+                               std::to_string(world.particles.size()) + " against " + std::to_string(m.particles) +
+                               "); refusing to resume from it");
+    // The checkpoint must be of this scene's solver settings.
+    if (settings.local_damping != scene.local_damping.value_or(0.0) ||
+        settings.dt_safety != scene.timestep.safety_factor || settings.dt_fixed != scene.timestep.fixed ||
+        settings.mass_scaling != scene.timestep.mass_scaling || settings.spatial_sort != scene.spatial_sort ||
+        (scene.skin && settings.skin != *scene.skin))
+      throw CheckpointError("checkpoint at step " + std::to_string(from) +
+                            " was saved with other solver settings than run.scene gives");
+    run.sim = std::make_unique<Simulation>(std::move(world), settings);
+    add_scene_effects(run, scene, false);
+    run.sim->load_state(*state);
+  } catch (const CheckpointError& e) {
+    throw events::LogError(path + ": " + e.what());
+  }
+  log.reset();
+
+  const int resumes = keys.count("resumes") ? std::atoi(keys.at("resumes").c_str()) + 1 : 1;
+  writer->set_run("status", "running");
+  writer->set_run("resumes", std::to_string(resumes));
+  writer->set_run("resumed_from_step", std::to_string(from));
+  writer->set_run("resumed_at", now_utc());
+  if (opt.threads != recorded_threads) writer->set_run("resumed_threads", std::to_string(opt.threads));
+  for (const char* k : {"steps", "neighbour_builds", "ended_at", "wall_seconds"}) writer->set_run(k, "");
+  // Rows after the checkpoint go, in the same transaction that marks the log running again.
+  writer->commit_truncating_after(from);
+  if (opt.log_max_pages > 0) writer->limit_pages(opt.log_max_pages);
+  if (report) {
+    report->from_step = from;
+    report->threads = opt.threads;
+    report->recorded_threads = recorded_threads;
+    report->particles = run.sim->world().particles.size();
+  }
+  return run_steps(run, *writer, opt);
+}
+
+}  // namespace dem

@@ -1,0 +1,25 @@
+// What the runner's rooms share: prepare_run.cpp (scene -> simulation), describe_run.cpp
+// (`dem-sim check`), run_steps.cpp (the step loop and the log) and resume_run.cpp. Internal to
+// sim/run/; the public face is run/runner.h.
+#pragma once
+#include <string>
+
+#include "run/runner.h"
+
+namespace dem {
+
+namespace events {
+class LogWriter;
+}
+
+// Wall-clock now, ISO 8601 UTC, for the run table.
+std::string now_utc();
+// [s] when the run ends: the loading's end strain reached, or [run] duration_s.
+double end_time(const Scene& sc, const BoxGeometry& box);
+double mean_diameter(const Particles& p);  // [m] over all particles
+// The scene's effects, built and added to run.sim in the registry's order (prepare_run.cpp).
+void add_scene_effects(PreparedRun& run, const Scene& scene, bool fresh);
+// Steps the run from where it stands to its end, writing the log (run_steps.cpp).
+RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptions& opt);
+
+}  // namespace dem
