@@ -13,6 +13,7 @@ add_library(dem_sim STATIC
   sample/radius_growth.cpp
   sample/pluviation.cpp
   sample/packing_stats.cpp
+  sample/make_sample.cpp
   scene/toml_reader.cpp
   scene/scene_loader.cpp
   effects/registry.cpp

@@ -45,19 +45,18 @@ int make_sample(const dem::Scene& scene, const std::string& out, bool force) {
     if (s.generator == "file" && std::filesystem::equivalent(out, s.file, ec))
       throw dem::SceneError(out + " is the packing file the scene reads");
   }
-  dem::Packing pk;
   const auto t0 = std::chrono::steady_clock::now();
+  const bool tty = isatty(STDERR_FILENO);
+  double last_line = 0;  // a log file gets a line every 30 s, a terminal one updated line
+  const dem::MadeSample made = dem::make_scene_sample(scene, [&](const dem::PluviationInfo& p) {
+    if (!tty && p.wall_seconds < last_line + 30) return;
+    last_line = p.wall_seconds;
+    std::fprintf(stderr, "%spluviation: t %.4f s (falls end by %.4f s)  force ratio %.2e  rms speed %.2e m/s  dt %.2e s  %.0f s   %s",
+                 tty ? "\r" : "", p.time, p.min_time, p.force_ratio, p.rms_speed, p.dt, p.wall_seconds, tty ? "" : "\n");
+  });
+  const dem::Packing& pk = made.packing;
   if (s.generator == "pluviation") {
-    dem::PluviationInfo info;
-    const bool tty = isatty(STDERR_FILENO);
-    double last_line = 0;  // a log file gets a line every 30 s, a terminal one updated line
-    pk = dem::pluviate_packing(scene, &info, [&](const dem::PluviationInfo& p) {
-      if (!tty && p.wall_seconds < last_line + 30) return;
-      last_line = p.wall_seconds;
-      std::fprintf(stderr, "%spluviation: t %.4f s (falls end by %.4f s)  force ratio %.2e  rms speed %.2e m/s  dt %.2e s  %.0f s   %s",
-                   tty ? "\r" : "", p.time, p.min_time, p.force_ratio, p.rms_speed, p.dt, p.wall_seconds,
-                   tty ? "" : "\n");
-    });
+    const dem::PluviationInfo& info = made.pluviation;
     if (tty) std::fprintf(stderr, "\n");
     std::cout << "generator        pluviation, seed " << scene.seed << ", column " << info.column_height
               << " m, at rest after " << info.time << " s simulated, " << info.steps << " steps (last dt "
@@ -70,12 +69,8 @@ int make_sample(const dem::Scene& scene, const std::string& out, bool force) {
       std::cout << "unloaded         gravity off for " << info.unload_time << " s: mean contact force "
                 << info.unloaded_contact_force << " N at the scene's stiffness (under gravity "
                 << info.weight_contact_force << " N)\n";
-  } else if (s.generator == "radius_growth") {
-    pk = dem::grow_packing(scene);
-    std::cout << "generator        radius_growth, seed " << scene.seed << "\n";
   } else {
-    pk = dem::read_packing_file(s.file, s.box_x, s.box_y, scene.material.density);
-    std::cout << "generator        file " << s.file << "\n";
+    std::cout << "generator        " << made.origin << "\n";
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::cout << "wall time        " << wall << " s\n"

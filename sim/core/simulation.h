@@ -21,13 +21,14 @@
 #include "integrate/time_step.h"
 #include "log_records.h"
 #include "neighbour/verlet_builder.h"
+#include "scene/scene.h"
 
 namespace dem {
 
 struct SolverSettings {
   double skin = 0;                 // [m] Verlet skin
   double local_damping = 0;        // PFC alpha; 0 is off
-  double dt_safety = 0.8;          // dt = safety * critical estimate
+  double dt_safety = TimeStepSettings::kDefaultSafety;  // dt = safety * critical estimate
   std::optional<double> dt_fixed;  // [s] used as given when set
   // Mass scaling: the critical step never falls below the one of the initial state; a
   // particle that would need less (a small fragment, a grain gaining contacts) is made

@@ -6,7 +6,6 @@
 
 #include "core/effect_settings.h"
 #include "core/number_text.h"
-#include "core/sphere.h"
 #include "run/run_parts.h"
 #include "sample/packing.h"
 #include "walls/walls.h"
@@ -79,29 +78,9 @@ void add_scene_effects(PreparedRun& run, const Scene& scene, bool fresh) {
 PreparedRun prepare_run(const Scene& scene) {
   PreparedRun run;
   run.scene = scene;
-  Packing pk;
-  if (scene.sample.generator == "file") {
-    try {
-      pk = read_packing_file(scene.sample.file, scene.sample.box_x, scene.sample.box_y, scene.material.density);
-    } catch (const SceneError& e) {
-      throw SceneError(scene.path + ": sample.file: " + e.what());
-    }
-    run.sample_origin = "packing file " + scene.sample.file;
-  } else if (scene.sample.generator == "pluviation") {
-    PluviationInfo info;
-    pk = pluviate_packing(scene, &info);
-    run.sample_origin = "pluviation of " + std::to_string(scene.sample.count) + " grains from a " +
-                        exact_text(info.column_height) + " m column, at rest after " + exact_text(info.time) +
-                        " s (seed " + std::to_string(scene.seed) + ")";
-  } else {
-    pk = grow_packing(scene);
-    double solid = 0;
-    for (double r : pk.radius) solid += sphere_volume(r);
-    run.sample_origin = "radius growth of " + std::to_string(scene.sample.count) + " grains to porosity " +
-                        short_text(scene.sample.porosity) + ", seated below " + short_text(scene.sample.seating_stress) +
-                        " Pa at porosity " + short_text(1 - solid / (scene.sample.box_x * scene.sample.box_y * pk.height)) +
-                        " (seed " + std::to_string(scene.seed) + ")";
-  }
+  MadeSample made = make_scene_sample(scene);
+  const Packing& pk = made.packing;
+  run.sample_origin = std::move(made.origin);
   run.box = {scene.sample.box_x, scene.sample.box_y, pk.height};
 
   World w;

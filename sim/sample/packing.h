@@ -65,6 +65,16 @@ struct PluviationInfo {
 Packing pluviate_packing(const Scene& scene, PluviationInfo* info = nullptr,
                          const std::function<void(const PluviationInfo&)>& progress = {});
 
+// The sample a scene asks for ([sample] generator): its packing file read, rained or grown,
+// with one line on how it was made (the run table's `sample`). Runs and `dem-sim make-sample`
+// both make it here. Throws SceneError naming the scene and the key.
+struct MadeSample {
+  Packing packing;
+  std::string origin;
+  PluviationInfo pluviation;  // generator = "pluviation" only
+};
+MadeSample make_scene_sample(const Scene& scene, const std::function<void(const PluviationInfo&)>& progress = {});
+
 // What a packing is: porosity in its box, its contacts and how they are shared among the
 // grains. A contact is an overlapping pair, as the solver counts it; an unloaded sample's
 // contacts have opened by their former overlaps (microns), so pairs whose surfaces are within

@@ -69,7 +69,8 @@ struct LoadingSettings {    // uniaxial strain control: the top platen moves dow
 };
 
 struct TimeStepSettings {
-  double safety_factor = 0.8;      // dt = safety * estimated critical step
+  static constexpr double kDefaultSafety = 0.8;  // the one place this default is written
+  double safety_factor = kDefaultSafety;  // dt = safety * estimated critical step
   std::optional<double> fixed;     // [s] forces dt; refused if above the estimate
   bool mass_scaling = false;       // hold the initial critical step; lighter particles get heavier
 };

@@ -178,7 +178,7 @@ Scene parse_scene(const std::string& text, const std::string& path, std::set<std
     nb->reject_unknown();
   }
   if (auto ts = top.section("timestep")) {
-    sc.timestep.safety_factor = ts->positive("safety_factor", ts->number("safety_factor", 0.8));
+    sc.timestep.safety_factor = ts->positive("safety_factor", ts->number("safety_factor", TimeStepSettings::kDefaultSafety));
     if (auto f = ts->number("fixed_s")) {
       if (ts->has("safety_factor"))
         ts->fail("fixed_s", "conflicts with safety_factor (a fixed step ignores the estimate); give one of them");

@@ -14,6 +14,7 @@ const char* failure_name(BondFailure f) {
     case BondFailure::tension: return "tension";
     case BondFailure::shear: return "shear";
     case BondFailure::compression: return "compression";
+    case BondFailure::released: return "soften";
     case BondFailure::none:
     case BondFailure::suspect: break;
   }
@@ -54,7 +55,7 @@ events::Event ParallelBonds::break_event(const Particles& p, std::size_t k, Bond
   e.radius = bond_radius(p, k);
   e.value = stress;
   e.force = list_.fn[k];
-  e.mode = mode == BondFailure::none ? "soften" : failure_name(mode);
+  e.mode = failure_name(mode);
   return e;
 }
 
@@ -288,7 +289,7 @@ void ParallelBonds::release_particle(World& w, std::size_t p, std::vector<events
   for (std::size_t k = 0; k < list_.size(); ++k)
     if (list_.a[k] == p || list_.b[k] == p) {
       // value 0: no stress broke it; force is the normal force it carried.
-      out.push_back(break_event(w.particles, k, BondFailure::none, 0.0));
+      out.push_back(break_event(w.particles, k, BondFailure::released, 0.0));
       keep[k] = false;
       any = true;
     }

@@ -33,9 +33,12 @@
 
 namespace dem {
 
-// How a bond failed. `suspect` marks, inside one step only, a bond the cheap stress bound could
-// not clear and that add_forces still has to judge.
-enum class BondFailure : std::uint8_t { none = 0, tension = 1, shear = 2, compression = 3, suspect = 0xff };
+// How a bond failed. `released`: deleted with a softened grain (release_particle), not broken by
+// a stress. `suspect` marks, inside one step only, a bond the cheap stress bound could not
+// clear and that add_forces still has to judge.
+enum class BondFailure : std::uint8_t {
+  none = 0, tension = 1, shear = 2, compression = 3, released = 4, suspect = 0xff
+};
 
 // The bonds, sorted by (a, b), a < b particle indices (slots; ids for the log come from the
 // particles). compact() keeps the order; a reordering of the particles re-sorts the list.

@@ -18,7 +18,6 @@ struct FragmentPlace {
 };
 
 inline constexpr int kFragments = 8;
-inline constexpr double kFragmentVolumeFraction = 17.0 / 36.0;  // 0.4722...
 
 // The 8 fragments of a sphere of radius r, rotated by `rotation` (a proper rotation matrix).
 std::array<FragmentPlace, kFragments> fragment_layout(double r, const Eigen::Matrix3d& rotation);
