@@ -35,10 +35,10 @@ target_compile_definitions(dem_tests_bad_scenes PRIVATE DEM_SOURCE_DIR="${PROJEC
 add_dependencies(dem_tests_bad_scenes dem-sim)
 # Tests of effects that can be compiled out (DEM_WITH_BONDS, DEM_WITH_CRUSHING) need them.
 if(DEM_WITH_BONDS)
-  dem_add_test(NAME dem_tests_bonds SOURCES test_bonds.cpp LIBS dem_sim)
+  dem_add_test(NAME dem_tests_bonds SOURCES test_bonds.cpp test_bonds_effect.cpp LIBS dem_sim)
 endif()
 if(DEM_WITH_BONDS AND DEM_WITH_CRUSHING)
-  dem_add_test(NAME dem_tests_crushing SOURCES test_crushing.cpp LIBS dem_sim)
+  dem_add_test(NAME dem_tests_crushing SOURCES test_crushing.cpp test_crushing_modes.cpp test_crushing_load.cpp LIBS dem_sim)
   dem_add_test(NAME dem_tests_event_sourcing SOURCES test_event_sourcing.cpp LIBS dem_sim dem_replay_lib)
   dem_add_test(NAME dem_tests_stability SOURCES test_stability.cpp LIBS dem_sim)
   dem_add_test(NAME dem_tests_spatial_order SOURCES test_spatial_order.cpp LIBS dem_sim)
