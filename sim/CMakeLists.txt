@@ -21,6 +21,7 @@ add_library(dem_sim STATIC
   effects/bonds/bond_settings.cpp
   effects/crushing/crushing_settings.cpp
   effects/rolling/rolling_resistance.cpp
+  effects/viscous/viscous_damping.cpp
   run/prepare_run.cpp
   run/describe_run.cpp
   run/run_steps.cpp

@@ -71,6 +71,8 @@ shear_strength_Pa = 1e6
 compressive_strength_Pa = 1e7
 [rolling_resistance]
 coefficient = 0.1
+[viscous_damping]
+restitution = 0.5
 )";
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include "effects/crushing/crushing_settings.h"
 #include "effects/gravity/gravity.h"
 #include "effects/rolling/rolling_resistance.h"
+#include "effects/viscous/viscous_damping.h"
 
 namespace dem {
 
@@ -14,6 +15,7 @@ std::span<const EffectType> effect_types() {
       {"bonds", parse_bonds},
       {"crushing", parse_crushing},
       {"rolling_resistance", parse_rolling_resistance},
+      {"viscous_damping", parse_viscous_damping},
   };
   return types;
 }
