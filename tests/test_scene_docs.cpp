@@ -9,6 +9,7 @@
 #include <string>
 
 #include "scene/scene.h"
+#include "walls/walls.h"
 
 namespace fs = std::filesystem;
 
@@ -34,7 +35,8 @@ std::set<std::string> documented_keys() {
 }
 
 // What the repository's scenes leave out: gravity, a run without loading, the neighbour list,
-// a fixed step with mass scaling, a compressive bond limit, rolling resistance.
+// a fixed step with mass scaling, a compressive bond limit, rolling resistance, one wall's own
+// material.
 const char* kRareSections = R"(
 [sample]
 box_x_m = 0.01
@@ -52,6 +54,10 @@ friction = 0.5
 kn_N_m = 1e6
 ks_N_m = 1e6
 friction = 0
+[walls.bottom]
+kn_N_m = 2e6
+ks_N_m = 2e6
+friction = 0.5
 [gravity]
 acceleration_m_s2 = [0, 0, -9.81]
 [run]
@@ -92,6 +98,16 @@ TEST_CASE("docs/SCENES.md lists exactly the keys the scene loader reads", "[scen
     }
   REQUIRE_NOTHROW(dem::parse_scene(kRareSections, "rare.toml", &asked));
   CHECK(scenes >= 10);
+  // One wall's section is documented once, as [walls.<name>], for the six walls.
+  std::set<std::string> asked_per_wall;
+  for (std::string k : asked) {
+    for (const char* wall : dem::BoxWalls::names) {
+      const std::string prefix = std::string("walls.") + wall + ".";
+      if (k.rfind(prefix, 0) == 0) k = "walls.<name>." + k.substr(prefix.size());
+    }
+    asked_per_wall.insert(k);
+  }
+  asked.swap(asked_per_wall);
   const std::set<std::string> documented = documented_keys();
   for (const std::string& k : asked) {
     INFO("read by the loader, not in docs/SCENES.md: " << k);

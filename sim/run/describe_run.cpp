@@ -31,7 +31,12 @@ void describe_run(const PreparedRun& run, std::ostream& out) {
       << "material         density " << sc.material.density << " kg/m^3, kn " << sc.material.kn
       << " N/m, ks " << sc.material.ks << " N/m, friction " << sc.material.friction << "\n"
       << "walls            kn " << sc.walls.kn << " N/m, ks " << sc.walls.ks << " N/m, friction "
-      << sc.walls.friction << "\n"
+      << sc.walls.friction << "\n";
+  for (std::size_t k = 0; k < sc.wall_override.size(); ++k)
+    if (const auto& o = sc.wall_override[k])
+      out << "  " << BoxWalls::names[k] << std::string(15 - std::string(BoxWalls::names[k]).size(), ' ') << "kn " << o->kn
+          << " N/m, ks " << o->ks << " N/m, friction " << o->friction << "\n";
+  out
       << "damping          local alpha " << sim.settings().local_damping << "\n"
       << "verlet skin      " << sim.settings().skin << " m\n";
   for (const Effect* fx : sim.effects()) fx->describe(out);

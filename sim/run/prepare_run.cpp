@@ -85,8 +85,7 @@ PreparedRun prepare_run(const Scene& scene) {
 
   World w;
   const double v_platen = scene.loading ? scene.loading->platen_velocity : 0.0;
-  w.walls = BoxWalls::make(run.box.lx, run.box.ly, pk.height, scene.walls.kn, scene.walls.ks,
-                           scene.walls.friction, v_platen);
+  w.walls = BoxWalls::make(run.box.lx, run.box.ly, pk.height, scene.wall_materials(), v_platen);
   double r_min = pk.radius[0];
   w.particles.reserve(pk.centre.size());
   for (std::size_t q = 0; q < pk.centre.size(); ++q) {

@@ -68,8 +68,9 @@ Packing pluviate_packing(const Scene& scene, PluviationInfo* info,
   World w;
   // The column's lid is never reached: grains only fall.
   const double soft = s.settle_stiffness_factor;
-  w.walls = BoxWalls::make(s.box_x, s.box_y, column, soft * scene.walls.kn, soft * scene.walls.ks,
-                           scene.walls.friction, 0.0);
+  std::array<WallMaterial, 6> walls = scene.wall_materials();
+  for (WallMaterial& m : walls) m.kn *= soft, m.ks *= soft;
+  w.walls = BoxWalls::make(s.box_x, s.box_y, column, walls, 0.0);
   for (int q = 0; q < s.count; ++q) {
     ParticleSpec spec;
     spec.position = x0[q];

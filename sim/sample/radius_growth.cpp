@@ -79,8 +79,7 @@ Packing grow_packing(const Scene& scene) {
                                            "radius growth");
 
   World w;
-  w.walls = BoxWalls::make(s.box_x, s.box_y, pk.height, scene.walls.kn, scene.walls.ks,
-                           scene.walls.friction, 0.0);
+  w.walls = BoxWalls::make(s.box_x, s.box_y, pk.height, scene.wall_materials(), 0.0);
   for (int q = 0; q < s.count; ++q) {
     ParticleSpec spec;
     spec.position = x0[q];

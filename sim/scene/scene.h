@@ -3,6 +3,7 @@
 // in docs/SCENES.md. A section's presence switches its effect on: the effects' own settings
 // (bonds, crushing, gravity, ...) live in their folders and are listed by effects/registry.h.
 #pragma once
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include "core/vec.h"
+#include "walls/walls.h"
 
 namespace dem {
 
@@ -58,10 +60,9 @@ struct MaterialSettings {
   double friction = 0;
 };
 
-struct WallSettings {
-  double kn = 0, ks = 0;    // [N/m]
-  double friction = 0;
-};
+// [walls] gives every wall's stiffness and friction; [walls.<name>] (x_low, x_high, y_low,
+// y_high, bottom, top) any of them for one wall.
+using WallSettings = WallMaterial;
 
 struct LoadingSettings {    // uniaxial strain control: the top platen moves down
   double platen_velocity = 0;  // [m/s]
@@ -93,7 +94,9 @@ struct Scene {
   std::uint64_t seed = 1;
   SampleSettings sample;
   MaterialSettings material;
-  WallSettings walls;
+  WallSettings walls;  // [walls]: every wall's
+  // [walls.<name>]: one wall's own, in BoxWalls order (absent: it has `walls`).
+  std::array<std::optional<WallSettings>, 6> wall_override;
   std::optional<LoadingSettings> loading;
   std::optional<double> local_damping;  // [damping] alpha, 0 < alpha < 1
   // The effects the scene names, in the registry's order (effects/registry.h), which is the
@@ -105,6 +108,12 @@ struct Scene {
   TimeStepSettings timestep;
   OutputSettings output;
 
+  // Each wall's stiffness and friction, in BoxWalls order.
+  std::array<WallSettings, 6> wall_materials() const {
+    std::array<WallSettings, 6> m;
+    for (std::size_t k = 0; k < m.size(); ++k) m[k] = wall_override[k].value_or(walls);
+    return m;
+  }
   std::string effect_names() const;  // comma list of the active effects, as logged (run.effects)
   // The settings of the effect of type S, or null when the scene does not name it.
   template <class S>

@@ -145,6 +145,15 @@ Scene parse_scene(const std::string& text, const std::string& path, std::set<std
   sc.walls.kn = walls->positive("kn_N_m", walls->required_number("kn_N_m"));
   sc.walls.ks = walls->positive("ks_N_m", walls->required_number("ks_N_m"));
   sc.walls.friction = walls->non_negative("friction", walls->required_number("friction"));
+  for (std::size_t k = 0; k < BoxWalls::names.size(); ++k)
+    if (auto one = walls->section(BoxWalls::names[k])) {
+      WallSettings each = sc.walls;
+      each.kn = one->positive("kn_N_m", one->number("kn_N_m", each.kn));
+      each.ks = one->positive("ks_N_m", one->number("ks_N_m", each.ks));
+      each.friction = one->non_negative("friction", one->number("friction", each.friction));
+      one->reject_unknown();
+      sc.wall_override[k] = each;
+    }
   walls->reject_unknown();
 
   if (auto load = top.section("loading")) {

@@ -2,14 +2,28 @@
 
 namespace dem {
 
-std::vector<Wall> BoxWalls::make(double lx, double ly, double height, double kn, double ks,
-                                 double friction, double platen_velocity) {
-  auto wall = [&](std::string name, int axis, double side, double pos, double vel) {
-    return Wall{std::move(name), axis, side, pos, vel, kn, ks, friction};
-  };
-  return {wall("x_low", 0, 1, 0, 0),      wall("x_high", 0, -1, lx, 0),
-          wall("y_low", 1, 1, 0, 0),      wall("y_high", 1, -1, ly, 0),
-          wall("bottom", 2, 1, 0, 0),     wall("top", 2, -1, height, -platen_velocity)};
+std::vector<Wall> BoxWalls::make(double lx, double ly, double height, const std::array<WallMaterial, 6>& m,
+                                 double platen_velocity) {
+  const double position[6] = {0, lx, 0, ly, 0, height};
+  std::vector<Wall> walls;
+  for (int k = 0; k < 6; ++k) {
+    Wall w;
+    w.name = names[k];
+    w.axis = k / 2;
+    w.side = k % 2 == 0 ? 1 : -1;
+    w.position = position[k];
+    w.velocity = k == top ? -platen_velocity : 0;
+    w.kn = m[k].kn, w.ks = m[k].ks, w.friction = m[k].friction;
+    walls.push_back(w);
+  }
+  return walls;
+}
+
+std::vector<Wall> BoxWalls::make(double lx, double ly, double height, double kn, double ks, double friction,
+                                 double platen_velocity) {
+  std::array<WallMaterial, 6> m;
+  m.fill({kn, ks, friction});
+  return make(lx, ly, height, m, platen_velocity);
 }
 
 }  // namespace dem

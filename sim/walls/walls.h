@@ -1,9 +1,10 @@
 // Flat, axis-aligned walls. Each is an infinite plane with its own stiffness and friction,
 // fixed or moving at a set velocity along its normal (the strain-controlled platen).
 #pragma once
+#include <array>
 #include <cstdint>
-#include <type_traits>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "core/vec.h"
@@ -35,12 +36,23 @@ void visit_state(V& v, W& w) {
   v(w.name), v(w.axis), v(w.side), v(w.position), v(w.velocity), v(w.kn), v(w.ks), v(w.friction);
 }
 
+// A wall's own stiffness and friction.
+struct WallMaterial {
+  double kn = 0, ks = 0;  // [N/m]
+  double friction = 0;
+};
+
 // The box of a uniaxial test: x and y walls fixed, bottom fixed, top moving at -v_platen.
 struct BoxWalls {
-  static std::vector<Wall> make(double lx, double ly, double height, double kn, double ks,
-                                double friction, double platen_velocity);
-  // Indices of the walls in the order make() creates them.
+  // Indices of the walls in the order make() creates them, and their names.
   static constexpr int x_low = 0, x_high = 1, y_low = 2, y_high = 3, bottom = 4, top = 5;
+  static constexpr std::array<const char*, 6> names = {"x_low", "x_high", "y_low", "y_high", "bottom", "top"};
+  // Each wall with its own material (in the order above).
+  static std::vector<Wall> make(double lx, double ly, double height, const std::array<WallMaterial, 6>& material,
+                                double platen_velocity);
+  // Every wall of the same material.
+  static std::vector<Wall> make(double lx, double ly, double height, double kn, double ks, double friction,
+                                double platen_velocity);
 };
 
 }  // namespace dem
