@@ -49,7 +49,8 @@ dem_add_test(NAME dem_tests_viscous_damping SOURCES test_viscous_damping.cpp LIB
 dem_add_test(NAME dem_tests_rolling_resistance SOURCES test_rolling_resistance.cpp LIBS dem_sim)
 dem_add_test(NAME dem_tests_mass_scaling SOURCES test_mass_scaling.cpp LIBS dem_sim)
 dem_add_test(NAME dem_tests_pluviation SOURCES test_pluviation.cpp LIBS dem_sim)
-dem_add_test(NAME dem_tests_robust SOURCES test_robust.cpp LIBS dem_sim)
+dem_add_test(NAME dem_tests_robust SOURCES test_kill_resume.cpp test_resume_refusals.cpp test_hostile_input.cpp
+             LIBS dem_sim)
 target_compile_definitions(dem_tests_robust PRIVATE DEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            DEM_SIM_EXE="$<TARGET_FILE:dem-sim>" DEM_ANALYZE_EXE="$<TARGET_FILE:dem-analyze>"
                            DEM_REPLAY_EXE="$<TARGET_FILE:dem-replay>")
