@@ -22,8 +22,11 @@ dem_add_test(NAME dem_tests_damping_energy SOURCES test_damping_energy.cpp LIBS 
 dem_add_test(NAME dem_tests_neighbour SOURCES test_neighbour.cpp LIBS dem_sim)
 dem_add_test(NAME dem_tests_run_log SOURCES test_run_log.cpp LIBS dem_sim)
 
-dem_add_test(NAME dem_tests_analysis SOURCES test_analysis.cpp LIBS dem_analysis_lib dem_plot)
-target_compile_definitions(dem_tests_analysis PRIVATE DEM_ANALYZE_EXE="$<TARGET_FILE:dem-analyze>")
+dem_add_test(NAME dem_tests_analysis
+             SOURCES test_analysis_measures.cpp test_analysis_planted_log.cpp test_analyze_tool.cpp
+             LIBS dem_analysis_lib dem_plot)
+target_compile_definitions(dem_tests_analysis PRIVATE DEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           DEM_ANALYZE_EXE="$<TARGET_FILE:dem-analyze>")
 add_dependencies(dem_tests_analysis dem-analyze)
 
 dem_add_test(NAME dem_tests_replay SOURCES test_replay.cpp LIBS dem_replay_lib dem_plot)
