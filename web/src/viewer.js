@@ -41,6 +41,36 @@ function ramp(t, out) {
   return out.copy(RAMP[i]).lerp(RAMP[i + 1], x - i);
 }
 
+const SPHERE_VERTEX = `
+  varying vec2 vXY;
+  varying vec3 vColour;
+  void main() {
+    float r = instanceMatrix[0][0];
+    vec4 centre = modelViewMatrix * vec4(instanceMatrix[3].xyz, 1.0);
+    vXY = 2.0 * position.xy;  // the quad spans -0.5..0.5
+    // the quad stands at the sphere's front, so that the nearer of two spheres hides the other
+    gl_Position = projectionMatrix * (centre + vec4(1.02 * r * vXY, r, 0.0));
+    vColour = instanceColor;
+  }`;
+const SPHERE_FRAGMENT = `
+  varying vec2 vXY;
+  varying vec3 vColour;
+  void main() {
+    float d2 = dot(vXY, vXY);
+    if (d2 > 1.0) discard;
+    vec3 n = vec3(vXY, sqrt(1.0 - d2));  // the sphere's normal, in view space
+    float light = 0.42 + 0.58 * max(dot(n, normalize(vec3(0.35, 0.45, 1.0))), 0.0);
+    gl_FragColor = vec4(vColour * light, 1.0);
+    #include <colorspace_fragment>
+  }`;
+function spheres(capacity) {
+  const material = new THREE.ShaderMaterial({ vertexShader: SPHERE_VERTEX, fragmentShader: SPHERE_FRAGMENT });
+  const mesh = new THREE.InstancedMesh(new THREE.PlaneGeometry(1, 1), material, capacity);
+  mesh.instanceColor = new THREE.InstancedBufferAttribute(new Float32Array(3 * capacity), 3);
+  mesh.frustumCulled = false;  // the instances' bounds are not the quad's
+  return mesh;
+}
+
 const mm = (m) => m * 1e3;
 const pct = (s) => (100 * s).toFixed(3) + ' %';
 
@@ -66,7 +96,9 @@ function main() {
 
   // ---- scene: z up, millimetres ----
   const view = $('view');
-  const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+  // Multisampling costs a software renderer dearly; impostor spheres need it least.
+  const maxGrains = Math.max(1, ...keyframes.map((k) => k.particles));
+  const renderer = new THREE.WebGLRenderer({ antialias: maxGrains <= 20000 });
   renderer.setPixelRatio(window.devicePixelRatio);
   view.appendChild(renderer.domElement);
   const scene = new THREE.Scene();
@@ -106,15 +138,11 @@ function main() {
     scene.add(bandMesh);
   }
 
-  // Grains: sized for the largest base snapshot; low-poly spheres once there are many of them.
-  const maxGrains = Math.max(1, ...keyframes.map((k) => k.particles));
-  const grainGeometry = new THREE.IcosahedronGeometry(1, maxGrains > 20000 ? 1 : 2);
-  const grains = new THREE.InstancedMesh(grainGeometry, new THREE.MeshLambertMaterial(), maxGrains);
-  grains.instanceColor = new THREE.InstancedBufferAttribute(new Float32Array(3 * maxGrains), 3);
-  grains.frustumCulled = false;  // the instances' bounds are not the geometry's
-  const markers = new THREE.InstancedMesh(new THREE.IcosahedronGeometry(1, 1), new THREE.MeshLambertMaterial(), Math.max(1, nevents));
-  markers.instanceColor = new THREE.InstancedBufferAttribute(new Float32Array(3 * Math.max(1, nevents)), 3);
-  markers.frustumCulled = false;
+  // Grains and markers: sphere impostors (a camera-facing quad per instance, shaded as a sphere
+  // in the fragment shader), two triangles a sphere instead of 80 or more: 75,000 of them stay
+  // cheap even on a software renderer. Sized for the largest base snapshot.
+  const grains = spheres(maxGrains);
+  const markers = spheres(Math.max(1, nevents));
   scene.add(grains, markers);
 
   // ---- controls ----
