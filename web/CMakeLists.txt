@@ -24,3 +24,7 @@ add_custom_command(OUTPUT ${DEM_WEB_ASSETS_DIR}/viewer.js ${DEM_WEB_ASSETS_DIR}/
   DEPENDS ${stamp} src/viewer.js index.html
   COMMENT "esbuild: the viewer's bundle")
 add_custom_target(dem_web ALL DEPENDS ${DEM_WEB_ASSETS_DIR}/viewer.js ${DEM_WEB_ASSETS_DIR}/index.html)
+
+# A synthetic 75,000-particle fragments log for measuring the page (scripts/viewer-bench).
+add_executable(dem-viewer-bench-log bench/synthetic_fragments_log.cpp)
+target_link_libraries(dem-viewer-bench-log PRIVATE dem_events)

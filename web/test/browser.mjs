@@ -64,6 +64,7 @@ export async function launch({ width = 1280, height = 800 } = {}) {
   return {
     exceptions,
     evaluate,
+    pid: proc.pid,
     async open(url, { timeoutMs = 60000 } = {}) {
       await page('Page.navigate', { url });
       const t0 = Date.now();
