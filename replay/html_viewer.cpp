@@ -52,7 +52,10 @@ std::string quoted(const std::string& s) {
 template <class T>
 std::string array(const std::vector<T>& v) {
   std::string o = "[";
-  for (std::size_t i = 0; i < v.size(); ++i) o += (i ? "," : "") + num(static_cast<double>(v[i]));
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (i) o += ',';
+    o += num(static_cast<double>(v[i]));
+  }
   return o + "]";
 }
 

@@ -69,6 +69,10 @@ dem_add_test(NAME dem_tests_scene_docs SOURCES test_scene_docs.cpp LIBS dem_sim)
 target_compile_definitions(dem_tests_scene_docs PRIVATE DEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 dem_add_test(NAME dem_tests_packing_file SOURCES test_packing_file.cpp LIBS dem_sim)
 
+dem_add_test(NAME dem_tests_html_viewer SOURCES test_html_viewer.cpp LIBS dem_replay_html)
+target_compile_definitions(dem_tests_html_viewer PRIVATE DEM_REPLAY_EXE="$<TARGET_FILE:dem-replay>")
+add_dependencies(dem_tests_html_viewer dem-replay)
+
 # The browser viewer (dem-replay --html, web/) in a real browser: a small crushing run, its page,
 # then web/test/viewer.test.mjs in headless Chromium. Only where Chromium is installed
 # (scripts/install-deps installs it).
