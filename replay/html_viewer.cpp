@@ -166,6 +166,7 @@ ViewerData viewer_data(const events::LogReader& log, const std::vector<Frame>& g
     d.buffers.emplace_back(p + "life", bytes_of(life));
     d.buffers.emplace_back(p + "since", bytes_of(sinces));
     d.particle_records += recs.size();
+    d.keyframes++;
     keyframes_json << (k ? "," : "") << "{\"step\":" << keyframes[k].step << ",\"strain\":" << num(keyframes[k].strain)
                    << ",\"particles\":" << recs.size() << "}";
   }
@@ -249,17 +250,36 @@ std::vector<std::string> write_html_viewer(const ViewerData& data, const std::st
                                "): it is built with the project (target dem_web, needs node and npm: "
                                "scripts/install-deps)");
   fs::create_directories(dir);
-  for (const auto& a : assets)
+  std::vector<std::string> written;
+  for (const auto& a : assets) {
     fs::copy_file(fs::path(assets_dir) / a, fs::path(dir) / a, fs::copy_options::overwrite_existing);
-  const fs::path out = fs::path(dir) / "data.js";
-  std::ofstream f(out, std::ios::binary);
-  f << "// dem-replay --html: the run's data for viewer.js (a script, not JSON: pages opened from the file system may not fetch()).\n"
-    << "window.DEM_RUN = {meta: " << data.meta_json << ",\nbuffers: {\n";
-  for (std::size_t i = 0; i < data.buffers.size(); ++i)
-    f << (i ? ",\n" : "") << quoted(data.buffers[i].first) << ": \"" << base64(data.buffers[i].second) << "\"";
-  f << "}};\n";
-  if (!f.flush()) throw std::runtime_error("could not write " + out.string());
-  return {"index.html", "viewer.js", "data.js"};
+    written.push_back(a);
+  }
+  auto write = [&](const std::string& name, const std::string& head, const std::string& prefix, const std::string& tail) {
+    const fs::path out = fs::path(dir) / name;
+    std::ofstream f(out, std::ios::binary);
+    f << head;
+    bool first = true;
+    for (const auto& [n, bytes] : data.buffers)
+      if (n.rfind(prefix, 0) == 0 && (!prefix.empty() || n.rfind("kf", 0) != 0)) {
+        f << (first ? "" : ",\n") << quoted(n) << ": \"" << base64(bytes) << "\"";
+        first = false;
+      }
+    f << tail;
+    if (!f.flush()) throw std::runtime_error("could not write " + out.string());
+    written.push_back(name);
+  };
+  // A script, not JSON, since pages opened from the file system may not fetch(); one per base
+  // snapshot, which the page loads when it needs it, so that a large run shows its first frame
+  // without waiting for all of them.
+  write("data.js",
+        "// dem-replay --html: the run for viewer.js; its snapshots' grains are in snapshot-K.js.\n"
+        "window.DEM_RUN = {meta: " + data.meta_json + ",\nbuffers: {\n",
+        "", "}};\n");
+  for (std::size_t k = 0; k < data.keyframes; ++k)
+    write("snapshot-" + std::to_string(k) + ".js", "DEM_RUN.add(" + std::to_string(k) + ", {\n",
+          "kf" + std::to_string(k) + "_", "});\n");
+  return written;
 }
 
 }  // namespace dem::replay

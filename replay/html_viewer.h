@@ -21,6 +21,7 @@ struct ViewerData {
   // Little-endian typed arrays by name, as the page decodes them (see web/src/viewer.js).
   std::vector<std::pair<std::string, std::string>> buffers;
   std::size_t crushes = 0, bond_breaks = 0, particle_records = 0;
+  std::size_t keyframes = 0;  // base snapshots: buffers kfK_* for K < keyframes
 };
 
 // `frames` as frames_by_count/frames_every_strain give them; the page adds the initial state as
@@ -28,8 +29,9 @@ struct ViewerData {
 ViewerData viewer_data(const events::LogReader& log, const std::vector<Frame>& frames);
 
 // Writes DIR/index.html, DIR/viewer.js (copied from `assets_dir`, the bundle the build made in
-// web/) and DIR/data.js (the data as base64 in a classic script: browsers refuse fetch() and
-// module scripts on file:// pages). Returns the files written, relative to `dir`.
+// web/), DIR/data.js (the data as base64 in a classic script: browsers refuse fetch() and
+// module scripts on file:// pages) and DIR/snapshot-K.js, each base snapshot's grains. Returns
+// the files written, relative to `dir`.
 std::vector<std::string> write_html_viewer(const ViewerData& data, const std::string& assets_dir,
                                            const std::string& dir);
 

@@ -1,5 +1,5 @@
 // The browser viewer of dem-replay --html: window.DEM_RUN (data.js, written by
-// replay/html_viewer.cpp) drawn with three.js. Grains and event markers are two instanced meshes
+// replay/html_viewer.cpp) drawn with three.js. Grains and event markers are two sets of point sprites
 // refilled only when the frame or a filter changes; the scene is drawn on demand, not every
 // animation frame. The page reports what it shows on document.body.dataset (frame, strain,
 // crushes shown, ...): the browser tests read it there.
@@ -41,34 +41,49 @@ function ramp(t, out) {
   return out.copy(RAMP[i]).lerp(RAMP[i + 1], x - i);
 }
 
+// Spheres as point sprites shaded as spheres: one vertex a sphere in one draw call. (Instanced
+// meshes cost SwiftShader, the software renderer of machines without a GPU, a draw per instance:
+// 2 s a frame for 58,000 grains.) The point's size is the sphere's projected diameter; it stands
+// at the sphere's front, so that the nearer of two spheres hides the other.
 const SPHERE_VERTEX = `
-  varying vec2 vXY;
+  attribute float radius;
+  attribute vec3 colour;
+  uniform float pixelsPerUnit;  // viewport height / (2 tan(fov / 2))
   varying vec3 vColour;
   void main() {
-    float r = instanceMatrix[0][0];
-    vec4 centre = modelViewMatrix * vec4(instanceMatrix[3].xyz, 1.0);
-    vXY = 2.0 * position.xy;  // the quad spans -0.5..0.5
-    // the quad stands at the sphere's front, so that the nearer of two spheres hides the other
-    gl_Position = projectionMatrix * (centre + vec4(1.02 * r * vXY, r, 0.0));
-    vColour = instanceColor;
+    vec4 centre = modelViewMatrix * vec4(position, 1.0);
+    gl_PointSize = 2.0 * radius * pixelsPerUnit / -centre.z;
+    gl_Position = projectionMatrix * (centre + vec4(0.0, 0.0, radius, 0.0));
+    vColour = colour;
   }`;
 const SPHERE_FRAGMENT = `
-  varying vec2 vXY;
   varying vec3 vColour;
   void main() {
-    float d2 = dot(vXY, vXY);
+    vec2 xy = vec2(2.0 * gl_PointCoord.x - 1.0, 1.0 - 2.0 * gl_PointCoord.y);
+    float d2 = dot(xy, xy);
     if (d2 > 1.0) discard;
-    vec3 n = vec3(vXY, sqrt(1.0 - d2));  // the sphere's normal, in view space
+    vec3 n = vec3(xy, sqrt(1.0 - d2));  // the sphere's normal, in view space
     float light = 0.42 + 0.58 * max(dot(n, normalize(vec3(0.35, 0.45, 1.0))), 0.0);
     gl_FragColor = vec4(vColour * light, 1.0);
     #include <colorspace_fragment>
   }`;
+const pixelsPerUnit = { value: 1 };
+// Fill centre (xyz), radius and colour of the first n spheres, then call done(n).
 function spheres(capacity) {
-  const material = new THREE.ShaderMaterial({ vertexShader: SPHERE_VERTEX, fragmentShader: SPHERE_FRAGMENT });
-  const mesh = new THREE.InstancedMesh(new THREE.PlaneGeometry(1, 1), material, capacity);
-  mesh.instanceColor = new THREE.InstancedBufferAttribute(new Float32Array(3 * capacity), 3);
-  mesh.frustumCulled = false;  // the instances' bounds are not the quad's
-  return mesh;
+  const g = new THREE.BufferGeometry();
+  g.setAttribute('position', new THREE.BufferAttribute(new Float32Array(3 * capacity), 3));
+  g.setAttribute('radius', new THREE.BufferAttribute(new Float32Array(capacity), 1));
+  g.setAttribute('colour', new THREE.BufferAttribute(new Float32Array(3 * capacity), 3));
+  const material = new THREE.ShaderMaterial({ vertexShader: SPHERE_VERTEX, fragmentShader: SPHERE_FRAGMENT, uniforms: { pixelsPerUnit } });
+  const points = new THREE.Points(g, material);
+  points.frustumCulled = false;  // the bounds would have to be recomputed at every fill
+  return Object.assign(points, {
+    xyz: g.attributes.position.array, r: g.attributes.radius.array, rgb: g.attributes.colour.array,
+    done(n) {
+      g.setDrawRange(0, n);
+      for (const a of Object.values(g.attributes)) { a.clearUpdateRanges(); a.addUpdateRange(0, n * a.itemSize); a.needsUpdate = true; }
+    },
+  });
 }
 
 const mm = (m) => m * 1e3;
@@ -84,19 +99,42 @@ function main() {
   const bx = mm(meta.box_x ?? 0) || H0, by = mm(meta.box_y ?? 0) || H0;
   const maxStrain = frames.strain.reduce((a, b) => Math.max(a, b), 0) || 1;
 
-  const keyframes = meta.keyframes.map((k, i) => ({
-    ...k,
-    pos: decode(run, `kf${i}_pos`, Float32Array),
-    life: decode(run, `kf${i}_life`, Uint16Array),
-    since: decode(run, `kf${i}_since`, Float32Array),
-  }));
+  // Each base snapshot's grains come in their own script, loaded when first needed and then,
+  // once the first frame is drawn, one after the other in the background.
+  const keyframes = meta.keyframes.map((k) => ({ ...k, pos: null, requested: false }));
+  let unloaded = keyframes.length;
+  run.add = (i, buffers) => {
+    Object.assign(run.buffers, buffers);
+    const k = keyframes[i];
+    k.pos = decode(run, `kf${i}_pos`, Float32Array);
+    k.life = decode(run, `kf${i}_life`, Uint16Array);
+    k.since = decode(run, `kf${i}_since`, Float32Array);
+    for (const name of Object.keys(buffers)) delete run.buffers[name];  // decoded: the text can go
+    state.loading = --unloaded;
+  };
+  function request(i, then) {
+    const k = keyframes[i];
+    if (k.pos) return then();
+    (k.waiting ??= []).push(then);
+    if (k.requested) return;
+    k.requested = true;
+    const script = document.createElement('script');
+    script.src = `snapshot-${i}.js`;
+    script.onload = () => { for (const w of k.waiting) w(); };
+    script.onerror = () => fail(`snapshot-${i}.js did not load: it must sit beside index.html`);
+    document.head.appendChild(script);
+  }
+  function loadRest() {
+    const next = keyframes.findIndex((k) => !k.requested);
+    if (next >= 0) request(next, () => { if (frames.keyframe[frame] === next) show(); loadRest(); });
+  }
   const evPos = decode(run, 'ev_pos', Float32Array), evInfo = decode(run, 'ev_info', Uint16Array);
   const nevents = evInfo.length / 2;
   const macro = decode(run, 'macro', Float32Array);
 
   // ---- scene: z up, millimetres ----
   const view = $('view');
-  // Multisampling costs a software renderer dearly; impostor spheres need it least.
+  // Multisampling costs a software renderer dearly; the sprites need it least.
   const maxGrains = Math.max(1, ...keyframes.map((k) => k.particles));
   const renderer = new THREE.WebGLRenderer({ antialias: maxGrains <= 20000 });
   renderer.setPixelRatio(window.devicePixelRatio);
@@ -138,9 +176,7 @@ function main() {
     scene.add(bandMesh);
   }
 
-  // Grains and markers: sphere impostors (a camera-facing quad per instance, shaded as a sphere
-  // in the fragment shader), two triangles a sphere instead of 80 or more: 75,000 of them stay
-  // cheap even on a software renderer. Sized for the largest base snapshot.
+  // Grains and markers, sized for the largest base snapshot and for every event.
   const grains = spheres(maxGrains);
   const markers = spheres(Math.max(1, nevents));
   scene.add(grains, markers);
@@ -156,16 +192,17 @@ function main() {
   const palette = Object.fromEntries(Object.entries(COLOURS).map(([k, v]) => [k, new THREE.Color(v)]));
   let frame = 0;
 
-  // Fills both instanced meshes for the current frame and filters; returns what is shown.
+  // Fills both sets of spheres for the current frame and filters; returns what is shown.
   function refill() {
     const f = frame;
     const byStrain = $('colour').value === 'strain';
     const lo = Math.min(+slabLo.value, +slabHi.value), hi = Math.max(+slabLo.value, +slabHi.value);
     const showIntact = $('show-intact').checked, showChanged = $('show-changed').checked;
     const k = keyframes[frames.keyframe[f]];
-    const m = grains.instanceMatrix.array, c = grains.instanceColor.array;
+    const { xyz, r, rgb } = grains;
     let n = 0;
-    for (let i = 0; i < k.particles; ++i) {
+    if (!k.pos) request(frames.keyframe[f], () => { if (keyframes[frames.keyframe[frame]] === k) show(); });
+    for (let i = 0; k.pos && i < k.particles; ++i) {
       const from = k.life[4 * i], to = k.life[4 * i + 1];
       if (f < from || f > to) continue;
       const z = mm(k.pos[4 * i + 2]);
@@ -176,19 +213,15 @@ function main() {
       if (status === 0) colour.copy(palette.intact);
       else if (byStrain && !Number.isNaN(k.since[i])) ramp(k.since[i] / maxStrain, colour);
       else colour.copy(status === STATUS_FRAGMENT ? palette.fragment : palette.softened);
-      const r = mm(k.pos[4 * i + 3]), o = 16 * n;
-      m.fill(0, o, o + 16);
-      m[o] = m[o + 5] = m[o + 10] = r;
-      m[o + 12] = mm(k.pos[4 * i]); m[o + 13] = mm(k.pos[4 * i + 1]); m[o + 14] = z; m[o + 15] = 1;
-      c[3 * n] = colour.r; c[3 * n + 1] = colour.g; c[3 * n + 2] = colour.b;
+      xyz[3 * n] = mm(k.pos[4 * i]); xyz[3 * n + 1] = mm(k.pos[4 * i + 1]); xyz[3 * n + 2] = z;
+      r[n] = mm(k.pos[4 * i + 3]);
+      rgb[3 * n] = colour.r; rgb[3 * n + 1] = colour.g; rgb[3 * n + 2] = colour.b;
       ++n;
     }
-    grains.count = n;
-    grains.instanceMatrix.needsUpdate = true;
-    grains.instanceColor.needsUpdate = true;
+    grains.done(n);
 
     const showCrush = $('show-crush').checked, showBond = $('show-bond').checked;
-    const me = markers.instanceMatrix.array, ce = markers.instanceColor.array;
+    const { xyz: me, r: re, rgb: ce } = markers;
     let ne = 0, crushes = 0, breaks = 0;
     for (let i = 0; i < nevents; ++i) {
       const ef = evInfo[2 * i], kind = evInfo[2 * i + 1];
@@ -201,16 +234,12 @@ function main() {
       if (byStrain) ramp(evPos[5 * i + 4] / maxStrain, colour);
       else colour.copy(crush ? palette.crush : palette.bond);
       // a marker inside the grain it stands for; this frame's events larger, to catch the eye
-      const r = mm(evPos[5 * i + 3]) * (crush ? 0.55 : 0.3) * (ef === f && f > 0 ? 1.6 : 1), o = 16 * ne;
-      me.fill(0, o, o + 16);
-      me[o] = me[o + 5] = me[o + 10] = r;
-      me[o + 12] = mm(evPos[5 * i]); me[o + 13] = mm(evPos[5 * i + 1]); me[o + 14] = z; me[o + 15] = 1;
+      re[ne] = mm(evPos[5 * i + 3]) * (crush ? 0.55 : 0.3) * (ef === f && f > 0 ? 1.6 : 1);
+      me[3 * ne] = mm(evPos[5 * i]); me[3 * ne + 1] = mm(evPos[5 * i + 1]); me[3 * ne + 2] = z;
       ce[3 * ne] = colour.r; ce[3 * ne + 1] = colour.g; ce[3 * ne + 2] = colour.b;
       ++ne;
     }
-    markers.count = ne;
-    markers.instanceMatrix.needsUpdate = true;
-    markers.instanceColor.needsUpdate = true;
+    markers.done(ne);
 
     const H = H0 * (1 - frames.strain[f]);
     top.position.set(bx / 2, by / 2, H + platenThickness / 2);
@@ -230,7 +259,8 @@ function main() {
     const s = refill();
     const f = frame;
     slider.value = f;
-    const posNote = s.keyframe.step !== frames.step[f] ? ` &middot; positions of strain ${pct(s.keyframe.strain)}` : '';
+    const posNote = !s.keyframe.pos ? ' &middot; <b>loading the grains</b>'
+      : s.keyframe.step !== frames.step[f] ? ` &middot; positions of strain ${pct(s.keyframe.strain)}` : '';
     $('frameinfo').innerHTML = `frame ${f} / ${nframes - 1} &middot; strain <b>${pct(frames.strain[f])}</b> &middot; step ${frames.step[f]}`;
     $('hud').innerHTML = `<b>strain ${pct(frames.strain[f])}</b> &middot; ${stressAt(frames.strain[f]).toFixed(2)} MPa<br>` +
       `crushes ${s.crushes} shown (${frames.crushes[f]} of ${meta.crushes} so far) &middot; bond breaks ${s.breaks} shown` +
@@ -363,6 +393,7 @@ function main() {
     renderer.setSize(w, h, false);
     camera.aspect = w / Math.max(1, h);
     camera.updateProjectionMatrix();
+    pixelsPerUnit.value = h * renderer.getPixelRatio() / (2 * Math.tan(THREE.MathUtils.degToRad(camera.fov) / 2));
     drawCurve();
     redraw();
   }
@@ -400,8 +431,16 @@ function main() {
   const want = new URLSearchParams(location.search).get('frame');
   setFrame(want === 'last' ? nframes - 1 : +(want ?? 0) || 0);
   resize();
-  // Ready once the first frame is drawn, so that a screenshot taken then shows it.
-  requestAnimationFrame(() => requestAnimationFrame(() => { state.loadMs = performance.now().toFixed(0); state.ready = 1; }));
+  state.loading = unloaded;
+  // Ready once the first frame's grains are drawn, so that a screenshot taken then shows them.
+  request(frames.keyframe[frame], () => {
+    show();
+    requestAnimationFrame(() => requestAnimationFrame(() => {
+      state.loadMs = performance.now().toFixed(0);
+      state.ready = 1;
+      loadRest();
+    }));
+  });
 }
 
 try {

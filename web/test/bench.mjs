@@ -29,13 +29,15 @@ function cpuSeconds(root) {
   for (const [pid, p] of procs) if (inTree(pid)) ticks += p.ticks;
   return ticks / 100;  // USER_HZ
 }
-const browser = await launch();
+const browser = await launch(process.env.BENCH_SIZE ? { width: +process.env.BENCH_SIZE.split("x")[0], height: +process.env.BENCH_SIZE.split("x")[1] } : {});
 try {
   const t0 = Date.now(), cpu0 = cpuSeconds(browser.pid);
-  await browser.open(pathToFileURL(join(dir, 'index.html')).href, { timeoutMs: 300000 });
-  const s = await browser.state();
-  console.log(`load: ${s.loadMs} ms until the first frame was drawn (page), ${Date.now() - t0} ms for the navigation, ` +
-              `${(cpuSeconds(browser.pid) - cpu0).toFixed(1)} s of Chromium's CPU time; ` +
+  await browser.open(pathToFileURL(join(dir, 'index.html')).href, { timeoutMs: 300000, all: false });
+  const s = await browser.state(), firstMs = Date.now() - t0, cpu1 = cpuSeconds(browser.pid);
+  await browser.loaded({ timeoutMs: 300000 });
+  console.log(`load: the first frame drawn after ${firstMs} ms (${s.loadMs} ms by the page's clock, ` +
+              `${(cpu1 - cpu0).toFixed(1)} s of Chromium's CPU time), all ${s.loading === undefined ? '' : Number(s.loading) + 1} ` +
+              `snapshots after ${Date.now() - t0} ms (${(cpuSeconds(browser.pid) - cpu0).toFixed(1)} s CPU); ` +
               `${s.frames} frames, ${s.grainsShown} grains in the first`);
   const scrub = async (label) => {
     await browser.evaluate("document.getElementById('frame').focus()");

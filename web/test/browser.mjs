@@ -65,13 +65,18 @@ export async function launch({ width = 1280, height = 800 } = {}) {
     exceptions,
     evaluate,
     pid: proc.pid,
-    async open(url, { timeoutMs = 60000 } = {}) {
+    // Navigates and waits until the page is ready (see loaded).
+    async open(url, options) {
       await page('Page.navigate', { url });
+      return this.loaded(options);
+    },
+    // Waits until the first frame is drawn and, with `all`, every snapshot loaded; returns the ms.
+    async loaded({ timeoutMs = 60000, all = true } = {}) {
       const t0 = Date.now();
       for (;;) {
-        const s = await evaluate('({ready: document.body?.dataset.ready, error: document.body?.dataset.error})');
+        const s = await evaluate('({...document.body?.dataset})');
         if (s.error) throw new Error(`the page says: ${s.error}`);
-        if (s.ready) return Date.now() - t0;
+        if (s.ready && (!all || s.loading === '0')) return Date.now() - t0;
         if (Date.now() - t0 > timeoutMs) throw new Error(`the page was not ready after ${timeoutMs} ms; exceptions: ${exceptions.join('; ')}`);
         await new Promise((r) => setTimeout(r, 50));
       }
