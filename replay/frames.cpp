@@ -22,15 +22,16 @@ std::vector<TimePoint> timeline(const events::LogReader& log) {
   return t;
 }
 
-namespace {
-// The last step at or below strain s, or the record right after it if that is a snapshot.
 std::int64_t step_at_strain(const std::vector<TimePoint>& t, double s) {
+  if (t.empty()) return 0;
   const double tol = 1e-12 * std::max(1.0, std::abs(s));
   std::size_t k = 0;
   while (k + 1 < t.size() && t[k + 1].strain <= s + tol) ++k;  // strain grows with step
   if (k + 1 < t.size() && t[k].strain < s - tol && t[k + 1].snapshot) ++k;
   return t[k].step;
 }
+
+namespace {
 std::vector<Frame> at_strains(const std::vector<TimePoint>& t, const std::vector<double>& s) {
   std::vector<Frame> f;
   for (std::size_t i = 0; i < s.size(); ++i) f.push_back(Frame{static_cast<int>(i) + 1, s[i], step_at_strain(t, s[i])});

@@ -27,6 +27,11 @@ struct TimePoint {
 // Every recorded step of the log, in step order.
 std::vector<TimePoint> timeline(const events::LogReader& log);
 
+// The step that shows strain s: the last recorded step at or below it, or the record right after
+// it if that is a snapshot (so that it has its own positions). The frames, and dem-sim export
+// --strain, pick their step here. 0 for an empty timeline.
+std::int64_t step_at_strain(const std::vector<TimePoint>& timeline, double s);
+
 // More frames than this is no animation, and each is a file or three: refused.
 inline constexpr int kMaxFrames = 10000;
 

@@ -59,7 +59,7 @@ void points_as_verts(std::ostringstream& o, std::size_t n, F xyz) {
 
 }  // namespace
 
-std::string particles_vtp(const ReplayState& s) {
+std::string particles_vtp(const ReplayState& s, const std::string& origin) {
   std::vector<const ParticleState*> p;
   p.reserve(s.particles.size());
   std::unordered_map<std::int64_t, std::size_t> index;
@@ -71,7 +71,7 @@ std::string particles_vtp(const ReplayState& s) {
   }
   const std::size_t n = p.size(), nl = lines.size();
   std::ostringstream o;
-  o << "<?xml version=\"1.0\"?>\n<!-- dem-replay: live particles at step " << s.step
+  o << "<?xml version=\"1.0\"?>\n<!-- " << origin << ": live particles at step " << s.step
     << "; status 0 intact, 1 fragment, 2 softened; lines are live bonds -->\n"
     << "<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n<PolyData>\n"
     << "<Piece NumberOfPoints=\"" << n << "\" NumberOfVerts=\"" << n << "\" NumberOfLines=\"" << nl

@@ -40,7 +40,8 @@ ReplayFiles write_replay(const events::LogReader& log, const std::vector<Frame>&
                          const std::string& dir, const ReplayOutputOptions& opt);
 
 // One frame's particles as VTK XML PolyData (points, radius/status/id/crushed, bonds as lines).
-std::string particles_vtp(const ReplayState& s);
+// `origin` opens the comment at the top of the file (it must not hold "--", as no XML comment may).
+std::string particles_vtp(const ReplayState& s, const std::string& origin = "dem-replay");
 
 struct CrushMark {
   double x = 0, y = 0, z = 0, radius = 0, strain = 0;
