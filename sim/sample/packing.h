@@ -33,7 +33,12 @@ struct Packing {
 // top of the highest grain; a density other than `density` is refused, there being one
 // material). Throws SceneError naming the file and line.
 Packing read_packing_file(const std::string& path, double box_x, double box_y, double density = 0);
-void write_packing_file(const std::string& path, const Packing& packing);
+// Writes the text format, 17 significant digits (a read gives back the same doubles). `notes`,
+// if given, are comment lines after the H0 line (each gets its "# "); `ids`, if given (one per
+// grain), end each row as a comment "# id N", which the reader skips. Throws SceneError when the
+// file cannot be opened or written to the end (a full disk).
+void write_packing_file(const std::string& path, const Packing& packing, const std::vector<std::string>& notes = {},
+                        const std::vector<std::int64_t>& ids = {});
 
 // Grows scene.sample.count grains to the scene's porosity in its box (seeded by scene.seed).
 Packing grow_packing(const Scene& scene);

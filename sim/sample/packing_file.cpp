@@ -162,18 +162,23 @@ Packing read_packing_file(const std::string& path, double box_x, double box_y, d
   return pk;
 }
 
-void write_packing_file(const std::string& path, const Packing& pk) {
+void write_packing_file(const std::string& path, const Packing& pk, const std::vector<std::string>& notes,
+                        const std::vector<std::int64_t>& ids) {
   std::ofstream out(path);
   if (!out) throw SceneError(path + ": cannot write the packing file");
   const bool moving = !pk.velocity.empty();
-  out << std::setprecision(17) << "# H0 " << pk.height << "\n# x y z r  (m)"
-      << (moving ? "  vx vy vz (m/s)  wx wy wz (rad/s)" : "") << "\n";
+  out << std::setprecision(17) << "# H0 " << pk.height << "\n";  // first: make-sample --force looks for it
+  for (const std::string& n : notes) out << "# " << n << "\n";
+  out << "# x y z r  (m)" << (moving ? "  vx vy vz (m/s)  wx wy wz (rad/s)" : "") << "\n";
   for (std::size_t q = 0; q < pk.centre.size(); ++q) {
     out << pk.centre[q][0] << ' ' << pk.centre[q][1] << ' ' << pk.centre[q][2] << ' ' << pk.radius[q];
     if (moving)
       for (const Vec3* v : {&pk.velocity[q], &pk.spin[q]}) out << ' ' << (*v)[0] << ' ' << (*v)[1] << ' ' << (*v)[2];
+    if (q < ids.size()) out << "  # id " << ids[q];
     out << '\n';
   }
+  out.close();
+  if (!out) throw SceneError(path + ": the packing file could not be written to the end (is the disk full?)");
 }
 
 }  // namespace dem
