@@ -72,4 +72,5 @@ target_compile_options(dem_sim PUBLIC -march=${dem_march})
 target_compile_options(dem_sim PRIVATE -fno-math-errno -fno-trapping-math -ffp-contract=off)
 
 add_executable(dem-sim main.cpp)
-target_link_libraries(dem-sim PRIVATE dem_sim CLI11::CLI11)
+# dem_export (export/, defined later): `dem-sim export`, which alone needs replay.
+target_link_libraries(dem-sim PRIVATE dem_sim dem_export CLI11::CLI11)

@@ -3,6 +3,7 @@
 //   dem-sim resume RUN.db [--threads N] [--progress PCT | --quiet]
 //   dem-sim check SCENE.toml
 //   dem-sim make-sample SCENE.toml [--out PACKING.txt] [--threads N] [--seed S] [--force]
+//   dem-sim export RUN.db --format packing|lammps-dump|vtp --out FILE [--step S|last | --strain E] [--force]
 // Exit status: 0 completed, 1 the run stopped early (unstable, interrupted, the log could not
 // be written), 2 bad input (scene, log, a log that cannot be resumed, a usage error).
 #include <omp.h>
@@ -17,6 +18,7 @@
 #include <iostream>
 #include <limits>
 
+#include "log_export.h"
 #include "log_writer.h"
 #include "cli_checks.h"
 #include "program.h"
@@ -134,7 +136,12 @@ int main(int argc, char** argv) {
   make->add_option("--seed", seed, "overrides the scene's seed")->check(dem::events::within(0, kInf));
   make->add_flag("--force", force, "overwrite an existing packing file");
 
+  // `dem-sim export`: the state at a step, rebuilt from a log, for another scene, LAMMPS or ParaView.
+  dem::log_export::ExportOptions export_options;
+  CLI::App* export_cmd = dem::log_export::add_export_command(app, export_options);
+
   if (const int status = dem::cli::parse(app, argc, argv); status >= 0) return status;
+  if (export_cmd->parsed()) return dem::log_export::run_export_command(export_options);
   omp_set_num_threads(threads);
   // Past the file size limit (ulimit -f) a write then fails like one on a full disk, and the
   // run stops with its log consistent and a message, instead of dying of SIGXFSZ.

@@ -68,6 +68,11 @@ endif()
 dem_add_test(NAME dem_tests_scene_docs SOURCES test_scene_docs.cpp LIBS dem_sim)
 target_compile_definitions(dem_tests_scene_docs PRIVATE DEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 dem_add_test(NAME dem_tests_packing_file SOURCES test_packing_file.cpp LIBS dem_sim)
+if(DEM_WITH_BONDS AND DEM_WITH_CRUSHING)  # the export test's run crushes bonded grains
+  dem_add_test(NAME dem_tests_export SOURCES test_export.cpp LIBS dem_export)
+  target_compile_definitions(dem_tests_export PRIVATE DEM_SIM_EXE="$<TARGET_FILE:dem-sim>")
+  add_dependencies(dem_tests_export dem-sim)
+endif()
 
 dem_add_test(NAME dem_tests_html_viewer SOURCES test_html_viewer.cpp LIBS dem_replay_html)
 target_compile_definitions(dem_tests_html_viewer PRIVATE DEM_REPLAY_EXE="$<TARGET_FILE:dem-replay>")

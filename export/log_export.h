@@ -1,0 +1,76 @@
+// dem-sim export: the state at one step of a run, rebuilt from its log alone (replay's state_at:
+// the latest snapshot at or before the step plus the events after it), written as a packing file
+// a scene's [sample] loads (a restart into another scene), a LAMMPS dump (LAMMPS, LIGGGHTS,
+// OVITO) or a VTK PolyData file (ParaView). A folder of its own because it needs both replay (the
+// state) and sim (the packing format, whose one writer is sim's); only the dem-sim command links
+// it, so neither the solver library nor replay depends on the other.
+#pragma once
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "log_reader.h"
+#include "replay_state.h"
+#include "sample/packing.h"
+
+namespace dem::log_export {
+
+enum class Format { packing, lammps_dump, vtp };
+inline const std::vector<std::string> kFormatNames = {"packing", "lammps-dump", "vtp"};  // as --format takes them
+std::optional<Format> format_named(const std::string& name);
+
+// A step or strain the log cannot show (beyond the run): the message names the option.
+struct ChoiceError : std::invalid_argument {
+  using std::invalid_argument::invalid_argument;
+};
+
+// Which step: --step N, --strain E, or neither (the last step the log recorded).
+struct StepChoice {
+  std::optional<std::int64_t> step;
+  std::optional<double> strain;
+};
+
+struct ExportedState {
+  std::int64_t requested = 0;   // the step asked for (--strain: the recorded step that shows it)
+  // The state's own step: the last one at or before `requested` with a snapshot or an event.
+  // Nothing changes who is live between it and `requested`, so the file says this step.
+  std::int64_t step = 0;
+  double strain = 0, time = 0;  // of `step` [-], [s]
+  events::SnapshotInfo positions;  // the snapshot the positions come from (its step <= step)
+  std::size_t events_applied = 0;  // events after that snapshot, up to `step`
+  std::int64_t last_step = 0;      // the last step the log recorded
+  double box_x = 0, box_y = 0;     // [m] run.box_x, run.box_y (or the grains' extent, if absent)
+  replay::ReplayState state;       // state.step == step; particles in id order
+  bool positions_earlier() const { return positions.step < step; }
+};
+
+// Throws ChoiceError for a step or strain beyond the run, LogError for a log replay cannot read.
+ExportedState export_state(const events::LogReader& log, const StepChoice& choice);
+
+// The live grains in id order, at rest (snapshots hold no velocities), H0 the platen height
+// of the positions' snapshot.
+Packing to_packing(const ExportedState& s);
+// ITEM: TIMESTEP / NUMBER OF ATOMS / BOX BOUNDS ff ff ff / ATOMS id type x y z radius status
+// log_id; SI units; id = the log's particle id + 1 (LAMMPS ids start at 1), type 1.
+std::string lammps_dump(const ExportedState& s);
+// replay's particles file: points with radius, status, id and crushed arrays, bonds as lines.
+std::string vtp(const ExportedState& s);
+
+// Writes `out` whole or not at all: into OUT.partial.<pid> beside it, renamed to OUT only once
+// complete (a packing is read back first, as a scene would load it). Throws std::runtime_error
+// (SceneError for the packing) with the reason; the partial file is removed.
+void write_export(const ExportedState& s, Format format, const std::string& out, const std::string& log_path);
+
+// The `dem-sim export` subcommand: its options, and running it (prints what it wrote on stdout,
+// notes and errors on stderr; returns the exit status: 0 written, 2 anything else, nothing written).
+struct ExportOptions {
+  std::string log, out, format, step;
+  double strain = -1;
+  bool force = false;
+};
+CLI::App* add_export_command(CLI::App& app, ExportOptions& options);
+int run_export_command(const ExportOptions& options);
+
+}  // namespace dem::log_export

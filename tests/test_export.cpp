@@ -1,0 +1,437 @@
+// dem-sim export: the state at a step, rebuilt from the log, written as a packing (read back it is
+// the replayed state, and a scene loads and runs it), a LAMMPS dump (header, atom count, rows
+// parsed back) and a VTK PolyData file (well-formed XML, one point per live grain); usage errors
+// exit 2 with a message naming the option and leave nothing behind.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "log_reader.h"
+#include "replay_state.h"
+#include "run/runner.h"
+#include "sample/packing.h"
+#include "scene/scene.h"
+#include "scene_text.h"
+
+using namespace dem;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path scratch(const std::string& name) {
+  fs::create_directories(DEM_TEST_SCRATCH);
+  return fs::path(DEM_TEST_SCRATCH) / name;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+struct Exported {
+  int status = -1;
+  std::string out, err;
+};
+
+Exported run_export(const std::string& args) {
+  const fs::path o = scratch("export-stdout.txt"), e = scratch("export-stderr.txt");
+  const std::string cmd = std::string(DEM_SIM_EXE) + " export " + args + " >" + o.string() + " 2>" + e.string();
+  const int rc = std::system(cmd.c_str());
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, slurp(o), slurp(e)};
+}
+
+// A small bonded sample compressed until grains crush into fragments, with snapshots only at the
+// start and the end (so a step in between has the positions of step 0).
+std::string crushing_scene(int count, double end_strain) {
+  return dem::test::grown_sample(5, count, 0.015, 0.40) + dem::test::kPaperMaterialAndWalls + R"(
+[damping]
+local = 0.7
+[loading]
+platen_velocity_m_s = 0.5
+end_strain = )" + std::to_string(end_strain) + R"(
+[bonds]
+radius_ratio = 0.4
+normal_stiffness_N_m3 = 5e12
+shear_stiffness_N_m3 = 5e12
+tensile_strength_Pa = 3e7
+shear_strength_Pa = 3e7
+install_gap_m = 1e-4
+[crushing]
+mode = "fragments"
+strength_Pa = 1.5e7
+weibull_modulus = 3.0
+weibull_reference_diameter_m = 3e-3
+comminution_radius_m = 0.25e-3
+[output]
+macro_every_steps = 500
+snapshot_every_steps = 0
+)";
+}
+
+fs::path run_scene(const std::string& name, const std::string& text) {
+  const fs::path db = scratch(name + ".db");
+  fs::remove(db);
+  PreparedRun run = prepare_run(parse_scene(text, scratch(name + ".toml").string()));
+  RunOptions opt;
+  opt.out = db.string();
+  opt.threads = 1;
+  REQUIRE(execute_run(run, opt).ok());
+  return db;
+}
+
+std::vector<std::string> words(const std::string& line) {
+  std::istringstream s(line);
+  std::vector<std::string> w;
+  for (std::string x; s >> x;) w.push_back(x);
+  return w;
+}
+
+// A LAMMPS dump file of one frame, read as LAMMPS's read_dump and OVITO read it: the ITEM
+// header lines in order, then one row of numbers per atom under the ATOMS columns.
+struct Dump {
+  long long timestep = -1;
+  long long atoms = -1;
+  std::string bounds;                          // "pp pp pp", "ff ff ff", ...
+  double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+  std::vector<std::string> columns;
+  std::vector<std::map<std::string, double>> rows;
+};
+
+Dump read_dump(const fs::path& p) {
+  std::ifstream in(p);
+  std::string line;
+  Dump d;
+  auto next = [&](const std::string& expect) {
+    REQUIRE(std::getline(in, line));
+    REQUIRE(line.rfind(expect, 0) == 0);
+    return line.substr(expect.size());
+  };
+  next("ITEM: TIMESTEP");
+  REQUIRE(std::getline(in, line));
+  d.timestep = std::stoll(line);
+  next("ITEM: NUMBER OF ATOMS");
+  REQUIRE(std::getline(in, line));
+  d.atoms = std::stoll(line);
+  d.bounds = next("ITEM: BOX BOUNDS ");
+  for (int k = 0; k < 3; ++k) {
+    REQUIRE(std::getline(in, line));
+    const auto w = words(line);
+    REQUIRE(w.size() == 2);
+    d.lo[k] = std::stod(w[0]), d.hi[k] = std::stod(w[1]);
+  }
+  d.columns = words(next("ITEM: ATOMS "));
+  while (std::getline(in, line)) {
+    const auto w = words(line);
+    REQUIRE(w.size() == d.columns.size());
+    std::map<std::string, double> row;
+    for (std::size_t k = 0; k < w.size(); ++k) {
+      std::size_t used = 0;
+      row[d.columns[k]] = std::stod(w[k], &used);
+      REQUIRE(used == w[k].size());
+    }
+    d.rows.push_back(row);
+  }
+  return d;
+}
+
+// Well-formed XML, checked as a parser would: tags nest and close, attribute values are quoted,
+// comments hold no "--", one root element, no stray markup in text. Returns the elements'
+// attributes in document order (name, attributes) and each element's text.
+struct XmlElement {
+  std::string name;
+  std::map<std::string, std::string> attributes;
+  std::string text;
+};
+std::vector<XmlElement> parse_xml(const std::string& doc) {
+  std::vector<XmlElement> all;
+  std::vector<std::size_t> open;
+  int roots = 0;
+  std::size_t i = 0;
+  while (i < doc.size()) {
+    if (doc[i] != '<') {
+      const std::size_t end = doc.find('<', i);
+      const std::string text = doc.substr(i, end == std::string::npos ? std::string::npos : end - i);
+      REQUIRE(text.find('>') == std::string::npos);
+      REQUIRE(text.find('&') == std::string::npos);
+      if (!open.empty()) all[open.back()].text += text;
+      else REQUIRE(text.find_first_not_of(" \t\r\n") == std::string::npos);
+      if (end == std::string::npos) break;
+      i = end;
+      continue;
+    }
+    if (doc.compare(i, 4, "<!--") == 0) {
+      const std::size_t end = doc.find("-->", i + 4);
+      REQUIRE(end != std::string::npos);
+      REQUIRE(doc.substr(i + 4, end - i - 4).find("--") == std::string::npos);
+      i = end + 3;
+      continue;
+    }
+    if (doc.compare(i, 2, "<?") == 0) {
+      REQUIRE(i == 0);  // the declaration, first
+      const std::size_t end = doc.find("?>", i);
+      REQUIRE(end != std::string::npos);
+      i = end + 2;
+      continue;
+    }
+    const std::size_t end = doc.find('>', i);
+    REQUIRE(end != std::string::npos);
+    std::string tag = doc.substr(i + 1, end - i - 1);
+    i = end + 1;
+    if (tag[0] == '/') {
+      REQUIRE(!open.empty());
+      REQUIRE(all[open.back()].name == tag.substr(1));
+      open.pop_back();
+      continue;
+    }
+    const bool self_closing = tag.back() == '/';
+    if (self_closing) tag.pop_back();
+    XmlElement el;
+    std::size_t k = tag.find_first_of(" \t\n");
+    el.name = tag.substr(0, k);
+    REQUIRE(!el.name.empty());
+    while (k != std::string::npos && k < tag.size()) {
+      k = tag.find_first_not_of(" \t\n", k);
+      if (k == std::string::npos) break;
+      const std::size_t eq = tag.find('=', k);
+      REQUIRE(eq != std::string::npos);
+      REQUIRE(tag[eq + 1] == '"');
+      const std::size_t close = tag.find('"', eq + 2);
+      REQUIRE(close != std::string::npos);
+      REQUIRE(el.attributes.emplace(tag.substr(k, eq - k), tag.substr(eq + 2, close - eq - 2)).second);
+      k = close + 1;
+    }
+    if (open.empty()) ++roots;
+    all.push_back(el);
+    if (!self_closing) open.push_back(all.size() - 1);
+  }
+  REQUIRE(open.empty());
+  REQUIRE(roots == 1);
+  return all;
+}
+
+std::size_t count_numbers(const std::string& text) {
+  std::istringstream s(text);
+  std::size_t n = 0;
+  for (double v; s >> v;) ++n;
+  REQUIRE(s.eof());
+  return n;
+}
+
+bool close_rel(double a, double b, double rel) { return std::abs(a - b) <= rel * std::max(std::abs(a), std::abs(b)); }
+
+}  // namespace
+
+TEST_CASE("a crushing run exported at any step gives the replayed state as a packing, a LAMMPS dump and a VTP",
+          "[export]") {
+  static const fs::path db = run_scene("crushing", crushing_scene(300, 0.012));  // once for every section
+  events::LogReader log(db.string());
+  const auto snaps = log.snapshots();
+  REQUIRE(snaps.size() == 2);  // start and end only
+  const std::int64_t last = snaps.back().step;
+  std::size_t fragments = 0;
+  for (const auto& e : log.events()) fragments += e.kind == events::EventKind::fragment_insert;
+  REQUIRE(fragments > 0);  // the state to export has grains that were not in the sample
+
+  const replay::ReplayState want = replay::state_at(log, last);
+  const fs::path packing = scratch("last.txt");
+  fs::remove(packing);
+  Exported r = run_export(db.string() + " --step last --format packing --out " + packing.string());
+  REQUIRE(r.status == 0);
+  CHECK(r.err.empty());
+  CHECK_THAT(r.out, Catch::Matchers::Contains("step: " + std::to_string(last) + " (strain "));
+  CHECK_THAT(r.out, Catch::Matchers::Contains("positions: of the snapshot at step " + std::to_string(last)));
+  CHECK_THAT(r.out, Catch::Matchers::Contains(std::to_string(want.particles.size()) + " particles"));
+
+  SECTION("the packing, read back, is the replayed state: ids in order, positions, radii, the platen") {
+    const Packing pk = read_packing_file(packing.string(), 0.015, 0.015);
+    REQUIRE(pk.centre.size() == want.particles.size());
+    CHECK(pk.height == snaps.back().height);
+    std::size_t q = 0;
+    for (const auto& [id, p] : want.particles) {
+      INFO("particle " << id);
+      CHECK(close_rel(pk.centre[q][0], p.x, 1e-12));
+      CHECK(close_rel(pk.centre[q][1], p.y, 1e-12));
+      CHECK(close_rel(pk.centre[q][2], p.z, 1e-12));
+      CHECK(pk.radius[q] == p.radius);
+      ++q;
+    }
+    // Each row names its particle id, in id order.
+    std::vector<std::int64_t> ids;
+    std::istringstream in(slurp(packing));
+    for (std::string line; std::getline(in, line);)
+      if (const auto at = line.find("# id "); at != std::string::npos) ids.push_back(std::stoll(line.substr(at + 5)));
+    std::vector<std::int64_t> want_ids;
+    for (const auto& [id, p] : want.particles) want_ids.push_back(id);
+    CHECK(ids == want_ids);
+  }
+
+  SECTION("a scene loads the packing as its sample and runs from it") {
+    const fs::path scene = scratch("restart.toml");
+    {
+      std::ofstream(scene) << "seed = 1\n[sample]\ngenerator = \"file\"\nfile = \"last.txt\"\nbox_x_m = 0.015\nbox_y_m = 0.015\n"
+                           << dem::test::kPaperMaterialAndWalls
+                           << "[damping]\nlocal = 0.7\n[loading]\nplaten_velocity_m_s = 0.5\nend_strain = 0.001\n"
+                              "[output]\nmacro_every_steps = 100\n";
+    }
+    const fs::path restart = run_scene("restart", slurp(scene));
+    events::LogReader again(restart.string());
+    const auto grains = again.snapshot_particles(0);
+    REQUIRE(grains.size() == want.particles.size());
+    auto p = want.particles.begin();
+    for (const auto& g : grains) {  // the new run's ids are 0..n-1 in the file's order
+      CHECK(g.radius == p->second.radius);
+      ++p;
+    }
+    CHECK(again.run_value("status") == std::optional<std::string>("completed"));
+  }
+
+  SECTION("the LAMMPS dump has the header, one row per live grain, and the replayed values") {
+    const fs::path dump = scratch("last.dump");
+    fs::remove(dump);
+    r = run_export(db.string() + " --format lammps-dump --out " + dump.string());  // --step defaults to last
+    REQUIRE(r.status == 0);
+    const Dump d = read_dump(dump);
+    CHECK(d.timestep == last);
+    CHECK(d.atoms == static_cast<long long>(want.particles.size()));
+    CHECK(d.rows.size() == want.particles.size());
+    CHECK(d.bounds == "ff ff ff");
+    CHECK(d.lo[0] == 0);
+    CHECK(d.hi[0] == 0.015);
+    CHECK(d.hi[1] == 0.015);
+    CHECK(d.hi[2] == snaps.back().height);
+    CHECK(d.columns == std::vector<std::string>{"id", "type", "x", "y", "z", "radius", "status", "log_id"});
+    std::size_t q = 0;
+    for (const auto& [id, p] : want.particles) {
+      const auto& row = d.rows[q++];
+      CHECK(row.at("id") == static_cast<double>(id + 1));  // LAMMPS ids start at 1
+      CHECK(row.at("log_id") == static_cast<double>(id));
+      CHECK(row.at("type") == 1);
+      CHECK(close_rel(row.at("x"), p.x, 1e-12));
+      CHECK(close_rel(row.at("z"), p.z, 1e-12));
+      CHECK(row.at("radius") == p.radius);
+      CHECK(row.at("status") == static_cast<double>(static_cast<int>(p.status)));
+    }
+  }
+
+  SECTION("the VTP is well-formed XML with one point per live grain and radius, id and status arrays") {
+    const fs::path vtp = scratch("last.vtp");
+    fs::remove(vtp);
+    r = run_export(db.string() + " --step " + std::to_string(last) + " --format vtp --out " + vtp.string());
+    REQUIRE(r.status == 0);
+    const auto xml = parse_xml(slurp(vtp));
+    REQUIRE(xml.front().name == "VTKFile");
+    CHECK(xml.front().attributes.at("type") == "PolyData");
+    std::size_t pieces = 0, n = want.particles.size();
+    std::map<std::string, std::size_t> arrays;
+    for (const auto& el : xml) {
+      if (el.name == "Piece") {
+        ++pieces;
+        CHECK(el.attributes.at("NumberOfPoints") == std::to_string(n));
+      }
+      if (el.name == "DataArray" && el.attributes.count("Name")) arrays[el.attributes.at("Name")] = count_numbers(el.text);
+      if (el.name == "DataArray" && el.attributes.count("NumberOfComponents"))
+        CHECK(count_numbers(el.text) == 3 * n);  // the points
+    }
+    CHECK(pieces == 1);
+    CHECK(arrays.at("radius") == n);
+    CHECK(arrays.at("id") == n);
+    CHECK(arrays.at("status") == n);
+  }
+
+  SECTION("a step between snapshots: the state after its events, the positions of the snapshot before, said so") {
+    // The first fragment's step: the state there has its fragments, the others stand at step 0.
+    std::int64_t at = 0;
+    for (const auto& e : log.events())
+      if (e.kind == events::EventKind::fragment_insert) {
+        at = e.step;
+        break;
+      }
+    const replay::ReplayState mid = replay::state_at(log, at + 1);
+    const fs::path dump = scratch("mid.dump");
+    fs::remove(dump);
+    r = run_export(db.string() + " --step " + std::to_string(at + 1) + " --format lammps-dump --out " + dump.string());
+    REQUIRE(r.status == 0);
+    const Dump d = read_dump(dump);
+    CHECK(d.atoms == static_cast<long long>(mid.particles.size()));
+    std::int64_t state_step = 0;  // the last event at or before at + 1
+    for (const auto& e : log.events(at + 1)) state_step = e.step;
+    CHECK(d.timestep == state_step);
+    CHECK_THAT(r.out, Catch::Matchers::Contains("the last snapshot or event at or before step " + std::to_string(at + 1)));
+    CHECK_THAT(r.out, Catch::Matchers::Contains("positions: of the snapshot at step 0"));
+    CHECK_THAT(r.err, Catch::Matchers::Contains("note: the grains stand where they were at step 0"));
+  }
+
+  SECTION("--strain picks the recorded step that shows it") {
+    const fs::path dump = scratch("strain.dump");
+    fs::remove(dump);
+    std::ostringstream strain;
+    strain.precision(17);
+    strain << snaps.back().strain;
+    r = run_export(db.string() + " --strain " + strain.str() + " --format lammps-dump --out " + dump.string());
+    REQUIRE(r.status == 0);
+    CHECK(read_dump(dump).timestep == last);
+    r = run_export(db.string() + " --strain 0 --format lammps-dump --out " + dump.string() + " --force");
+    REQUIRE(r.status == 0);
+    CHECK(read_dump(dump).atoms == static_cast<long long>(log.snapshot_particles(0).size()));
+  }
+}
+
+TEST_CASE("dem-sim export refuses a missing log, a step beyond the run and an unknown format, writing nothing",
+          "[export][bad-input]") {
+  const fs::path db = run_scene("small", dem::test::grown_sample(3, 60, 0.012, 0.42) + dem::test::kPaperMaterialAndWalls +
+                                             "[loading]\nplaten_velocity_m_s = 0.5\nend_strain = 0.0005\n");
+  events::LogReader log(db.string());
+  const std::int64_t last = log.snapshots().back().step;
+  const fs::path out = scratch("refused.txt");
+  fs::remove(out);
+  auto leftovers = [&] {
+    std::size_t n = 0;
+    for (const auto& f : fs::directory_iterator(out.parent_path()))
+      n += f.path().filename().string().find(".partial.") != std::string::npos;
+    return n;
+  };
+  struct Case {
+    std::string args, message;
+  };
+  const std::string to = " --out " + out.string();
+  const std::vector<Case> cases = {
+      {scratch("missing.db").string() + " --format packing" + to, "dem-sim: " + scratch("missing.db").string() + ": no such file"},
+      {db.string() + " --step " + std::to_string(last + 1) + " --format packing" + to,
+       "dem-sim: --step " + std::to_string(last + 1) + " is beyond the run: its log ends at step " + std::to_string(last)},
+      {db.string() + " --strain 0.5 --format vtp" + to, "dem-sim: --strain 0.5 is beyond the run"},
+      {db.string() + " --step twelve --format vtp" + to, "dem-sim: --step: expected a step number (0 or more) or 'last', got twelve"},
+      {db.string() + " --step -3 --format vtp" + to, "dem-sim: --step: expected a step number"},
+      {db.string() + " --format xyz" + to, "dem-sim: --format: xyz not in {packing,lammps-dump,vtp}"},
+      {db.string() + " --format vtp", "dem-sim: --out is required"},
+      {db.string() + " --out " + out.string(), "dem-sim: --format is required"},
+      {db.string() + " --step 1 --strain 0.0001 --format vtp" + to, "dem-sim: --step excludes --strain"},
+      {db.string() + " --format vtp --out " + scratch("no-such-folder/x.vtp").string(), "dem-sim: --out "},
+      {db.string() + " --format packing --out " + db.string() + " --force", "is the log itself"},
+  };
+  for (const Case& c : cases) {
+    INFO(c.args);
+    const Exported r = run_export(c.args);
+    CHECK(r.status == 2);
+    CHECK_THAT(r.err, Catch::Matchers::Contains(c.message));
+    CHECK_FALSE(fs::exists(out));
+    CHECK(leftovers() == 0);
+  }
+  CHECK(events::LogReader(db.string()).run_value("status") == std::optional<std::string>("completed"));
+
+  // An existing file is kept unless --force.
+  { std::ofstream(out) << "mine\n"; }
+  Exported r = run_export(db.string() + " --format packing" + to);
+  CHECK(r.status == 2);
+  CHECK_THAT(r.err, Catch::Matchers::Contains("already exists; pass --force"));
+  CHECK(slurp(out) == "mine\n");
+  r = run_export(db.string() + " --format packing --force" + to);
+  CHECK(r.status == 0);
+  CHECK(read_packing_file(out.string(), 0.012, 0.012).centre.size() == log.snapshot_particles(last).size());
+  CHECK(leftovers() == 0);
+}
