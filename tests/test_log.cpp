@@ -359,17 +359,18 @@ TEST_CASE("a resumed log loses every row after the checkpoint, in one transactio
 TEST_CASE("a new log appears under its name only with its first commit; --force keeps the old one until then",
           "[log]") {
   const std::string path = scratch("publish.db");
-  { std::ofstream(path) << "old"; }
+  {  // the old log (--force replaces nothing else)
+    auto w = LogWriter::create(path, false);
+    w->set_run("seed", "old");
+    w->commit();
+  }
   {
     auto w = LogWriter::create(path, true);
     CHECK(fs::exists(path + ".partial"));
-    std::ifstream in(path);
-    std::string content;
-    in >> content;
-    CHECK(content == "old");  // not yet replaced
-  }  // gone before its first commit: nothing of it is left, the old file stays
+    CHECK(LogReader(path).run_value("seed") == "old");  // not yet replaced
+  }  // gone before its first commit: nothing of it is left, the old log stays
   CHECK_FALSE(fs::exists(path + ".partial"));
-  CHECK(fs::exists(path));
+  CHECK(LogReader(path).run_value("seed") == "old");
   {
     auto w = LogWriter::create(path, true);
     w->set_run("seed", "4");
