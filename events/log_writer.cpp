@@ -61,6 +61,41 @@ void exec_or_throw(sqlite3* db, const std::string& path, const char* sql) {
   }
 }
 
+// Switches a log between WAL and a rollback journal (`mode`: "wal" or "delete"); returns the mode
+// in force afterwards (the old one if it could not change, "" on an error). SQLite keeps the mode
+// in the file's header and rewrites it when the mode changes, in a transaction journalled like
+// any other, in RUN.db-journal: a kill in that moment would leave a hot journal, which only a
+// writer may roll back, so the log would open read-only nowhere ("attempt to write a readonly
+// database"). Through journal_mode=OFF the header is rewritten in place instead: one write of
+// page 1, whose changed bytes all lie in its first 100, done wholly or not at all. (Leaving WAL
+// first checkpoints the WAL into the file and deletes it, as always; with a reader in it, the
+// log stays in WAL.)
+std::string pragma(sqlite3* db, const std::string& sql) {  // its answer's first value, "" on an error
+  std::string answer;
+  sqlite3_exec(db, sql.c_str(),
+               [](void* out, int, char** values, char**) {
+                 *static_cast<std::string*>(out) = values[0] ? values[0] : "";
+                 return 0;
+               },
+               &answer, nullptr);
+  return answer;
+}
+std::string switch_journal(sqlite3* db, const std::string& mode) {
+  const std::string now = pragma(db, "PRAGMA journal_mode");
+  if (now.empty() || now == mode) return now;
+  if (const std::string off = pragma(db, "PRAGMA journal_mode=OFF"); off != "off") return off;
+  return pragma(db, "PRAGMA journal_mode=" + mode);
+}
+
+// Puts a log into WAL (see switch_journal) and synchronous=NORMAL.
+void enter_wal(sqlite3* db, const std::string& path) {
+  if (switch_journal(db, "wal").empty()) {
+    const int rc = sqlite3_errcode(db);
+    throw LogError(path + ": cannot switch to WAL: " + sqlite3_errmsg(db), rc & 0xff);
+  }
+  exec_or_throw(db, path, "PRAGMA synchronous=NORMAL;");
+}
+
 // A prepared statement that finalizes itself.
 class Stmt {
  public:
@@ -294,7 +329,7 @@ void LogWriter::publish() {
   const int rc = sqlite3_open_v2(path_.c_str(), &db_, SQLITE_OPEN_READWRITE, nullptr);
   if (rc != SQLITE_OK) throw LogError(path_ + ": cannot reopen the run log: " + sqlite_message(db_, rc), rc & 0xff);
   sqlite3_busy_timeout(db_, 5000);
-  exec_or_throw(db_, path_, "PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;");
+  enter_wal(db_, path_);
   if (max_pages_ > 0) limit_pages(max_pages_);
   // The lock moves with the file (it is the same inode): lock_fd_ keeps holding it.
 }
@@ -311,7 +346,7 @@ std::unique_ptr<LogWriter> LogWriter::open_existing(const std::string& path) {
   try {
     if (rc != SQLITE_OK) throw LogError(path + ": cannot open for writing: " + sqlite_message(db, rc), rc & 0xff);
     sqlite3_busy_timeout(db, 5000);
-    exec_or_throw(db, path, "PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;");
+    enter_wal(db, path);
     std::string version;
     {
       sqlite3_stmt* s = nullptr;
@@ -352,14 +387,7 @@ bool LogWriter::finish() {
   // Leaving WAL checkpoints the WAL into the file and needs the only connection: a busy wait
   // for a reader would stall the end of the run, so one try only.
   sqlite3_busy_timeout(db_, 0);
-  std::string mode;  // the pragma answers with the mode in force, the old one if it could not change
-  sqlite3_exec(db_, "PRAGMA journal_mode=DELETE",
-               [](void* out, int, char** values, char**) {
-                 *static_cast<std::string*>(out) = values[0] ? values[0] : "";
-                 return 0;
-               },
-               &mode, nullptr);
-  const bool ok = mode == "delete";
+  const bool ok = switch_journal(db_, "delete") == "delete";
   sqlite3_busy_timeout(db_, 5000);
   return ok;
 }

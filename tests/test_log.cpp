@@ -383,3 +383,168 @@ TEST_CASE("a new log appears under its name only with its first commit; --force 
   CHECK(r.run_value("seed") == "5");
   CHECK(r.incomplete());
 }
+
+namespace {
+
+// A VFS over the default one that kills its own process (SIGKILL, as kill -9 does) just before
+// its n-th call that opens, writes, truncates, syncs or deletes a file: the moments at which a
+// kill leaves something different on disk. Installed only in a forked child.
+namespace killer {
+sqlite3_vfs* real = nullptr;
+long countdown = 0;
+void tick() {
+  if (countdown > 0 && --countdown == 0) raise(SIGKILL);
+}
+struct File {
+  sqlite3_file base;
+  sqlite3_file* real;
+};
+sqlite3_file* of(sqlite3_file* f) { return reinterpret_cast<File*>(f)->real; }
+const sqlite3_io_methods* m(sqlite3_file* f) { return of(f)->pMethods; }
+const sqlite3_io_methods kMethods = {
+    3,
+    [](sqlite3_file* f) { return m(f)->xClose(of(f)); },
+    [](sqlite3_file* f, void* b, int n, sqlite3_int64 o) { return m(f)->xRead(of(f), b, n, o); },
+    [](sqlite3_file* f, const void* b, int n, sqlite3_int64 o) { return tick(), m(f)->xWrite(of(f), b, n, o); },
+    [](sqlite3_file* f, sqlite3_int64 size) { return tick(), m(f)->xTruncate(of(f), size); },
+    [](sqlite3_file* f, int flags) { return tick(), m(f)->xSync(of(f), flags); },
+    [](sqlite3_file* f, sqlite3_int64* size) { return m(f)->xFileSize(of(f), size); },
+    [](sqlite3_file* f, int lock) { return m(f)->xLock(of(f), lock); },
+    [](sqlite3_file* f, int lock) { return m(f)->xUnlock(of(f), lock); },
+    [](sqlite3_file* f, int* out) { return m(f)->xCheckReservedLock(of(f), out); },
+    [](sqlite3_file* f, int op, void* arg) { return m(f)->xFileControl(of(f), op, arg); },
+    [](sqlite3_file* f) { return m(f)->xSectorSize(of(f)); },
+    [](sqlite3_file* f) { return m(f)->xDeviceCharacteristics(of(f)); },
+    [](sqlite3_file* f, int page, int size, int extend, void volatile** p) {
+      return m(f)->xShmMap(of(f), page, size, extend, p);
+    },
+    [](sqlite3_file* f, int offset, int n, int flags) { return m(f)->xShmLock(of(f), offset, n, flags); },
+    [](sqlite3_file* f) { m(f)->xShmBarrier(of(f)); },
+    [](sqlite3_file* f, int del) { return m(f)->xShmUnmap(of(f), del); },
+    [](sqlite3_file* f, sqlite3_int64 o, int n, void** p) { return m(f)->xFetch(of(f), o, n, p); },
+    [](sqlite3_file* f, sqlite3_int64 o, void* p) { return m(f)->xUnfetch(of(f), o, p); },
+};
+sqlite3_vfs vfs;
+void install(long n) {
+  countdown = n;
+  real = sqlite3_vfs_find(nullptr);
+  vfs = *real;
+  vfs.zName = "killer";
+  vfs.szOsFile = static_cast<int>(sizeof(File)) + real->szOsFile;
+  vfs.xOpen = [](sqlite3_vfs*, const char* name, sqlite3_file* f, int flags, int* out) {
+    tick();
+    auto* file = reinterpret_cast<File*>(f);
+    file->real = reinterpret_cast<sqlite3_file*>(file + 1);
+    const int rc = real->xOpen(real, name, file->real, flags, out);
+    file->base.pMethods = file->real->pMethods ? &kMethods : nullptr;
+    return rc;
+  };
+  vfs.xDelete = [](sqlite3_vfs*, const char* name, int sync) { return tick(), real->xDelete(real, name, sync); };
+  sqlite3_vfs_register(&vfs, 1);
+}
+}  // namespace killer
+
+// One value from a plain read-only connection (sqlite3 -readonly, Python's mode=ro), or the error.
+std::string read_only_value(const std::string& path, const char* sql) {
+  sqlite3* db = nullptr;
+  std::string out;
+  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+    out = std::string("(cannot open) ") + sqlite3_errmsg(db);
+  } else {
+    sqlite3_stmt* s = nullptr;
+    if (sqlite3_prepare_v2(db, sql, -1, &s, nullptr) == SQLITE_OK && sqlite3_step(s) == SQLITE_ROW)
+      out = sqlite3_column_text(s, 0) ? reinterpret_cast<const char*>(sqlite3_column_text(s, 0)) : "NULL";
+    else
+      out = std::string("(error) ") + sqlite3_errmsg(db);
+    sqlite3_finalize(s);
+  }
+  sqlite3_close(db);
+  return out;
+}
+
+}  // namespace
+
+// Commit k of the life below sets run.commit = k; after it the log holds kEvents[k] events and
+// says kStatus[k] (commit 0: the old log that --force replaces).
+const char* const kStatus[] = {"completed", "running", "running", "stopped: interrupted", "running", "running",
+                               "completed"};
+const std::size_t kEvents[] = {0, 1, 2, 3, 3, 4, 4};
+
+TEST_CASE("a log killed at any moment of its life opens read-only with the rows of its last commit",
+          "[log][crash]") {
+  const std::string path = scratch("life.db");
+  const std::string old = scratch("life-old.db");
+  {
+    auto w = LogWriter::create(old, false);
+    w->set_run("commit", "0");
+    w->set_run("status", kStatus[0]);
+    w->commit();
+    REQUIRE(w->finish());
+  }
+  long n = 1;
+  for (;; ++n) {
+    INFO("killed at file operation " << n);
+    for (const char* s : {"", "-wal", "-shm", "-journal", ".partial", ".partial-journal"}) fs::remove(path + s);
+    fs::copy_file(old, path);
+    int report[2];
+    REQUIRE(pipe(report) == 0);
+    const pid_t pid = fork();
+    REQUIRE(pid >= 0);
+    if (pid == 0) {  // a run over the old log (--force), a Ctrl-C, a resume and its end
+      close(report[0]);
+      killer::install(n);
+      int k = 0;
+      auto commit = [&](LogWriter& w) {
+        w.set_run("commit", std::to_string(++k));
+        w.set_run("status", kStatus[k]);
+        w.commit();
+        if (write(report[1], &k, sizeof k) != sizeof k) _exit(3);
+      };
+      try {
+        {
+          auto w = LogWriter::create(path, true);
+          w->add_event(sample_event(EventKind::crush, 0));
+          commit(*w);  // its first: the log moves into place and switches to WAL
+          w->add_event(sample_event(EventKind::crush, 1));
+          commit(*w);
+          w->add_event(sample_event(EventKind::crush, 2));
+          commit(*w);  // stopped: back to a rollback journal
+          if (!w->finish()) _exit(4);
+        }
+        {
+          auto w = LogWriter::open_existing(path);  // resume: WAL again
+          commit(*w);
+          w->add_event(sample_event(EventKind::crush, 3));
+          commit(*w);
+          commit(*w);  // completed
+          if (!w->finish()) _exit(4);
+        }
+      } catch (const LogError&) {
+        _exit(5);
+      }
+      _exit(0);
+    }
+    close(report[1]);
+    int done = 0, k = 0;
+    while (read(report[0], &k, sizeof k) == sizeof k) done = k;
+    close(report[0]);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    REQUIRE((WIFSIGNALED(status) || (WIFEXITED(status) && WEXITSTATUS(status) == 0)));
+    INFO("last commit done " << done);
+    REQUIRE(fs::exists(path));  // the old log until the new one replaces it
+    CHECK(read_only_value(path, "PRAGMA integrity_check") == "ok");
+    const std::string commit = read_only_value(path, "SELECT value FROM run WHERE key = 'commit'");
+    // The last commit done is in; the one under way when killed may be.
+    REQUIRE((commit == std::to_string(done) || commit == std::to_string(done + 1)));
+    const int c = std::stoi(commit);
+    CHECK(read_only_value(path, "SELECT value FROM run WHERE key = 'status'") == kStatus[c]);
+    LogReader r(path);  // dem-analyze's and dem-replay's reader
+    r.check_integrity();
+    CHECK(r.events().size() == kEvents[c]);
+    if (WIFEXITED(status)) break;  // the life ended before its n-th file operation: every moment seen
+    REQUIRE(n < 5000);
+  }
+  CHECK(n > 20);
+}
+
