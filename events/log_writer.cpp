@@ -317,11 +317,11 @@ void LogWriter::publish() {
   sqlite3_close_v2(db_);
   db_ = nullptr;
   std::error_code ec;
-  if (std::filesystem::exists(path_, ec)) {
-    check_existing(path_, overwrite_);
-    // The old log's WAL must go with it, or SQLite could replay it into the new file.
-    remove_db_files(path_);
-  }
+  if (std::filesystem::exists(path_, ec)) check_existing(path_, overwrite_);
+  // Side files at the name go first, with or without the log they belonged to (a killed run's
+  // log deleted without its -wal, a hot -journal): SQLite would replay them into the new log.
+  // The old log itself stays until rename() replaces it in one step.
+  for (const char* suffix : {"-wal", "-shm", "-journal"}) std::filesystem::remove(path_ + suffix, ec);
   if (::rename(partial.c_str(), path_.c_str()) != 0)
     throw LogError(path_ + ": cannot move " + partial + " into place: " + std::strerror(errno));
   std::filesystem::remove(partial + "-journal", ec);

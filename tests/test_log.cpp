@@ -9,6 +9,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <string_view>
 
 #include "log_reader.h"
 #include "log_schema.h"
@@ -392,6 +394,7 @@ namespace {
 namespace killer {
 sqlite3_vfs* real = nullptr;
 long countdown = 0;
+std::string delete_suffix;  // or (if not empty) just before it deletes a file whose name ends so
 void tick() {
   if (countdown > 0 && --countdown == 0) raise(SIGKILL);
 }
@@ -425,8 +428,9 @@ const sqlite3_io_methods kMethods = {
     [](sqlite3_file* f, sqlite3_int64 o, void* p) { return m(f)->xUnfetch(of(f), o, p); },
 };
 sqlite3_vfs vfs;
-void install(long n) {
+void install(long n, const std::string& suffix = "") {
   countdown = n;
+  delete_suffix = suffix;
   real = sqlite3_vfs_find(nullptr);
   vfs = *real;
   vfs.zName = "killer";
@@ -439,7 +443,13 @@ void install(long n) {
     file->base.pMethods = file->real->pMethods ? &kMethods : nullptr;
     return rc;
   };
-  vfs.xDelete = [](sqlite3_vfs*, const char* name, int sync) { return tick(), real->xDelete(real, name, sync); };
+  vfs.xDelete = [](sqlite3_vfs*, const char* name, int sync) {
+    const std::string_view n(name);
+    if (!delete_suffix.empty() && n.size() >= delete_suffix.size() &&
+        n.substr(n.size() - delete_suffix.size()) == delete_suffix)
+      raise(SIGKILL);
+    return tick(), real->xDelete(real, name, sync);
+  };
   sqlite3_vfs_register(&vfs, 1);
 }
 }  // namespace killer
@@ -548,3 +558,77 @@ TEST_CASE("a log killed at any moment of its life opens read-only with the rows 
   CHECK(n > 20);
 }
 
+// Runs `f` in a child process, which is killed (SIGKILL) as `f` would leave it or ends.
+void in_child(const std::function<void()>& f) {
+  const pid_t pid = fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    try {
+      f();
+    } catch (...) {
+      _exit(5);
+    }
+    _exit(0);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  REQUIRE(WIFSIGNALED(status));
+}
+
+TEST_CASE("a new log takes nothing from side files left at its name by a log deleted without them",
+          "[log][crash]") {
+  const std::string path = scratch("orphans.db");
+  for (const char* s : {"-journal", ".partial", ".partial-journal"}) fs::remove(path + s);
+  auto new_log = [&] {
+    {
+      auto w = LogWriter::create(path, false);
+      w->set_run("seed", "new");
+      w->add_event(sample_event(EventKind::crush, 0));
+      w->commit();
+      w->add_event(sample_event(EventKind::crush, 1));
+      w->commit();
+      CHECK(w->finish());
+    }
+    LogReader r(path);
+    r.check_integrity();
+    CHECK(r.run_value("seed") == "new");
+    CHECK(r.events().size() == 2);
+  };
+  SECTION("the -wal and -shm of a killed run's log") {
+    in_child([&] {
+      auto w = LogWriter::create(path, false);
+      w->set_run("seed", "old");
+      w->commit();
+      for (int i = 0; i < 20; ++i) {
+        w->add_event(sample_event(EventKind::bond_break, i));
+        w->commit();  // in its -wal
+      }
+      raise(SIGKILL);
+    });
+    REQUIRE(fs::exists(path + "-wal"));
+    fs::remove(path);  // rm RUN.db
+    new_log();
+  }
+  SECTION("a hot -journal") {
+    const std::string donor = scratch("orphans-donor.db");
+    fs::remove(donor + "-journal");
+    {
+      auto w = LogWriter::create(donor, false);
+      w->set_run("seed", "old");
+      for (int i = 0; i < 20; ++i) w->add_event(sample_event(EventKind::bond_break, i));
+      w->commit();
+      REQUIRE(w->finish());
+    }
+    in_child([&] {  // killed as its transaction's rollback journal is about to go
+      killer::install(0, "-journal");
+      sqlite3* db = nullptr;
+      sqlite3_open(donor.c_str(), &db);
+      sqlite3_exec(db, "UPDATE run SET value = 'older' WHERE key = 'seed'; DELETE FROM events", nullptr, nullptr,
+                   nullptr);
+    });
+    REQUIRE(fs::exists(donor + "-journal"));
+    fs::rename(donor + "-journal", path + "-journal");
+    fs::remove(path);
+    new_log();
+  }
+}
