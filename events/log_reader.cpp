@@ -17,8 +17,8 @@ namespace {
 
 class Query {
  public:
-  Query(sqlite3* db, const std::string& path, const char* sql) : db_(db), path_(path) {
-    if (sqlite3_prepare_v2(db, sql, -1, &s_, nullptr) != SQLITE_OK)
+  Query(sqlite3* db, const std::string& path, const std::string& sql) : db_(db), path_(path) {
+    if (sqlite3_prepare_v2(db, sql.c_str(), -1, &s_, nullptr) != SQLITE_OK)
       throw LogError(path + ": " + sqlite3_errmsg(db));
   }
   ~Query() { sqlite3_finalize(s_); }
@@ -105,7 +105,7 @@ LogReader::LogReader(const std::string& path) : db_(nullptr), path_(path) {
       Query q(db_, path_, "SELECT 1 FROM sqlite_master WHERE type='table' AND name='run'");
       has_run = q.next();
     }
-    std::optional<std::string> version = has_run ? run_value("schema_version") : std::nullopt;
+    std::optional<std::string> version = has_run ? run_value(run_key::schema_version) : std::nullopt;
     if (!version) throw LogError(path + ": not a dem-sim run log (no run.schema_version)");
     if (*version != std::to_string(kSchemaVersion))
       throw LogError(path + ": schema version " + *version + ", this build reads version " +
@@ -120,20 +120,20 @@ LogReader::~LogReader() { sqlite3_close_v2(db_); }
 
 std::map<std::string, std::string> LogReader::run() const {
   std::map<std::string, std::string> out;
-  Query q(db_, path_, "SELECT key, value FROM run");
-  while (q.next()) out[q.t(0)] = q.t(1);
+  Query q(db_, path_, select_sql(kRunTable, ""));
+  while (q.next()) out[q.t(col::run::key)] = q.t(col::run::value);
   return out;
 }
 
 std::optional<std::string> LogReader::run_value(const std::string& key) const {
-  Query q(db_, path_, "SELECT value FROM run WHERE key = ?");
+  Query q(db_, path_, select_sql(kRunTable, " WHERE key = ?1"));
   q.bind(1, key);
-  if (!q.next() || q.null(0)) return std::nullopt;
-  return q.t(0);
+  if (!q.next() || q.null(col::run::value)) return std::nullopt;
+  return q.t(col::run::value);
 }
 
 bool LogReader::incomplete() const {
-  auto s = run_value("status");
+  auto s = run_value(run_key::status);
   return !s || *s == "running";
 }
 
@@ -144,113 +144,115 @@ void LogReader::check_integrity() const {
 }
 
 std::vector<MacroRow> LogReader::macro() const {
+  namespace c = col::macro;
   std::vector<MacroRow> out;
-  Query q(db_, path_,
-          "SELECT step, time, strain, stress_zz, stress_xx, stress_yy, porosity, particles, contacts,"
-          " bonds, kinetic_energy, stress_zz_bottom, coordination, height, dt FROM macro ORDER BY step");
+  Query q(db_, path_, select_sql(kMacroTable, " ORDER BY step"));
   while (q.next()) {
     MacroRow m;
-    m.step = q.i(0);
-    m.time = q.d(1);
-    m.strain = q.d(2);
-    m.stress_zz = q.d(3);
-    m.stress_xx = q.d(4);
-    m.stress_yy = q.d(5);
-    m.porosity = q.d(6);
-    m.particles = q.i(7);
-    m.contacts = q.i(8);
-    m.bonds = q.i(9);
-    m.kinetic_energy = q.d(10);
-    m.stress_zz_bottom = q.d(11);
-    m.coordination = q.d(12);
-    m.height = q.d(13);
-    m.dt = q.d(14);
+    m.step = q.i(c::step);
+    m.time = q.d(c::time);
+    m.strain = q.d(c::strain);
+    m.stress_zz = q.d(c::stress_zz);
+    m.stress_xx = q.d(c::stress_xx);
+    m.stress_yy = q.d(c::stress_yy);
+    m.porosity = q.d(c::porosity);
+    m.particles = q.i(c::particles);
+    m.contacts = q.i(c::contacts);
+    m.bonds = q.i(c::bonds);
+    m.kinetic_energy = q.d(c::kinetic_energy);
+    m.stress_zz_bottom = q.d(c::stress_zz_bottom);
+    m.coordination = q.d(c::coordination);
+    m.height = q.d(c::height);
+    m.dt = q.d(c::dt);
     out.push_back(m);
   }
   return out;
 }
 
 std::vector<Event> LogReader::events(std::optional<std::int64_t> up_to_step) const {
+  namespace c = col::event;
   std::vector<Event> out;
-  Query q(db_, path_,
-          "SELECT step, time, strain, kind, particle, other, x, y, z, radius, value, force, mass,"
-          " mode, id FROM events WHERE ?1 IS NULL OR step <= ?1 ORDER BY id");
+  Query q(db_, path_, select_sql(kEventsTable, " WHERE ?1 IS NULL OR step <= ?1 ORDER BY id"));
   if (up_to_step) q.bind(1, *up_to_step);
   while (q.next()) {
     Event e;
-    e.step = q.i(0);
-    e.time = q.d(1);
-    e.strain = q.d(2);
-    std::string kind = q.t(3);
+    e.id = q.i(c::id);
+    e.step = q.i(c::step);
+    e.time = q.d(c::time);
+    e.strain = q.d(c::strain);
+    std::string kind = q.t(c::kind);
     auto k = kind_from_name(kind);
-    if (!k)
-      throw LogError(path_ + ": unknown event kind '" + kind + "' in events id " +
-                     std::to_string(q.i(14)));
+    if (!k) throw LogError(path_ + ": unknown event kind '" + kind + "' in events id " + std::to_string(e.id));
     e.kind = *k;
-    e.particle = q.null(4) ? -1 : q.i(4);
-    e.other = q.null(5) ? -1 : q.i(5);
-    e.x = q.d(6);
-    e.y = q.d(7);
-    e.z = q.d(8);
-    e.radius = q.d(9);
-    e.value = q.d(10);
-    e.force = q.d(11);
-    e.mass = q.d(12);
-    e.mode = q.t(13);
-    e.id = q.i(14);
+    e.particle = q.null(c::particle) ? -1 : q.i(c::particle);
+    e.other = q.null(c::other) ? -1 : q.i(c::other);
+    e.x = q.d(c::x);
+    e.y = q.d(c::y);
+    e.z = q.d(c::z);
+    e.radius = q.d(c::radius);
+    e.value = q.d(c::value);
+    e.force = q.d(c::force);
+    e.mass = q.d(c::mass);
+    e.mode = q.t(c::mode);
     out.push_back(std::move(e));
   }
   return out;
 }
 
 std::vector<SnapshotInfo> LogReader::snapshots() const {
+  namespace c = col::snapshot;
   std::vector<SnapshotInfo> out;
-  Query q(db_, path_, "SELECT step, time, strain, height, particles FROM snapshots ORDER BY step");
-  while (q.next()) out.push_back(SnapshotInfo{q.i(0), q.d(1), q.d(2), q.d(3), q.i(4)});
+  Query q(db_, path_, select_sql(kSnapshotsTable, " ORDER BY step"));
+  while (q.next())
+    out.push_back(SnapshotInfo{q.i(c::step), q.d(c::time), q.d(c::strain), q.d(c::height), q.i(c::particles)});
   return out;
 }
 
 std::vector<SnapshotParticle> LogReader::snapshot_particles(std::int64_t step) const {
+  namespace c = col::snapshot_particle;
   std::vector<SnapshotParticle> out;
-  Query q(db_, path_,
-          "SELECT id, x, y, z, radius, status, fmax FROM snapshot_particles WHERE step = ? ORDER BY id");
+  Query q(db_, path_, select_sql(kSnapshotParticlesTable, " WHERE step = ?1 ORDER BY id"));
   q.bind(1, step);
   while (q.next()) {
     SnapshotParticle p;
-    p.id = q.i(0);
-    p.x = q.d(1);
-    p.y = q.d(2);
-    p.z = q.d(3);
-    p.radius = q.d(4);
-    p.status = static_cast<ParticleStatus>(q.i(5));
-    p.fmax = q.d(6);
+    p.id = q.i(c::id);
+    p.x = q.d(c::x);
+    p.y = q.d(c::y);
+    p.z = q.d(c::z);
+    p.radius = q.d(c::radius);
+    p.status = static_cast<ParticleStatus>(q.i(c::status));
+    p.fmax = q.d(c::fmax);
     out.push_back(p);
   }
   return out;
 }
 
 std::vector<SnapshotContact> LogReader::snapshot_contacts(std::int64_t step) const {
+  namespace c = col::snapshot_contact;
   std::vector<SnapshotContact> out;
-  Query q(db_, path_, "SELECT a, b, fn FROM snapshot_contacts WHERE step = ? ORDER BY a, b");
+  Query q(db_, path_, select_sql(kSnapshotContactsTable, " WHERE step = ?1 ORDER BY a, b"));
   q.bind(1, step);
-  while (q.next()) out.push_back(SnapshotContact{q.i(0), q.i(1), q.d(2)});
+  while (q.next()) out.push_back(SnapshotContact{q.i(c::a), q.i(c::b), q.d(c::fn)});
   return out;
 }
 
 std::vector<SnapshotBond> LogReader::snapshot_bonds(std::int64_t step) const {
+  namespace c = col::snapshot_bond;
   std::vector<SnapshotBond> out;
-  Query q(db_, path_, "SELECT a, b FROM snapshot_bonds WHERE step = ? ORDER BY a, b");
+  Query q(db_, path_, select_sql(kSnapshotBondsTable, " WHERE step = ?1 ORDER BY a, b"));
   q.bind(1, step);
-  while (q.next()) out.push_back(SnapshotBond{q.i(0), q.i(1)});
+  while (q.next()) out.push_back(SnapshotBond{q.i(c::a), q.i(c::b)});
   return out;
 }
 
 std::vector<std::pair<std::int64_t, double>> LogReader::checkpoints() const {
   std::vector<std::pair<std::int64_t, double>> out;
   {
-    Query t(db_, path_, "SELECT 1 FROM sqlite_master WHERE type='table' AND name='checkpoints'");
+    Query t(db_, path_, "SELECT 1 FROM sqlite_master WHERE type='table' AND name=?1");
+    t.bind(1, std::string(kCheckpointsTable.name));
     if (!t.next()) return out;  // a version-1 log from before checkpoints
   }
+  // Not select_sql(): the list leaves out the states (megabytes each).
   Query q(db_, path_, "SELECT step, time FROM checkpoints ORDER BY step");
   while (q.next()) out.emplace_back(q.i(0), q.d(1));
   return out;
@@ -258,10 +260,10 @@ std::vector<std::pair<std::int64_t, double>> LogReader::checkpoints() const {
 
 std::optional<std::string> LogReader::checkpoint_state(std::int64_t step) const {
   if (checkpoints().empty()) return std::nullopt;
-  Query q(db_, path_, "SELECT state FROM checkpoints WHERE step = ?");
+  Query q(db_, path_, select_sql(kCheckpointsTable, " WHERE step = ?1"));
   q.bind(1, step);
   if (!q.next()) return std::nullopt;
-  return q.blob(0);
+  return q.blob(col::checkpoint::state);
 }
 
 }  // namespace dem::events

@@ -10,6 +10,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -38,6 +39,9 @@ std::string LogError::remedy() const {
 }
 
 namespace {
+
+// run.schema_version: what makes a file a dem-sim log, and of which version.
+const std::string kVersionQuery = "SELECT value FROM run WHERE key = '" + std::string(run_key::schema_version) + "'";
 
 // Removes the database and its WAL side files; used when creation fails half-way.
 void remove_db_files(const std::string& path) {
@@ -96,30 +100,31 @@ void enter_wal(sqlite3* db, const std::string& path) {
   exec_or_throw(db, path, "PRAGMA synchronous=NORMAL;");
 }
 
-// A prepared statement that finalizes itself.
+// A prepared INSERT of insert_sql() that finalizes itself; values bind by column position
+// (col::event::step, ...), as parameter ?position+1.
 class Stmt {
  public:
-  Stmt(sqlite3* db, const std::string& path, const char* sql) : db_(db), path_(&path) {
-    if (const int rc = sqlite3_prepare_v2(db, sql, -1, &s_, nullptr); rc != SQLITE_OK)
+  Stmt(sqlite3* db, const std::string& path, const std::string& sql) : db_(db), path_(&path) {
+    if (const int rc = sqlite3_prepare_v2(db, sql.c_str(), -1, &s_, nullptr); rc != SQLITE_OK)
       throw LogError(path + ": " + sqlite3_errmsg(db), rc & 0xff);
   }
   ~Stmt() { sqlite3_finalize(s_); }
   Stmt(const Stmt&) = delete;
   Stmt& operator=(const Stmt&) = delete;
 
-  Stmt& i(int col, std::int64_t v) { sqlite3_bind_int64(s_, col, v); return *this; }
-  Stmt& d(int col, double v) { sqlite3_bind_double(s_, col, v); return *this; }
+  Stmt& i(int col, std::int64_t v) { sqlite3_bind_int64(s_, col + 1, v); return *this; }
+  Stmt& d(int col, double v) { sqlite3_bind_double(s_, col + 1, v); return *this; }
   Stmt& t(int col, const std::string& v) {
-    if (v.empty()) sqlite3_bind_null(s_, col);  // empty text is stored as NULL, read back as ""
-    else sqlite3_bind_text(s_, col, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
+    if (v.empty()) sqlite3_bind_null(s_, col + 1);  // empty text is stored as NULL, read back as ""
+    else sqlite3_bind_text(s_, col + 1, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
     return *this;
   }
   Stmt& blob(int col, const std::string& v) {
-    sqlite3_bind_blob64(s_, col, v.data(), v.size(), SQLITE_STATIC);
+    sqlite3_bind_blob64(s_, col + 1, v.data(), v.size(), SQLITE_STATIC);
     return *this;
   }
-  Stmt& text(int col, const std::string& v) {  // always text, even when empty
-    sqlite3_bind_text(s_, col, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
+  Stmt& text(int col, std::string_view v) {  // always text, even when empty
+    sqlite3_bind_text(s_, col + 1, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
     return *this;
   }
   void run() {
@@ -204,7 +209,7 @@ bool is_dem_log(const std::string& path) {
   bool yes = false;
   if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
     sqlite3_stmt* s = nullptr;
-    yes = sqlite3_prepare_v2(db, "SELECT 1 FROM run WHERE key = 'schema_version'", -1, &s, nullptr) == SQLITE_OK &&
+    yes = sqlite3_prepare_v2(db, kVersionQuery.c_str(), -1, &s, nullptr) == SQLITE_OK &&
           sqlite3_step(s) == SQLITE_ROW;
     sqlite3_finalize(s);
   }
@@ -294,11 +299,11 @@ std::unique_ptr<LogWriter> LogWriter::create(const std::string& path, bool overw
     sqlite3_busy_timeout(db, 5000);
     exec_or_throw(db, path, "PRAGMA synchronous=NORMAL;");
     exec_or_throw(db, path, "BEGIN");
-    exec_or_throw(db, path, std::string(kSchemaDDL).c_str());
+    exec_or_throw(db, path, schema_ddl().c_str());
     {
-      Stmt s(db, path, "INSERT INTO run(key, value) VALUES(?, ?)");
-      s.text(1, "schema_version").text(2, std::to_string(kSchemaVersion)).run();
-      s.text(1, "status").text(2, "running").run();
+      Stmt s(db, path, insert_sql(kRunTable, "INSERT"));
+      s.text(col::run::key, run_key::schema_version).text(col::run::value, std::to_string(kSchemaVersion)).run();
+      s.text(col::run::key, run_key::status).text(col::run::value, "running").run();
     }
     exec_or_throw(db, path, "COMMIT");
   } catch (const LogError&) {
@@ -350,7 +355,7 @@ std::unique_ptr<LogWriter> LogWriter::open_existing(const std::string& path) {
     std::string version;
     {
       sqlite3_stmt* s = nullptr;
-      if (sqlite3_prepare_v2(db, "SELECT value FROM run WHERE key = 'schema_version'", -1, &s, nullptr) ==
+      if (sqlite3_prepare_v2(db, kVersionQuery.c_str(), -1, &s, nullptr) ==
               SQLITE_OK &&
           sqlite3_step(s) == SQLITE_ROW && sqlite3_column_text(s, 0))
         version = reinterpret_cast<const char*>(sqlite3_column_text(s, 0));
@@ -360,7 +365,7 @@ std::unique_ptr<LogWriter> LogWriter::open_existing(const std::string& path) {
     if (version != std::to_string(kSchemaVersion))
       throw LogError(path + ": schema version " + version + ", this build writes version " +
                      std::to_string(kSchemaVersion));
-    exec_or_throw(db, path, std::string(kSchemaAdditionsDDL).c_str());
+    exec_or_throw(db, path, schema_additions_ddl().c_str());
   } catch (const LogError&) {
     sqlite3_close_v2(db);
     ::close(fd);
@@ -410,7 +415,11 @@ void LogWriter::commit() {
 }
 void LogWriter::commit_truncating_after(std::int64_t step) { write_buffer(step); }
 
-void LogWriter::set_run(const std::string& key, const std::string& value) { buffer_->run[key] = value; }
+void LogWriter::set_run(const std::string& key, const std::string& value) {
+  // A key the manifest lacks would be undocumented and unknown to every reader.
+  if (!is_run_key(key)) throw std::logic_error("run key '" + key + "' is not declared in events/log_manifest.h");
+  buffer_->run[key] = value;
+}
 void LogWriter::add_event(const Event& e) { buffer_->events.push_back(e); }
 void LogWriter::add_macro(const MacroRow& m) { buffer_->macro.push_back(m); }
 void LogWriter::add_snapshot(const SnapshotInfo& info, const std::vector<SnapshotParticle>& particles,
@@ -424,60 +433,61 @@ void LogWriter::write_buffer(std::optional<std::int64_t> truncate_after) {
   if (b.empty() && !truncate_after) return;
   exec_or_throw(db_, path_, "BEGIN IMMEDIATE");
   try {
-    if (truncate_after) {
-      for (const char* table : {"events", "macro", "snapshots", "snapshot_particles", "snapshot_contacts",
-                                "snapshot_bonds", "checkpoints"}) {
-        Stmt s(db_, path_, (std::string("DELETE FROM ") + table + " WHERE step > ?").c_str());
-        s.i(1, *truncate_after).run();
-      }
+    if (truncate_after) {  // every table with a step column
+      for (const Table* t : kTables)
+        if (std::any_of(t->columns.begin(), t->columns.end(), [](const Column& c) { return c.name == "step"; }))
+          exec_or_throw(db_, path_, ("DELETE FROM " + std::string(t->name) + " WHERE step > " +
+                                     std::to_string(*truncate_after)).c_str());
     }
     if (!b.run.empty()) {
-      Stmt s(db_, path_, "INSERT OR REPLACE INTO run(key, value) VALUES(?, ?)");
-      for (const auto& [k, v] : b.run) s.text(1, k).text(2, v).run();
+      Stmt s(db_, path_, insert_sql(kRunTable));
+      for (const auto& [k, v] : b.run) s.text(col::run::key, k).text(col::run::value, v).run();
     }
     if (!b.events.empty()) {
-      Stmt s(db_, path_,
-             "INSERT INTO events(step, time, strain, kind, particle, other, x, y, z, radius, value,"
-             " force, mass, mode) VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
+      namespace c = col::event;
+      Stmt s(db_, path_, insert_sql(kEventsTable, "INSERT"));  // c::id unbound: SQLite numbers the rows
       for (const Event& e : b.events)
-        s.i(1, e.step).d(2, e.time).d(3, e.strain).text(4, std::string(kind_name(e.kind)))
-            .i(5, e.particle).i(6, e.other).d(7, e.x).d(8, e.y).d(9, e.z).d(10, e.radius)
-            .d(11, e.value).d(12, e.force).d(13, e.mass).t(14, e.mode).run();
+        s.i(c::step, e.step).d(c::time, e.time).d(c::strain, e.strain).text(c::kind, kind_name(e.kind))
+            .i(c::particle, e.particle).i(c::other, e.other).d(c::x, e.x).d(c::y, e.y).d(c::z, e.z)
+            .d(c::radius, e.radius).d(c::value, e.value).d(c::force, e.force).d(c::mass, e.mass)
+            .t(c::mode, e.mode).run();
     }
     if (!b.macro.empty()) {
-      Stmt s(db_, path_,
-             "INSERT OR REPLACE INTO macro(step, time, strain, stress_zz, stress_xx, stress_yy,"
-             " porosity, particles, contacts, bonds, kinetic_energy, stress_zz_bottom, coordination,"
-             " height, dt) VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
+      namespace c = col::macro;
+      Stmt s(db_, path_, insert_sql(kMacroTable));
       for (const MacroRow& m : b.macro)
-        s.i(1, m.step).d(2, m.time).d(3, m.strain).d(4, m.stress_zz).d(5, m.stress_xx)
-            .d(6, m.stress_yy).d(7, m.porosity).i(8, m.particles).i(9, m.contacts).i(10, m.bonds)
-            .d(11, m.kinetic_energy).d(12, m.stress_zz_bottom).d(13, m.coordination)
-            .d(14, m.height).d(15, m.dt).run();
+        s.i(c::step, m.step).d(c::time, m.time).d(c::strain, m.strain).d(c::stress_zz, m.stress_zz)
+            .d(c::stress_xx, m.stress_xx).d(c::stress_yy, m.stress_yy).d(c::porosity, m.porosity)
+            .i(c::particles, m.particles).i(c::contacts, m.contacts).i(c::bonds, m.bonds)
+            .d(c::kinetic_energy, m.kinetic_energy).d(c::stress_zz_bottom, m.stress_zz_bottom)
+            .d(c::coordination, m.coordination).d(c::height, m.height).d(c::dt, m.dt).run();
     }
     if (!b.snapshots.empty()) {
-      Stmt si(db_, path_,
-              "INSERT OR REPLACE INTO snapshots(step, time, strain, height, particles)"
-              " VALUES(?,?,?,?,?)");
-      Stmt sp(db_, path_,
-              "INSERT OR REPLACE INTO snapshot_particles(step, id, x, y, z, radius, status, fmax)"
-              " VALUES(?,?,?,?,?,?,?,?)");
-      Stmt sc(db_, path_, "INSERT OR REPLACE INTO snapshot_contacts(step, a, b, fn) VALUES(?,?,?,?)");
-      Stmt sb(db_, path_, "INSERT OR REPLACE INTO snapshot_bonds(step, a, b) VALUES(?,?,?)");
+      namespace ci = col::snapshot;
+      namespace cp = col::snapshot_particle;
+      namespace cc = col::snapshot_contact;
+      namespace cb = col::snapshot_bond;
+      Stmt si(db_, path_, insert_sql(kSnapshotsTable));
+      Stmt sp(db_, path_, insert_sql(kSnapshotParticlesTable));
+      Stmt sc(db_, path_, insert_sql(kSnapshotContactsTable));
+      Stmt sb(db_, path_, insert_sql(kSnapshotBondsTable));
       for (const Snapshot& snap : b.snapshots) {
         const std::int64_t step = snap.info.step;
-        si.i(1, step).d(2, snap.info.time).d(3, snap.info.strain).d(4, snap.info.height)
-            .i(5, snap.info.particles).run();
+        si.i(ci::step, step).d(ci::time, snap.info.time).d(ci::strain, snap.info.strain)
+            .d(ci::height, snap.info.height).i(ci::particles, snap.info.particles).run();
         for (const SnapshotParticle& p : snap.particles)
-          sp.i(1, step).i(2, p.id).d(3, p.x).d(4, p.y).d(5, p.z).d(6, p.radius)
-              .i(7, static_cast<std::int64_t>(p.status)).d(8, p.fmax).run();
-        for (const SnapshotContact& c : snap.contacts) sc.i(1, step).i(2, c.a).i(3, c.b).d(4, c.fn).run();
-        for (const SnapshotBond& bd : snap.bonds) sb.i(1, step).i(2, bd.a).i(3, bd.b).run();
+          sp.i(cp::step, step).i(cp::id, p.id).d(cp::x, p.x).d(cp::y, p.y).d(cp::z, p.z).d(cp::radius, p.radius)
+              .i(cp::status, static_cast<std::int64_t>(p.status)).d(cp::fmax, p.fmax).run();
+        for (const SnapshotContact& c : snap.contacts)
+          sc.i(cc::step, step).i(cc::a, c.a).i(cc::b, c.b).d(cc::fn, c.fn).run();
+        for (const SnapshotBond& bd : snap.bonds) sb.i(cb::step, step).i(cb::a, bd.a).i(cb::b, bd.b).run();
       }
     }
     if (!b.checkpoints.empty()) {
-      Stmt s(db_, path_, "INSERT OR REPLACE INTO checkpoints(step, time, state) VALUES(?,?,?)");
-      for (const Buffer::Checkpoint& c : b.checkpoints) s.i(1, c.step).d(2, c.time).blob(3, c.state).run();
+      namespace c = col::checkpoint;
+      Stmt s(db_, path_, insert_sql(kCheckpointsTable));
+      for (const Buffer::Checkpoint& cp : b.checkpoints)
+        s.i(c::step, cp.step).d(c::time, cp.time).blob(c::state, cp.state).run();
     }
     exec_or_throw(db_, path_, "COMMIT");
   } catch (const LogError&) {

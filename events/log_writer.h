@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "log_manifest.h"  // run_key::..., the names set_run takes
 #include "log_records.h"
 
 struct sqlite3;
@@ -50,6 +51,7 @@ class LogWriter {
   LogWriter& operator=(const LogWriter&) = delete;
 
   // run(key, value): written at the next commit; a later value for the same key replaces it.
+  // `key` must be one of log_manifest.h's (run_key::...): others throw std::logic_error.
   void set_run(const std::string& key, const std::string& value);
   void add_event(const Event& e);
   void add_macro(const MacroRow& m);

@@ -104,7 +104,7 @@ TEST_CASE("every record type round-trips with exact values", "[log]") {
     w->set_run("seed", "17");
     w->set_run("scene", "[sample]\nn = 10\n");
     w->set_run("seed", "18");  // a later value replaces the earlier one
-    w->set_run("empty", "");
+    w->set_run("sample", "");  // an empty value stays empty text
     for (const Event& e : events) w->add_event(e);
     w->add_macro(m);
     w->add_snapshot(si, ps, cs, bs);
@@ -116,7 +116,7 @@ TEST_CASE("every record type round-trips with exact values", "[log]") {
   CHECK(run.at("status") == "running");
   CHECK(run.at("seed") == "18");
   CHECK(run.at("scene") == "[sample]\nn = 10\n");
-  CHECK(run.at("empty").empty());
+  CHECK(run.at("sample").empty());
   CHECK(r.run_value("seed") == std::optional<std::string>("18"));
   CHECK_FALSE(r.run_value("nope").has_value());
 
@@ -486,7 +486,7 @@ TEST_CASE("a log killed at any moment of its life opens read-only with the rows 
   const std::string old = scratch("life-old.db");
   {
     auto w = LogWriter::create(old, false);
-    w->set_run("commit", "0");
+    w->set_run(run_key::steps, "0");  // a declared key, counting the commits
     w->set_run("status", kStatus[0]);
     w->commit();
     REQUIRE(w->finish());
@@ -505,7 +505,7 @@ TEST_CASE("a log killed at any moment of its life opens read-only with the rows 
       killer::install(n);
       int k = 0;
       auto commit = [&](LogWriter& w) {
-        w.set_run("commit", std::to_string(++k));
+        w.set_run(run_key::steps, std::to_string(++k));
         w.set_run("status", kStatus[k]);
         w.commit();
         if (write(report[1], &k, sizeof k) != sizeof k) _exit(3);
@@ -544,7 +544,7 @@ TEST_CASE("a log killed at any moment of its life opens read-only with the rows 
     INFO("last commit done " << done);
     REQUIRE(fs::exists(path));  // the old log until the new one replaces it
     CHECK(read_only_value(path, "PRAGMA integrity_check") == "ok");
-    const std::string commit = read_only_value(path, "SELECT value FROM run WHERE key = 'commit'");
+    const std::string commit = read_only_value(path, "SELECT value FROM run WHERE key = 'steps'");
     // The last commit done is in; the one under way when killed may be.
     REQUIRE((commit == std::to_string(done) || commit == std::to_string(done + 1)));
     const int c = std::stoi(commit);
