@@ -15,6 +15,8 @@
 #include "replay_writer.h"
 
 namespace {
+namespace run_key = dem::events::run_key;
+
 double run_number(const dem::events::LogReader& log, const std::string& key) {
   auto v = log.run_value(key);
   if (!v) return 0;
@@ -74,7 +76,8 @@ int main(int argc, char** argv) {
     if (out->count()) {
       ReplayOutputOptions opt;
       opt.png = !no_png, opt.gif = !no_gif, opt.vtk = !no_vtk;
-      opt.box_x = run_number(log, "box_x"), opt.box_y = run_number(log, "box_y"), opt.H0 = run_number(log, "H0");
+      opt.box_x = run_number(log, run_key::box_x), opt.box_y = run_number(log, run_key::box_y);
+      opt.H0 = run_number(log, run_key::H0);
       std::filesystem::create_directories(out_dir);
       ReplayFiles files = write_replay(log, frames, out_dir, opt);
       for (const auto& n : files.notes) std::cerr << "dem-replay: " << n << "\n";

@@ -13,6 +13,8 @@
 
 namespace dem {
 
+namespace run_key = events::run_key;
+
 namespace {
 
 bool resumable(const std::string& status, std::string& why) {
@@ -40,7 +42,7 @@ RunOutcome resume_run(const std::string& path, const RunOptions& opt_in, ResumeR
     return it->second;
   };
   std::string why;
-  if (!resumable(key("status"), why)) throw events::LogError(path + ": " + why);
+  if (!resumable(key(run_key::status), why)) throw events::LogError(path + ": " + why);
   const auto checkpoints = log->checkpoints();
   if (checkpoints.empty())
     throw events::LogError(path + ": no checkpoint to resume from (the run stopped before its first one, or ran "
@@ -50,13 +52,13 @@ RunOutcome resume_run(const std::string& path, const RunOptions& opt_in, ResumeR
   if (!state) throw events::LogError(path + ": checkpoint at step " + std::to_string(from) + " has vanished");
   const std::string at = path + ": the checkpoint at step " + std::to_string(from);
 
-  Scene scene = parse_scene(key("scene"), key("scene_path"));
+  Scene scene = parse_scene(key(run_key::scene), key(run_key::scene_path));
   try {
-    scene.seed = std::stoull(key("seed"));
+    scene.seed = std::stoull(key(run_key::seed));
   } catch (const std::logic_error&) {
-    throw events::LogError(path + ": run.seed is not an integer: " + key("seed"));
+    throw events::LogError(path + ": run.seed is not an integer: " + key(run_key::seed));
   }
-  const int recorded_threads = std::atoi(key("threads").c_str());
+  const int recorded_threads = std::atoi(key(run_key::threads).c_str());
   RunOptions opt = opt_in;
   opt.out = path;
   if (opt.threads <= 0) opt.threads = recorded_threads > 0 ? recorded_threads : 1;
@@ -65,11 +67,11 @@ RunOutcome resume_run(const std::string& path, const RunOptions& opt_in, ResumeR
   PreparedRun run;
   run.scene = scene;
   try {
-    run.box = {std::stod(key("box_x")), std::stod(key("box_y")), std::stod(key("H0"))};
+    run.box = {std::stod(key(run_key::box_x)), std::stod(key(run_key::box_y)), std::stod(key(run_key::H0))};
   } catch (const std::logic_error&) {
     throw events::LogError(path + ": run.box_x, box_y or H0 is not a number");
   }
-  run.sample_origin = keys.count("sample") ? keys.at("sample") : "";
+  run.sample_origin = keys.count(run_key::sample) ? keys.at(run_key::sample) : "";
   try {
     auto [settings, world] = Simulation::read_state_world(*state);
     // Its own clock and the rows logged with it must agree with where the log files it: a blob
@@ -98,13 +100,14 @@ RunOutcome resume_run(const std::string& path, const RunOptions& opt_in, ResumeR
   }
   log.reset();
 
-  const int resumes = keys.count("resumes") ? std::atoi(keys.at("resumes").c_str()) + 1 : 1;
-  writer->set_run("status", "running");
-  writer->set_run("resumes", std::to_string(resumes));
-  writer->set_run("resumed_from_step", std::to_string(from));
-  writer->set_run("resumed_at", now_utc());
-  if (opt.threads != recorded_threads) writer->set_run("resumed_threads", std::to_string(opt.threads));
-  for (const char* k : {"steps", "neighbour_builds", "ended_at", "wall_seconds"}) writer->set_run(k, "");
+  const int resumes = keys.count(run_key::resumes) ? std::atoi(keys.at(run_key::resumes).c_str()) + 1 : 1;
+  writer->set_run(run_key::status, "running");
+  writer->set_run(run_key::resumes, std::to_string(resumes));
+  writer->set_run(run_key::resumed_from_step, std::to_string(from));
+  writer->set_run(run_key::resumed_at, now_utc());
+  if (opt.threads != recorded_threads) writer->set_run(run_key::resumed_threads, std::to_string(opt.threads));
+  for (const char* k : {run_key::steps, run_key::neighbour_builds, run_key::ended_at, run_key::wall_seconds})
+    writer->set_run(k, "");
   // Rows after the checkpoint go, in the same transaction that marks the log running again.
   writer->commit_truncating_after(from);
   if (opt.log_max_pages > 0) writer->limit_pages(opt.log_max_pages);

@@ -19,6 +19,8 @@
 
 namespace dem {
 
+namespace run_key = events::run_key;
+
 namespace {
 
 volatile std::sig_atomic_t g_interrupted = 0;
@@ -52,24 +54,24 @@ void write_start_keys(events::LogWriter& writer, const PreparedRun& run) {
   const Scene& sc = run.scene;
   const Simulation& sim = *run.sim;
   const World& w = sim.world();
-  writer.set_run("program_version", program_version());
-  writer.set_run("scene", sc.text);
-  writer.set_run("scene_path", sc.path);
-  writer.set_run("seed", std::to_string(sc.seed));
+  writer.set_run(run_key::program_version, program_version());
+  writer.set_run(run_key::scene, sc.text);
+  writer.set_run(run_key::scene_path, sc.path);
+  writer.set_run(run_key::seed, std::to_string(sc.seed));
   // What OpenMP will really use (dem-sim sets it from --threads), not what was asked for.
-  writer.set_run("threads", std::to_string(omp_get_max_threads()));
-  writer.set_run("effects", sc.effect_names());
-  writer.set_run("dt", exact_text(w.dt));
-  writer.set_run("dt_reason", sim.time_step_estimate().explain());
-  writer.set_run("started_at", now_utc());
-  writer.set_run("box_x", exact_text(run.box.lx));
-  writer.set_run("box_y", exact_text(run.box.ly));
-  writer.set_run("H0", exact_text(run.box.h0));
-  writer.set_run("platen_velocity", exact_text(sc.loading ? sc.loading->platen_velocity : 0.0));
-  writer.set_run("mean_diameter", exact_text(mean_diameter(w.particles)));
-  writer.set_run("particles_initial", std::to_string(w.particles.size()));
-  writer.set_run("sample", run.sample_origin);
-  writer.set_run("checkpoint_every_steps", std::to_string(sc.output.checkpoint_every_steps));
+  writer.set_run(run_key::threads, std::to_string(omp_get_max_threads()));
+  writer.set_run(run_key::effects, sc.effect_names());
+  writer.set_run(run_key::dt, exact_text(w.dt));
+  writer.set_run(run_key::dt_reason, sim.time_step_estimate().explain());
+  writer.set_run(run_key::started_at, now_utc());
+  writer.set_run(run_key::box_x, exact_text(run.box.lx));
+  writer.set_run(run_key::box_y, exact_text(run.box.ly));
+  writer.set_run(run_key::H0, exact_text(run.box.h0));
+  writer.set_run(run_key::platen_velocity, exact_text(sc.loading ? sc.loading->platen_velocity : 0.0));
+  writer.set_run(run_key::mean_diameter, exact_text(mean_diameter(w.particles)));
+  writer.set_run(run_key::particles_initial, std::to_string(w.particles.size()));
+  writer.set_run(run_key::sample, run.sample_origin);
+  writer.set_run(run_key::checkpoint_every_steps, std::to_string(sc.output.checkpoint_every_steps));
   for (const auto& [key, value] : run.facts) writer.set_run(key, value);
 }
 
@@ -239,8 +241,8 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
         snapshot();
         if (every_checkpoint > 0) checkpoint();
       }
-      writer.set_run("steps", std::to_string(w.step));
-      writer.set_run("neighbour_builds", std::to_string(sim.neighbour_builds()));
+      writer.set_run(run_key::steps, std::to_string(w.step));
+      writer.set_run(run_key::neighbour_builds, std::to_string(sim.neighbour_builds()));
       RunFacts totals;
       for (const Effect* fx : sim.effects()) fx->end_facts(totals);
       for (const auto& [key, value] : totals) writer.set_run(key, value);
@@ -251,12 +253,12 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
           scaled += 1.0 / w.particles.inv_mass[q] > w.particles.mass[q];
           mass += w.particles.mass[q];
         }
-        writer.set_run("mass_scaled_particles", std::to_string(scaled));
-        writer.set_run("mass_scaling_added_fraction", exact_text(added_inertial_mass(w.particles) / mass));
+        writer.set_run(run_key::mass_scaled_particles, std::to_string(scaled));
+        writer.set_run(run_key::mass_scaling_added_fraction, exact_text(added_inertial_mass(w.particles) / mass));
       }
-      writer.set_run("wall_seconds", exact_text(outcome.wall_seconds));
-      writer.set_run("ended_at", now_utc());
-      writer.set_run("status", outcome.status);  // last: the log is marked complete only now
+      writer.set_run(run_key::wall_seconds, exact_text(outcome.wall_seconds));
+      writer.set_run(run_key::ended_at, now_utc());
+      writer.set_run(run_key::status, outcome.status);  // last: the log is marked complete only now
       commit();
       if (!writer.finish())
         std::cerr << "dem-sim: note: a reader had " << writer.path()
@@ -273,7 +275,7 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
   outcome.status = "stopped: the log could not be written: " + log_failure;
   writer.discard_pending();
   try {
-    writer.set_run("status", outcome.status);
+    writer.set_run(run_key::status, outcome.status);
     writer.commit();
   } catch (const events::LogError&) {
   }

@@ -6,9 +6,12 @@
 #include "effects/bonds/parallel_bonds.h"
 #include "core/number_text.h"
 #include "core/state_io.h"
+#include "log_manifest.h"
 #include "neighbour/verlet_builder.h"
 
 namespace dem {
+
+namespace run_key = events::run_key;
 
 void ParallelBonds::add_bond(const Particles& p, std::size_t a, std::size_t b) {
   if (a == b) throw std::invalid_argument("a bond needs two different particles");
@@ -101,16 +104,16 @@ void ParallelBonds::describe(std::ostream& out) const {
 
 void ParallelBonds::start_facts(RunFacts& facts) const {
   const BondInstallReport& rep = installed_;
-  facts.emplace_back("bonds_installed", std::to_string(rep.bonds));
-  facts.emplace_back("bonds_per_grain", exact_text(rep.per_grain()));
-  facts.emplace_back("bonded_zone_grains", std::to_string(rep.bonded_zone_grains));
-  facts.emplace_back("bonds_per_bonded_zone_grain", exact_text(rep.per_bonded_zone_grain()));
-  facts.emplace_back("bonds_install_gap_m", exact_text(rep.gap));
-  facts.emplace_back("bonds_install_gap_per_mean_radius", exact_text(rep.gap / rep.mean_radius));
+  facts.emplace_back(run_key::bonds_installed, std::to_string(rep.bonds));
+  facts.emplace_back(run_key::bonds_per_grain, exact_text(rep.per_grain()));
+  facts.emplace_back(run_key::bonded_zone_grains, std::to_string(rep.bonded_zone_grains));
+  facts.emplace_back(run_key::bonds_per_bonded_zone_grain, exact_text(rep.per_bonded_zone_grain()));
+  facts.emplace_back(run_key::bonds_install_gap_m, exact_text(rep.gap));
+  facts.emplace_back(run_key::bonds_install_gap_per_mean_radius, exact_text(rep.gap / rep.mean_radius));
   std::string within;
   for (const auto& [gap, pairs] : rep.pairs_within)
     within += (within.empty() ? "" : ", ") + short_text(gap / rep.mean_radius) + ": " + std::to_string(pairs);
-  facts.emplace_back("bondable_pairs_within", within);
+  facts.emplace_back(run_key::bondable_pairs_within, within);
 }
 
 }  // namespace dem

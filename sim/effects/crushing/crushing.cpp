@@ -11,9 +11,12 @@
 #include "core/state_io.h"
 #include "effects/crushing/criterion.h"
 #include "effects/crushing/fragments.h"
+#include "log_manifest.h"
 #include "measure/measurements.h"
 
 namespace dem {
+
+namespace run_key = events::run_key;
 
 namespace {
 
@@ -185,24 +188,24 @@ void Crushing::describe(std::ostream& out) const {
 
 void Crushing::start_facts(RunFacts& f) const {
   const CrushingSettings& c = settings_;
-  f.emplace_back("crushing_mode", crush_mode_name(c.mode));
-  f.emplace_back("crushing_strength_Pa", exact_text(c.strength));
-  f.emplace_back("crushing_strength_law", c.weibull_modulus ? "weibull" : "uniform");
+  f.emplace_back(run_key::crushing_mode, crush_mode_name(c.mode));
+  f.emplace_back(run_key::crushing_strength_Pa, exact_text(c.strength));
+  f.emplace_back(run_key::crushing_strength_law, c.weibull_modulus ? "weibull" : "uniform");
   if (c.weibull_modulus) {
-    f.emplace_back("crushing_weibull_modulus", exact_text(*c.weibull_modulus));
-    f.emplace_back("crushing_weibull_reference_diameter_m", exact_text(c.weibull_reference_diameter));
+    f.emplace_back(run_key::crushing_weibull_modulus, exact_text(*c.weibull_modulus));
+    f.emplace_back(run_key::crushing_weibull_reference_diameter_m, exact_text(c.weibull_reference_diameter));
   }
-  if (c.mode == CrushMode::soften) f.emplace_back("crushing_soften_factor", exact_text(c.soften_factor));
-  f.emplace_back("crushing_comminution_radius_m", exact_text(c.comminution_radius));
-  f.emplace_back("crushing_no_crush_end_zone_m", exact_text(c.no_crush_end_zone));
-  f.emplace_back("crushing_end_zone_grains", std::to_string(totals_.end_zone_grains));
+  if (c.mode == CrushMode::soften) f.emplace_back(run_key::crushing_soften_factor, exact_text(c.soften_factor));
+  f.emplace_back(run_key::crushing_comminution_radius_m, exact_text(c.comminution_radius));
+  f.emplace_back(run_key::crushing_no_crush_end_zone_m, exact_text(c.no_crush_end_zone));
+  f.emplace_back(run_key::crushing_end_zone_grains, std::to_string(totals_.end_zone_grains));
 }
 
 void Crushing::end_facts(RunFacts& f) const {
-  f.emplace_back("crushing_crushes", std::to_string(totals_.crushes));
-  f.emplace_back("crushing_fragments_inserted", std::to_string(totals_.fragments_inserted));
-  f.emplace_back("crushing_dust_mass_kg", exact_text(totals_.dust_mass));
-  f.emplace_back("crushing_dust_volume_m3", exact_text(totals_.dust_volume));
+  f.emplace_back(run_key::crushing_crushes, std::to_string(totals_.crushes));
+  f.emplace_back(run_key::crushing_fragments_inserted, std::to_string(totals_.fragments_inserted));
+  f.emplace_back(run_key::crushing_dust_mass_kg, exact_text(totals_.dust_mass));
+  f.emplace_back(run_key::crushing_dust_volume_m3, exact_text(totals_.dust_volume));
 }
 
 template <class V, class T>
