@@ -179,7 +179,7 @@ inline constexpr Index kIndexes[] = {{"events_kind_step", &kEventsTable, "kind, 
   X(seed, "start", "random seed (integer)")                                                                       \
   X(threads, "start", "threads used")                                                                             \
   X(effects, "start",                                                                                             \
-    "comma-separated list of the active effects, e.g. `contacts,bonds,damping,loading,crushing(fragments)`")      \
+    "comma-separated list of the active effects, e.g. `contacts,damping,loading,bonds,crushing(fragments)`")      \
   X(sample, "start",                                                                                              \
     "how the sample was made: `packing file <path>`, or the generator with its grains, porosity or column "     \
     "and seed")                                                                                                   \
