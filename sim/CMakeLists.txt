@@ -16,6 +16,7 @@ add_library(dem_sim STATIC
   sample/make_sample.cpp
   scene/toml_reader.cpp
   scene/scene_loader.cpp
+  scene/scene_overrides.cpp
   effects/registry.cpp
   effects/gravity/gravity.cpp
   effects/bonds/bond_settings.cpp

@@ -1,7 +1,7 @@
 // dem-sim: run a scene into an SQLite log, or check a scene and print what it resolves to.
-//   dem-sim run SCENE.toml --out RUN.db [--threads N] [--seed S] [--force] [--progress PCT | --quiet]
+//   dem-sim run SCENE.toml --out RUN.db [--set KEY=VALUE ...] [--threads N] [--seed S] [--force] [--progress PCT | --quiet]
 //   dem-sim resume RUN.db [--threads N] [--progress PCT | --quiet]
-//   dem-sim check SCENE.toml
+//   dem-sim check SCENE.toml [--set KEY=VALUE ...]
 //   dem-sim make-sample SCENE.toml [--out PACKING.txt] [--threads N] [--seed S] [--force]
 //   dem-sim export RUN.db --format packing|lammps-dump|vtp --out FILE [--step S|last | --strain E] [--force]
 // Exit status: 0 completed, 1 the run stopped early (unstable, interrupted, the log could not
@@ -24,6 +24,7 @@
 #include "program.h"
 #include "run/runner.h"
 #include "sample/packing.h"
+#include "scene/scene_overrides.h"
 
 namespace {
 
@@ -94,6 +95,14 @@ int main(int argc, char** argv) {
   int threads = omp_get_num_procs();
   std::int64_t seed = -1;
   bool force = false;
+  // --set section.key=value, repeatable: applied to the scene's TOML before it is validated.
+  std::vector<std::string> sets;
+  auto set_option = [&](CLI::App* cmd) {
+    cmd->add_option("--set", sets,
+                    "set a scene key, e.g. --set crushing.strength_Pa=3e7 (a TOML value; repeatable); the log "
+                    "keeps the resolved scene")
+        ->allow_extra_args(false);
+  };
 
   CLI::App* run = app.add_subcommand("run", "run a scene and write its event log");
   run->add_option("scene", scene_path, "scene file (TOML)")->required();
@@ -101,6 +110,7 @@ int main(int argc, char** argv) {
   run->add_option("--threads", threads, "OpenMP threads (default: all cores)")->check(dem::events::within(1, kInf));
   run->add_option("--seed", seed, "overrides the scene's seed")->check(dem::events::within(0, kInf));
   run->add_flag("--force", force, "overwrite an existing log");
+  set_option(run);
   // Progress on stderr: a redrawn line on a terminal, else (a batch log) a plain line every 10 %.
   double progress_pct = 0;
   bool quiet = false;
@@ -126,6 +136,7 @@ int main(int argc, char** argv) {
   check->add_option("scene", scene_path, "scene file (TOML)")->required();
   check->add_option("--threads", threads, "OpenMP threads")->check(dem::events::within(1, kInf));
   check->add_option("--seed", seed, "overrides the scene's seed")->check(dem::events::within(0, kInf));
+  set_option(check);
 
   std::string sample_out;
   CLI::App* make = app.add_subcommand(
@@ -177,7 +188,9 @@ int main(int argc, char** argv) {
       std::cerr << "\n";
       return report(resume_path, r, rep.particles);
     }
-    dem::Scene scene = dem::load_scene(scene_path);
+    std::vector<dem::SceneOverride> overrides;
+    for (const std::string& s : sets) overrides.push_back(dem::parse_set_option(s, scene_path));
+    dem::Scene scene = dem::load_scene(scene_path, overrides);
     if (seed >= 0) scene.seed = static_cast<std::uint64_t>(seed);
     if (make->parsed()) return make_sample(scene, sample_out, force);
     if (run->parsed()) dem::events::LogWriter::check_target(out, force);  // before the sample is built

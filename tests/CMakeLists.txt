@@ -100,3 +100,7 @@ if(DEM_BUILD_WEB AND DEM_CHROMIUM AND DEM_NODE)
 else()
   message(STATUS "chromium or node not found: the viewer's browser tests are left out (scripts/install-deps installs them)")
 endif()
+dem_add_test(NAME dem_tests_scene_overrides SOURCES test_scene_overrides.cpp LIBS dem_sim)
+target_compile_definitions(dem_tests_scene_overrides PRIVATE DEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           DEM_SIM_EXE="$<TARGET_FILE:dem-sim>")
+add_dependencies(dem_tests_scene_overrides dem-sim)

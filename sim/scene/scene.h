@@ -18,6 +18,7 @@
 namespace dem {
 
 class EffectSettings;
+struct SceneOverride;
 
 // A bad scene: the message names the file, the key and what was expected.
 class SceneError : public std::runtime_error {
@@ -124,10 +125,13 @@ struct Scene {
   }
 };
 
-// Reads and validates a scene file. Throws SceneError.
+// Reads and validates a scene file, with `overrides` (--set) applied to it first (then
+// Scene::text is the resolved document, scene_overrides.h). Throws SceneError.
 Scene load_scene(const std::string& path);
+Scene load_scene(const std::string& path, const std::vector<SceneOverride>& overrides);
 // The same from TOML text (path used in messages only). `keys_asked`, if given, collects every
 // dotted key the loader asked for while reading this scene (tests/test_scene_docs.cpp).
 Scene parse_scene(const std::string& text, const std::string& path, std::set<std::string>* keys_asked = nullptr);
+Scene parse_scene(const std::string& text, const std::string& path, const std::vector<SceneOverride>& overrides);
 
 }  // namespace dem

@@ -53,29 +53,49 @@ void refuse_deep_keys(const std::string& text, const std::string& path) {
 
 }  // namespace
 
-Scene load_scene(const std::string& path) {
+Scene load_scene(const std::string& path) { return load_scene(path, {}); }
+
+Scene load_scene(const std::string& path, const std::vector<SceneOverride>& overrides) {
   std::ifstream in(path);
   if (!in) throw SceneError(path + ": cannot open the scene file");
   std::stringstream text;
   text << in.rdbuf();
-  return parse_scene(text.str(), path);
+  return parse_scene(text.str(), path, overrides);
 }
 
-Scene parse_scene(const std::string& text, const std::string& path, std::set<std::string>* keys_asked) {
+toml::table parse_scene_document(const std::string& text, const std::string& path) {
   refuse_deep_keys(text, path);
-  toml::table root;
   try {
-    root = toml::parse(text, path);
+    return toml::parse(text, path);
   } catch (const toml::parse_error& e) {
     std::ostringstream s;
     s << path << ":" << e.source().begin.line << ":" << e.source().begin.column
       << ": malformed TOML: " << e.description();
     throw SceneError(s.str());
   }
+}
+
+Scene parse_scene(const std::string& text, const std::string& path, std::set<std::string>* keys_asked) {
+  return read_scene_document(parse_scene_document(text, path), text, path, keys_asked);
+}
+
+Scene parse_scene(const std::string& text, const std::string& path, const std::vector<SceneOverride>& overrides) {
+  if (overrides.empty()) return parse_scene(text, path);  // the file's own text, comments and all
+  toml::table root = parse_scene_document(text, path);
+  apply_overrides(root, overrides);
+  const std::string resolved = resolved_scene_text(root, path, overrides);
+  // The log keeps the resolved text and `dem-sim resume` reads it: it must be the same document.
+  if (parse_scene_document(resolved, path) != root)
+    throw std::logic_error(path + ": the scene written with the overrides does not read back the same");
+  return read_scene_document(root, resolved, path, nullptr, &overrides);
+}
+
+Scene read_scene_document(const toml::table& root, const std::string& text, const std::string& path,
+                          std::set<std::string>* keys_asked, const std::vector<SceneOverride>* origins) {
   Scene sc;
   sc.path = path;
   sc.text = text;
-  TomlReader top(root, path, "", keys_asked);
+  TomlReader top(root, path, "", keys_asked, origins);
   if (auto seed = top.integer("seed")) {
     if (*seed < 0) top.fail("seed", "must be >= 0");
     sc.seed = static_cast<std::uint64_t>(*seed);

@@ -42,6 +42,13 @@ bool near(const std::string& a, const std::string& b) {
 
 }  // namespace
 
+const std::string& TomlReader::where(const std::string& dotted) const {
+  if (origins_)
+    for (const SceneOverride& o : *origins_)
+      if (o.key == dotted || o.key.rfind(dotted + ".", 0) == 0) return o.origin;
+  return file_;
+}
+
 void TomlReader::fail(const std::string& key, const std::string& what) const {
   // A required key reported missing may be there misspelt: name the nearest given key that
   // was not read instead.
@@ -53,10 +60,10 @@ void TomlReader::fail(const std::string& key, const std::string& what) const {
           (!best || edit_distance(std::string(k.str()), key) < edit_distance(std::string(best->str()), key)))
         best = &k, table = v.is_table();
     if (best)
-      throw SceneError(file_ + ": " + cut(name(std::string(best->str()))) +
+      throw SceneError(where(name(std::string(best->str()))) + ": " + cut(name(std::string(best->str()))) +
                        (table ? ": unknown section" : ": unknown key") + "; did you mean " + name(key) + "?");
   }
-  throw SceneError(file_ + ": " + cut(name(key)) + ": " + cut(what));
+  throw SceneError(where(name(key)) + ": " + cut(name(key)) + ": " + cut(what));
 }
 
 const toml::node* TomlReader::get(const std::string& key) {
@@ -73,7 +80,7 @@ std::optional<TomlReader> TomlReader::section(const std::string& key) {
   const toml::node* n = get(key);
   if (!n) return std::nullopt;
   if (!n->is_table()) fail(key, "expected a table [" + name(key) + "]");
-  return TomlReader(*n->as_table(), file_, name(key), asked_);
+  return TomlReader(*n->as_table(), file_, name(key), asked_, origins_);
 }
 
 std::optional<double> TomlReader::number(const std::string& key) {
@@ -162,10 +169,12 @@ void TomlReader::reject_unknown() const {
     const std::string key(k.str());
     if (used_.count(key)) continue;
     std::string what = v.is_table() ? "unknown section" : "unknown key";
-    // The keys asked for are the ones this table knows: suggest the nearest that is not given.
+    // The keys asked for are the ones this table knows: suggest the nearest that is not given
+    // (or, for a key set from outside the file, one the file gives: the key it meant to set).
+    const bool overridden = &where(name(key)) != &file_;
     const std::string* best = nullptr;
     for (const std::string& known : used_)
-      if (!table_.contains(known) && near(key, known) &&
+      if ((overridden || !table_.contains(known)) && near(key, known) &&
           (!best || edit_distance(key, known) < edit_distance(key, *best)))
         best = &known;
     if (best) what += "; did you mean " + name(*best) + "?";

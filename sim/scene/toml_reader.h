@@ -6,7 +6,10 @@
 #include <string>
 #include <toml++/toml.h>
 
+#include <vector>
+
 #include "scene/scene.h"
+#include "scene/scene_overrides.h"
 
 namespace dem {
 
@@ -14,8 +17,11 @@ class TomlReader {
  public:
   // `asked`, if given, collects the dotted name of every value key asked for, in this table and
   // its sections: the keys the loader knows (docs/SCENES.md is checked against them).
-  TomlReader(const toml::table& table, std::string file, std::string prefix, std::set<std::string>* asked = nullptr)
-      : table_(table), file_(std::move(file)), prefix_(std::move(prefix)), asked_(asked) {}
+  // `origins`, if given, names where a key set from outside the file came from (--set, a
+  // sweep's [vary]): a message about that key, or a section on its way, names it instead of the file.
+  TomlReader(const toml::table& table, std::string file, std::string prefix, std::set<std::string>* asked = nullptr,
+             const std::vector<SceneOverride>* origins = nullptr)
+      : table_(table), file_(std::move(file)), prefix_(std::move(prefix)), asked_(asked), origins_(origins) {}
 
   bool has(const std::string& key) const { return table_.contains(key); }
   std::optional<TomlReader> section(const std::string& key);
@@ -27,6 +33,7 @@ class TomlReader {
   std::optional<bool> boolean(const std::string& key);
   std::optional<std::string> string(const std::string& key);
   std::optional<Vec3> vector3(const std::string& key);
+  const toml::node* raw(const std::string& key) { return get(key); }  // any node, marked as read
 
   // Checks on a value already read; throw SceneError naming the key.
   double positive(const std::string& key, double value) const;
@@ -45,6 +52,8 @@ class TomlReader {
   std::string file_, prefix_;
   std::set<std::string> used_;
   std::set<std::string>* asked_;
+  const std::vector<SceneOverride>* origins_;
+  const std::string& where(const std::string& dotted) const;  // the file, or the override that set it
 };
 
 }  // namespace dem
