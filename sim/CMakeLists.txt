@@ -27,6 +27,11 @@ add_library(dem_sim STATIC
   run/describe_run.cpp
   run/run_steps.cpp
   run/resume_run.cpp
+  run/continue_run.cpp
+  sweep/sweep_plan.cpp
+  sweep/sweep_points.cpp
+  sweep/sweep_local.cpp
+  sweep/sweep_emit.cpp
   run/state_checks.cpp
 )
 # Effects that can be compiled out (DESIGN: a scene without them runs as fast as a build that

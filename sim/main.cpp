@@ -4,6 +4,7 @@
 //   dem-sim check SCENE.toml [--set KEY=VALUE ...]
 //   dem-sim make-sample SCENE.toml [--out PACKING.txt] [--threads N] [--seed S] [--force]
 //   dem-sim export RUN.db --format packing|lammps-dump|vtp --out FILE [--step S|last | --strain E] [--force]
+//   dem-sim sweep SWEEP.toml --out DIR [--jobs N] [--threads-per-run T] [--retry-failed] [--emit parallel|slurm]
 // Exit status: 0 completed, 1 the run stopped early (unstable, interrupted, the log could not
 // be written), 2 bad input (scene, log, a log that cannot be resumed, a usage error).
 #include <omp.h>
@@ -22,9 +23,11 @@
 #include "log_writer.h"
 #include "cli_checks.h"
 #include "program.h"
+#include "run/continue_run.h"
 #include "run/runner.h"
 #include "sample/packing.h"
 #include "scene/scene_overrides.h"
+#include "sweep/sweep.h"
 
 namespace {
 
@@ -110,6 +113,11 @@ int main(int argc, char** argv) {
   run->add_option("--threads", threads, "OpenMP threads (default: all cores)")->check(dem::events::within(1, kInf));
   run->add_option("--seed", seed, "overrides the scene's seed")->check(dem::events::within(0, kInf));
   run->add_flag("--force", force, "overwrite an existing log");
+  bool keep_going = false;
+  run->add_flag("--continue", keep_going,
+                "if --out is already this scene's log: completed, nothing to do; interrupted, resume it (for "
+                "batch jobs that may run twice: sweeps, requeued Slurm tasks)")
+      ->excludes("--force");
   set_option(run);
   // Progress on stderr: a redrawn line on a terminal, else (a batch log) a plain line every 10 %.
   double progress_pct = 0;
@@ -150,6 +158,17 @@ int main(int argc, char** argv) {
   // `dem-sim export`: the state at a step, rebuilt from a log, for another scene, LAMMPS or ParaView.
   dem::log_export::ExportOptions export_options;
   CLI::App* export_cmd = dem::log_export::add_export_command(app, export_options);
+  std::string sweep_path, emit;
+  dem::SweepOptions sweep_opt;
+  CLI::App* sweep = app.add_subcommand("sweep", "run a parameter study: a base scene and [vary] lists (docs/SWEEPS.md)");
+  sweep->add_option("sweep", sweep_path, "sweep file (TOML)")->required();
+  sweep->add_option("--out", sweep_opt.out, "the study's folder: points/<id>/scene.toml and run.db, manifest.csv")->required();
+  sweep->add_option("--jobs", sweep_opt.jobs, "points run at once (default 1)")->check(dem::events::within(1, kInf));
+  sweep->add_option("--threads-per-run", sweep_opt.threads_per_run, "dem-sim --threads of each point (default 1)")
+      ->check(dem::events::within(1, kInf));
+  sweep->add_flag("--retry-failed", sweep_opt.retry_failed, "run failed points again from the start");
+  sweep->add_option("--emit", emit, "write a job list instead of running: parallel (GNU parallel) or slurm (sbatch array)")
+      ->check(CLI::IsMember({"parallel", "slurm"}));
 
   if (const int status = dem::cli::parse(app, argc, argv); status >= 0) return status;
   if (export_cmd->parsed()) return dem::log_export::run_export_command(export_options);
@@ -175,7 +194,15 @@ int main(int argc, char** argv) {
     return 1;
   };
   try {
-    if (resume->parsed()) {
+    if (sweep->parsed()) {
+      const dem::SweepPlan plan = dem::plan_sweep(sweep_path);  // every point validated first
+      sweep_opt.dem_sim = std::filesystem::read_symlink("/proc/self/exe").string();
+      std::filesystem::create_directories(sweep_opt.out);
+      if (emit == "parallel") return dem::emit_parallel(plan, sweep_opt), 0;
+      if (emit == "slurm") return dem::emit_slurm(plan, sweep_opt), 0;
+      return dem::run_sweep_local(plan, sweep_opt);
+    }
+    auto resume_log = [&]() {
       dem::RunOptions options;
       options.threads = resume_threads;
       set_progress(options);
@@ -187,12 +214,29 @@ int main(int argc, char** argv) {
         std::cerr << " (the run used " << rep.recorded_threads << ": results differ from an uninterrupted run)";
       std::cerr << "\n";
       return report(resume_path, r, rep.particles);
-    }
+    };
+    if (resume->parsed()) return resume_log();
     std::vector<dem::SceneOverride> overrides;
     for (const std::string& s : sets) overrides.push_back(dem::parse_set_option(s, scene_path));
     dem::Scene scene = dem::load_scene(scene_path, overrides);
     if (seed >= 0) scene.seed = static_cast<std::uint64_t>(seed);
     if (make->parsed()) return make_sample(scene, sample_out, force);
+    if (run->parsed() && keep_going) {
+      const dem::ContinueDecision d = dem::decide_continue(out, scene);
+      if (d.action == dem::ContinueAction::done) {
+        std::cout << "log: " << out << "\nstatus: completed (already; nothing to do)\n";
+        return 0;
+      }
+      if (d.action == dem::ContinueAction::stopped) {
+        std::cerr << "dem-sim: " << out << ": " << d.reason << " (not run again; --force runs it from the start)\n";
+        return 1;
+      }
+      if (d.action == dem::ContinueAction::resume) {
+        resume_path = out;  // on the run's own thread count: it ends as if never interrupted
+        return resume_log();
+      }
+      force = true;  // no log, or one with no checkpoint to continue from
+    }
     if (run->parsed()) dem::events::LogWriter::check_target(out, force);  // before the sample is built
     dem::PreparedRun prepared = dem::prepare_run(scene);
     if (check->parsed()) {

@@ -104,3 +104,7 @@ dem_add_test(NAME dem_tests_scene_overrides SOURCES test_scene_overrides.cpp LIB
 target_compile_definitions(dem_tests_scene_overrides PRIVATE DEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            DEM_SIM_EXE="$<TARGET_FILE:dem-sim>")
 add_dependencies(dem_tests_scene_overrides dem-sim)
+dem_add_test(NAME dem_tests_sweep SOURCES test_sweep.cpp LIBS dem_sim)
+target_compile_definitions(dem_tests_sweep PRIVATE DEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           DEM_SIM_EXE="$<TARGET_FILE:dem-sim>")
+add_dependencies(dem_tests_sweep dem-sim)
