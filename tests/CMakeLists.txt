@@ -106,5 +106,9 @@ target_compile_definitions(dem_tests_scene_overrides PRIVATE DEM_SOURCE_DIR="${P
 add_dependencies(dem_tests_scene_overrides dem-sim)
 dem_add_test(NAME dem_tests_sweep SOURCES test_sweep.cpp LIBS dem_sim)
 target_compile_definitions(dem_tests_sweep PRIVATE DEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           DEM_SIM_EXE="$<TARGET_FILE:dem-sim>" DEM_ANALYZE_EXE="$<TARGET_FILE:dem-analyze>")
+add_dependencies(dem_tests_sweep dem-sim dem-analyze)
+dem_add_test(NAME dem_tests_sweep_emit SOURCES test_sweep_emit.cpp LIBS dem_events)
+target_compile_definitions(dem_tests_sweep_emit PRIVATE DEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            DEM_SIM_EXE="$<TARGET_FILE:dem-sim>")
-add_dependencies(dem_tests_sweep dem-sim)
+add_dependencies(dem_tests_sweep_emit dem-sim)
