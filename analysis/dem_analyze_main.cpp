@@ -13,6 +13,7 @@
 #include "replay_state.h"
 #include "program.h"
 #include "report_files.h"
+#include "sweep_summary.h"
 
 int main(int argc, char** argv) {
   using namespace dem::analysis;
@@ -31,7 +32,12 @@ int main(int argc, char** argv) {
   const double inf = std::numeric_limits<double>::infinity();
   // Bins finer than this over a strain of order 0.1 are a million rows of nothing.
   const CLI::Validator strain_bin = within(1e-7, 1);
-  app.add_option("RUN.db", log_path, "the run log written by dem-sim")->required();
+  std::string sweep_dir;
+  auto* log_opt = app.add_option("RUN.db", log_path, "the run log written by dem-sim");
+  app.add_option("--sweep", sweep_dir,
+                 "a dem-sim sweep folder instead: every point analysed, OUT/summary.csv and summary.db (one row a point: "
+                 "its values and every scalar of its summary.json), the stress-strain overlay (docs/SWEEPS.md)")
+      ->excludes(log_opt);
   app.add_option("--out", out_dir, "output directory (created if missing)")->required();
   app.add_option("--from-strain", opt.from_strain, "band analysis: only crushes at strain >= this [-]")
       ->check(within(-inf, inf));
@@ -76,6 +82,20 @@ int main(int argc, char** argv) {
   if (const int status = dem::cli::parse(app, argc, argv); status >= 0) return status;
   opt.to_strain = to_strain;
   opt.front.end = front_to;
+  if (log_path.empty() && sweep_dir.empty()) {
+    std::cerr << "dem-analyze: RUN.db or --sweep DIR is required\n";
+    return 2;
+  }
+  if (!sweep_dir.empty()) {
+    try {
+      const int n = analyze_sweep(sweep_dir, out_dir, opt, !no_plots);
+      std::cerr << "dem-analyze: " << n << " points summarised in " << out_dir << "/summary.csv and summary.db\n";
+      return 0;
+    } catch (const std::exception& e) {
+      std::cerr << "dem-analyze: " << e.what() << "\n";
+      return 2;
+    }
+  }
   try {
     dem::events::LogReader log(log_path);
     // A damaged file, or events the replay rules cannot apply, are refused: nothing computed

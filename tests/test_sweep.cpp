@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -131,6 +132,31 @@ TEST_CASE("a 3 x 2 sweep on 2 jobs runs every point once with the values its man
     CHECK(column(db, "SELECT value FROM run WHERE key = 'status'")[0] == "completed");
     CHECK(slurp(dir + "/points/" + row[0] + "/scene.toml") == logged.text);
   }
+  // dem-analyze --sweep: one row a point, its values and the scalars of its summary.json.
+  const std::string out = scratch("study-summary");
+  const auto a = run_tool(DEM_ANALYZE_EXE, "--sweep " + dir + " --out " + out, scratch("summary.txt"));
+  INFO(a.err);
+  REQUIRE(a.status == 0);
+  const std::string sdb = out + "/summary.db";
+  CHECK(column(sdb, "SELECT count(*) FROM points")[0] == "6");
+  for (std::size_t i = 0; i < 6; ++i) {
+    const std::string id = "p00" + std::to_string(i), db = dir + "/points/" + id + "/run.db";
+    INFO(id);
+    const std::string where = " FROM points WHERE id = '" + id + "'";
+    CHECK(std::stod(column(sdb, "SELECT \"crushing.strength_Pa\"" + where)[0]) == want[i].first);
+    CHECK(column(sdb, "SELECT seed" + where)[0] == std::to_string(want[i].second) + ".0");
+    CHECK(column(sdb, "SELECT status" + where)[0] == "completed");
+    CHECK(column(sdb, "SELECT CAST(\"counts.crushes\" AS INTEGER)" + where)[0] ==
+          column(db, "SELECT count(*) FROM events WHERE kind = 'crush'")[0]);
+    CHECK(std::stod(column(sdb, "SELECT \"run.H0_m\"" + where)[0]) ==
+          Approx(std::stod(column(db, "SELECT value FROM run WHERE key = 'H0'")[0])).epsilon(1e-6));  // summary.json's digits
+  }
+  CHECK(column(sdb, "SELECT count(*) FROM (SELECT DISTINCT \"counts.crushes\" FROM points)")[0] != "1");  // the strength shows
+  const std::string csv = slurp(out + "/summary.csv");
+  CHECK_THAT(csv, Catch::Matchers::StartsWith("id,crushing.strength_Pa,seed,status,"));
+  CHECK(std::count(csv.begin(), csv.end(), '\n') == 7);
+  CHECK(fs::exists(out + "/stress_strain_overlay.png"));
+
   // The same command again has nothing to do and says so.
   const auto again = run_tool(DEM_SIM_EXE, sweep_args(file, dir, "--jobs 2"), scratch("again.txt"));
   CHECK(again.status == 0);
