@@ -12,6 +12,7 @@
 #include "effects/crushing/crushing_settings.h"
 #include "measure/measurements.h"
 #include "run/runner.h"
+#include "run/state_checks.h"
 #include "sim_fixtures.h"
 #include "walls/walls.h"
 
@@ -279,4 +280,40 @@ TEST_CASE("a blow-up is stopped by the energy balance before the per-step guard 
   INFO(out.status);
   CHECK(out.status.rfind("stopped: unstable: the energy balance gained", 0) == 0);
   CHECK(out.status.find("time step") != std::string::npos);
+}
+
+TEST_CASE("the overlap check: half the smaller radius for a grain, a fragment's whole diameter",
+          "[stability]") {
+  // A grain of 1 mm and a neighbour of 0.1 mm pressed into it, in a 10 mm box: as a grain the
+  // neighbour may take 0.5 of its radius, as a fragment (below the comminution limit nothing
+  // caps its force) up to 2 radii, where it would lie wholly inside the grain.
+  const double big = 1e-3, small = 1e-4;
+  auto world_with = [&](double overlap_in_radii, ParticleStatus status) {
+    World w;
+    w.walls = BoxWalls::make(0.01, 0.01, 0.01, 4e6, 4e6, 0.0, 0.0);
+    w.particles.add(test::ball(Vec3(0.005, 0.005, 0.005), big, Vec3::Zero(), 4e6));
+    ParticleSpec s = test::ball(Vec3(0.005 + big + small - overlap_in_radii * small, 0.005, 0.005), small,
+                                Vec3::Zero(), 4e6);
+    s.status = status;
+    w.particles.add(s);
+    return test::make_sim(std::move(w), 1e-4);
+  };
+  const BoxGeometry box{0.01, 0.01, 0.01};
+  auto verdict = [&](double overlap_in_radii, ParticleStatus status) -> std::string {
+    auto sim = world_with(overlap_in_radii, status);
+    REQUIRE(sim->world().contacts.size() == 1);
+    try {
+      check_state(sim->world(), box, std::nullopt);
+      return "ok";
+    } catch (const InstabilityError& e) {
+      return e.what();
+    }
+  };
+  CHECK(verdict(0.45, ParticleStatus::intact) == "ok");
+  const std::string grain = verdict(0.6, ParticleStatus::intact);
+  CHECK(grain.find("overlap by 0.6") != std::string::npos);
+  CHECK(grain.find("more than 0.5") != std::string::npos);
+  CHECK(verdict(1.7, ParticleStatus::fragment) == "ok");
+  const std::string fragment = verdict(2.1, ParticleStatus::fragment);
+  CHECK(fragment.find("more than 2 (a fragment swallowed)") != std::string::npos);
 }

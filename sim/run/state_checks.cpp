@@ -9,6 +9,11 @@
 
 namespace dem {
 
+double overlap_limit(const Particles& p, std::size_t q) {
+  const bool fragment = p.status[q] == ParticleStatus::fragment;
+  return (fragment ? kMaxFragmentOverlap : kMaxRunOverlap) * p.radius[q];
+}
+
 void check_state(const World& w, const BoxGeometry& box, std::optional<double> end_strain) {
   std::ostringstream m;
   m << "unstable: at step " << w.step << " ";
@@ -33,10 +38,11 @@ void check_state(const World& w, const BoxGeometry& box, std::optional<double> e
   for (std::size_t q = 0; q < p.size(); ++q)
     for (const Wall& wall : w.walls) {
       const double overlap = p.radius[q] - wall.distance(p.x[q]);
-      if (overlap > kMaxRunOverlap * p.radius[q]) {
+      const double limit = overlap_limit(p, q);
+      if (overlap > limit) {
         m << "particle " << p.id[q] << " overlaps the " << wall.name << " wall by " << overlap / p.radius[q]
           << " of its radius" << (overlap > p.radius[q] ? " (its centre is outside the box)" : "")
-          << ", more than " << kMaxRunOverlap;
+          << ", more than " << limit / p.radius[q];
         fail(too_far);
       }
     }
@@ -48,11 +54,13 @@ void check_state(const World& w, const BoxGeometry& box, std::optional<double> e
   const ContactList& c = w.contacts;
   for (std::size_t k = 0; k < c.size(); ++k) {
     const std::uint32_t a = c.i[k], b = c.j[k];
-    const double r = std::min(p.radius[a], p.radius[b]);
+    const std::uint32_t smaller = p.radius[a] <= p.radius[b] ? a : b;
+    const double r = p.radius[smaller], limit = overlap_limit(p, smaller);
     const double overlap = p.radius[a] + p.radius[b] - (p.x[b] - p.x[a]).norm();
-    if (overlap > kMaxRunOverlap * r) {
+    if (overlap > limit) {
       m << "particles " << p.id[a] << " and " << p.id[b] << " overlap by " << overlap / r
-        << " of the smaller radius, more than " << kMaxRunOverlap;
+        << " of the smaller radius, more than " << limit / r
+        << (p.status[smaller] == ParticleStatus::fragment ? " (a fragment swallowed)" : "");
       fail(too_far);
     }
   }
