@@ -15,7 +15,7 @@ namespace dem {
 namespace {
 
 // The force phase runs in one parallel region (Simulation::contact_and_wall_forces): the sweeps
-// and the gather below are its worksharing loops (static schedules: the same thread count splits
+// and the gather below are its worksharing loops (orphaned, so serial, on one thread) (static schedules: the same thread count splits
 // them the same way, so runs repeat bit for bit).
 
 // Sweep over all Verlet pairs: each writes only its own entry, so the loop is parallel, and it
@@ -298,12 +298,11 @@ void Simulation::contact_and_wall_forces() {
   // Thrown here: an exception must not leave a parallel region.
   if (w.walls.size() > kMaxWalls) throw std::invalid_argument("more than 16 walls");
   const std::ptrdiff_t items = static_cast<std::ptrdiff_t>(w.contacts.size() + w.wall_contacts.size());
-#pragma omp parallel if (items > kParallelMinItems)
-  {
+  parallel_region(items, [&] {
     sweep_pairs<LinearContact>(w.particles, w.contacts, w.dt);
     sweep_walls<LinearContact>(w.particles, w.walls, w.wall_contacts, w.dt);
     gather_pairs(w.particles, w.contacts);
-  }
+  });
   // Few wall pairs: summed serially, in list order.
   std::fill(w.wall_force.begin(), w.wall_force.end(), Vec3::Zero());
   const WallContactList& c = w.wall_contacts;

@@ -39,8 +39,7 @@ IntegrationResult integrate(Particles& p, const std::vector<Vec3>& x_ref, double
   // same sums bit for bit.
   std::vector<IntegrationResult> part(threads);
   std::vector<double> check(threads, 0.0);
-#pragma omp parallel num_threads(threads) if (np > kParallelMinItems)
-  {
+  parallel_region(np, [&] {
     double disp2 = 0, step2_max = 0, work = 0, finite_sum = 0;
     // Each thread takes one contiguous range (chunked by the team actually running).
     const int t = omp_get_thread_num(), team = omp_get_num_threads();
@@ -81,7 +80,7 @@ IntegrationResult integrate(Particles& p, const std::vector<Vec3>& x_ref, double
     part[t].max_step2 = step2_max;
     part[t].damping_work = -0.5 * dt * work;
     check[t] = finite_sum;
-  }
+  });
   IntegrationResult out;
   for (int t = 0; t < threads; ++t) {
     out.max_disp2 = std::max(out.max_disp2, part[t].max_disp2);

@@ -58,12 +58,14 @@ void max_normal_force(const World& w, std::vector<double>& fmax) {
   const double* __restrict fn = w.contacts.fn.data();
   const std::uint32_t* __restrict first = w.contacts.first.data();
   const std::uint32_t* __restrict entry = w.contacts.entry.data();
-#pragma omp parallel for schedule(static) if (np > kParallelMinItems)
-  for (std::ptrdiff_t q = 0; q < np; ++q) {
-    double m = 0;
-    for (std::uint32_t e = first[q]; e < first[q + 1]; ++e) m = std::max(m, fn[entry[e] >> 1]);
-    fmax[q] = m;
-  }
+  parallel_region(np, [&] {
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t q = 0; q < np; ++q) {
+      double m = 0;
+      for (std::uint32_t e = first[q]; e < first[q + 1]; ++e) m = std::max(m, fn[entry[e] >> 1]);
+      fmax[q] = m;
+    }
+  });
   const WallContactList& wc = w.wall_contacts;
   for (std::size_t k = 0; k < wc.size(); ++k)
     fmax[wc.particle[k]] = std::max(fmax[wc.particle[k]], wc.fn[k]);

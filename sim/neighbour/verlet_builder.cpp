@@ -83,40 +83,41 @@ std::vector<std::uint64_t> find_pairs(const Particles& p, double skin) {
   // A packing of many coincident grains has pairs beyond any memory: the allocation fails
   // inside the region, where an exception must not leave it. It is rethrown after.
   bool out_of_memory = false;
-#pragma omp parallel num_threads(threads) if (static_cast<std::ptrdiff_t>(np) > kParallelMinItems)
-  try {
-    // Small lists run on one thread (the if clause): chunk by the team actually running.
-    const int t = omp_get_thread_num(), team = omp_get_num_threads();
-    const std::size_t begin = np * t / team, end = np * (t + 1) / team;
-    std::vector<std::uint64_t>& out = found[t];
-    std::vector<std::uint32_t> mine;
-    for (std::size_t a = begin; a < end; ++a) {
-      const Vec3& xa = p.x[a];
-      const double reach = p.radius[a] + r_max_reach;
-      int lo[3], hi[3];
-      for (int ax = 0; ax < 3; ++ax) {
-        lo[ax] = grid.coord(xa[ax] - reach, ax);
-        hi[ax] = grid.coord(xa[ax] + reach, ax);
-      }
-      mine.clear();
-      for (int cz = lo[2]; cz <= hi[2]; ++cz)
-        for (int cy = lo[1]; cy <= hi[1]; ++cy) {
-          const std::uint32_t s = grid.cell_start[grid.cell(lo[0], cy, cz)];
-          const std::uint32_t e = grid.cell_start[grid.cell(hi[0], cy, cz) + 1];
-          for (std::uint32_t k = s; k < e; ++k) {
-            const std::uint32_t b = grid.order[k];
-            if (b <= a) continue;
-            const double cut = p.radius[a] + p.radius[b] + skin;
-            if ((p.x[b] - xa).squaredNorm() < cut * cut) mine.push_back(b);
-          }
+  parallel_region(static_cast<std::ptrdiff_t>(np), [&] {
+    try {
+      // Chunked by the team actually running (one thread for small lists).
+      const int t = omp_get_thread_num(), team = omp_get_num_threads();
+      const std::size_t begin = np * t / team, end = np * (t + 1) / team;
+      std::vector<std::uint64_t>& out = found[t];
+      std::vector<std::uint32_t> mine;
+      for (std::size_t a = begin; a < end; ++a) {
+        const Vec3& xa = p.x[a];
+        const double reach = p.radius[a] + r_max_reach;
+        int lo[3], hi[3];
+        for (int ax = 0; ax < 3; ++ax) {
+          lo[ax] = grid.coord(xa[ax] - reach, ax);
+          hi[ax] = grid.coord(xa[ax] + reach, ax);
         }
-      std::sort(mine.begin(), mine.end());
-      for (std::uint32_t b : mine) out.push_back(key(static_cast<std::uint32_t>(a), b));
-    }
-  } catch (const std::bad_alloc&) {
+        mine.clear();
+        for (int cz = lo[2]; cz <= hi[2]; ++cz)
+          for (int cy = lo[1]; cy <= hi[1]; ++cy) {
+            const std::uint32_t s = grid.cell_start[grid.cell(lo[0], cy, cz)];
+            const std::uint32_t e = grid.cell_start[grid.cell(hi[0], cy, cz) + 1];
+            for (std::uint32_t k = s; k < e; ++k) {
+              const std::uint32_t b = grid.order[k];
+              if (b <= a) continue;
+              const double cut = p.radius[a] + p.radius[b] + skin;
+              if ((p.x[b] - xa).squaredNorm() < cut * cut) mine.push_back(b);
+            }
+          }
+        std::sort(mine.begin(), mine.end());
+        for (std::uint32_t b : mine) out.push_back(key(static_cast<std::uint32_t>(a), b));
+      }
+    } catch (const std::bad_alloc&) {
 #pragma omp atomic write
-    out_of_memory = true;
-  }
+      out_of_memory = true;
+    }
+  });
   if (out_of_memory) throw std::bad_alloc();
   std::vector<std::uint64_t> all;
   for (auto& v : found) all.insert(all.end(), v.begin(), v.end());

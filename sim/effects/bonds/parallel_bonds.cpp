@@ -63,12 +63,11 @@ namespace {
 
 // Step 1: the bond law over every bond, on plain scalars with selects only, so that the compiler
 // runs several bonds at once in SIMD lanes (as the contact sweep). Writes each bond's state, its
-// force and the two moments, and marks it suspect unless surely intact.
+// force and the two moments, and marks it suspect unless surely intact. A worksharing loop of
+// the caller's parallel region; l.f and l.tb are sized for every bond.
 void update_bonds(const Particles& p, BondList& l, const BondStiffness& kb, double radius_ratio, double dt,
                   double sigma, double tau) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(l.size());
-  l.f.resize(l.size());
-  l.tb.resize(l.size());
   const double* __restrict X = flat(p.x);
   const double* __restrict V = flat(p.v);
   const double* __restrict W = flat(p.w);
@@ -83,7 +82,7 @@ void update_bonds(const Particles& p, BondList& l, const BondStiffness& kb, doub
   double* __restrict F = flat(l.f);
   double* __restrict TB = flat(l.tb);
   BondFailure* __restrict FAIL = l.failure.data();
-#pragma omp parallel for simd schedule(static) if (n > kParallelMinItems)
+#pragma omp for simd schedule(static)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     const std::size_t a = 3 * std::size_t(IA[k]), b = 3 * std::size_t(IB[k]);
     const double dx = X[b] - X[a], dy = X[b + 1] - X[a + 1], dz = X[b + 2] - X[a + 2];
@@ -137,7 +136,11 @@ void ParallelBonds::add_forces(World& w) {
   // The tensile and compressive stresses share one bound: it is checked against the lower strength.
   const double sigma_bound = std::min(settings_.tensile_strength,
                                       settings_.compressive_strength.value_or(settings_.tensile_strength));
-  update_bonds(p, list_, stiffness(), settings_.radius_ratio, w.dt, sigma_bound, settings_.shear_strength);
+  list_.f.resize(list_.size());
+  list_.tb.resize(list_.size());
+  parallel_region(static_cast<std::ptrdiff_t>(list_.size()), [&] {
+    update_bonds(p, list_, stiffness(), settings_.radius_ratio, w.dt, sigma_bound, settings_.shear_strength);
+  });
   const std::size_t broken = judge_suspects(p);
   if (index_stale_ || by_grain_first_.size() != p.size() + 1) index_by_grain(p.size());
   apply_intact(p);
@@ -184,23 +187,25 @@ void ParallelBonds::apply_intact(Particles& p) {
   const BondFailure* __restrict failed = list_.failure.data();
   const std::uint32_t* __restrict first = by_grain_first_.data();
   const std::uint32_t* __restrict entry = by_grain_entry_.data();
-#pragma omp parallel for schedule(static) if (np > kParallelMinItems)
-  for (std::ptrdiff_t q = 0; q < np; ++q) {
-    Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-    for (std::uint32_t e = first[q]; e < first[q + 1]; ++e) {
-      const std::uint32_t k = entry[e] >> 1;
-      if (failed[k] != BondFailure::none) continue;
-      if (entry[e] & 1u) {  // q is b: +f and tb
-        f += bf[k];
-        t += tb[k];
-      } else {  // q is a: -f, and the moments about the two centres differ by (x_b - x_a) x f
-        f -= bf[k];
-        t -= tb[k] + (p.x[other[k]] - p.x[q]).cross(bf[k]);
+  parallel_region(np, [&] {
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t q = 0; q < np; ++q) {
+      Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+      for (std::uint32_t e = first[q]; e < first[q + 1]; ++e) {
+        const std::uint32_t k = entry[e] >> 1;
+        if (failed[k] != BondFailure::none) continue;
+        if (entry[e] & 1u) {  // q is b: +f and tb
+          f += bf[k];
+          t += tb[k];
+        } else {  // q is a: -f, and the moments about the two centres differ by (x_b - x_a) x f
+          f -= bf[k];
+          t -= tb[k] + (p.x[other[k]] - p.x[q]).cross(bf[k]);
+        }
       }
+      p.f[q] += f;
+      p.torque[q] += t;
     }
-    p.f[q] += f;
-    p.torque[q] += t;
-  }
+  });
 }
 
 double ParallelBonds::memory_bytes() const {

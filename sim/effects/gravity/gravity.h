@@ -18,8 +18,10 @@ class Gravity final : public Effect {
   void add_forces(World& w) override {
     Particles& p = w.particles;
     const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
-#pragma omp parallel for schedule(static) if (n > kParallelMinItems)
-    for (std::ptrdiff_t q = 0; q < n; ++q) p.f[q] += p.mass[q] * g_;
+    parallel_region(n, [&] {
+#pragma omp for schedule(static)
+      for (std::ptrdiff_t q = 0; q < n; ++q) p.f[q] += p.mass[q] * g_;
+    });
   }
   double supplied_energy_bound(const World& w, double height) const override;
   void describe(std::ostream& out) const override;
