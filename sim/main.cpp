@@ -181,11 +181,12 @@ int main(int argc, char** argv) {
     o.progress = quiet ? P::none : progress_pct > 0 ? P::lines : isatty(STDERR_FILENO) ? P::live : P::lines;
     if (progress_pct > 0) o.progress_every = progress_pct / 100;
   };
-  auto report = [](const std::string& log, const dem::RunOutcome& r, std::size_t particles) {
+  // The rate counts each step's live particles (a fragments run grows 8x), not the final count
+  // times the steps.
+  auto report = [](const std::string& log, const dem::RunOutcome& r) {
     std::cout << "log: " << log << "\nstatus: " << r.status << "\nsteps: " << r.steps
-              << "  wall: " << r.wall_seconds << " s  ("
-              << static_cast<double>(r.steps) * static_cast<double>(particles) / r.wall_seconds
-              << " particle-steps/s)\n";
+              << "  wall: " << r.wall_seconds << " s  (" << r.particle_steps / r.wall_seconds
+              << " particle-steps/s, each step's live particles; " << r.final_particles << " particles at the end)\n";
     if (r.ok()) return 0;
     std::cerr << "dem-sim: " << r.status << "\n";
     if (r.log_failed)
@@ -213,7 +214,7 @@ int main(int argc, char** argv) {
       if (rep.threads != rep.recorded_threads)
         std::cerr << " (the run used " << rep.recorded_threads << ": results differ from an uninterrupted run)";
       std::cerr << "\n";
-      return report(resume_path, r, rep.particles);
+      return report(resume_path, r);
     };
     if (resume->parsed()) return resume_log();
     std::vector<dem::SceneOverride> overrides;
@@ -249,7 +250,7 @@ int main(int argc, char** argv) {
     options.threads = threads;
     set_progress(options);
     const dem::RunOutcome r = dem::execute_run(prepared, options);
-    return report(out, r, prepared.sim->world().particles.size());
+    return report(out, r);
   } catch (const dem::SceneError& e) {
     std::cerr << "dem-sim: " << e.what() << "\n";
     return 2;

@@ -115,7 +115,6 @@ RunOutcome resume_run(const std::string& path, const RunOptions& opt_in, ResumeR
     report->from_step = from;
     report->threads = opt.threads;
     report->recorded_threads = recorded_threads;
-    report->particles = run.sim->world().particles.size();
   }
   return run_steps(run, *writer, opt);
 }

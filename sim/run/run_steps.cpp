@@ -165,6 +165,7 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
         outcome.status = "stopped: interrupted";
         break;
       }
+      outcome.particle_steps += static_cast<double>(w.particles.size());  // the count the step works on
       sim.step();
       const double strain = axial_strain(w, run.box);
       for (events::Event& e : sim.take_events()) {
@@ -228,6 +229,7 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
   std::signal(SIGTERM, SIG_DFL);
   if (opt.progress == RunOptions::Progress::live) std::fprintf(stderr, "\n");
   outcome.steps = w.step - first_step;
+  outcome.final_particles = w.particles.size();
   outcome.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   if (log_failure.empty()) {

@@ -47,6 +47,8 @@ struct RunOptions {
 struct RunOutcome {
   std::string status;      // "completed" or "stopped: <reason>"
   std::int64_t steps = 0;
+  double particle_steps = 0;      // the live particle count of each step run, summed (crushing changes it)
+  std::size_t final_particles = 0;
   double wall_seconds = 0;
   std::int64_t committed_step = 0;  // the log holds every row up to this step
   bool log_failed = false;          // stopped because the log could not be written
@@ -61,7 +63,6 @@ RunOutcome execute_run(PreparedRun& run, const RunOptions& options);
 struct ResumeReport {
   std::int64_t from_step = 0;   // the checkpoint it continued from
   int threads = 0, recorded_threads = 0;
-  std::size_t particles = 0;
 };
 // Continues the run logged at `path` from its last checkpoint: the scene and seed come from
 // the run table, the threads too unless options.threads > 0 (the same count gives the same
