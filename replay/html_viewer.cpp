@@ -88,11 +88,28 @@ std::string base64(const std::string& in) {
   return o;
 }
 
-// One particle as live in the frames of one base snapshot.
-struct Record {
-  float x, y, z, r;
+// Values stored as 16-bit codes: value = origin + step * code, code in [0, kMaxCode]; kNever
+// (65535) is left free to mean "none". Over the 60 mm of the paper's box a step is 0.92 um, far
+// below what a pixel shows, and the page is a quarter of the size Float32 would make it.
+constexpr std::uint16_t kMaxCode = kNever - 1;
+struct Quantiser {
+  double origin = 0, step = 1;
+  static Quantiser over(double lo, double hi) {
+    if (!(lo <= hi)) return {};  // nothing to quantise
+    return {lo, hi > lo ? (hi - lo) / kMaxCode : 1};
+  }
+  std::uint16_t code(double v) const {
+    return static_cast<std::uint16_t>(std::clamp(std::lround((v - origin) / step), 0L, static_cast<long>(kMaxCode)));
+  }
+  std::string json() const { return "{\"origin\":" + num(origin) + ",\"step\":" + num(step) + "}"; }
+};
+
+// One particle over the whole run: its life in frames and what does not change while it lives.
+struct Grain {
+  std::int64_t id;
   std::uint16_t from, to, changed = kNever, status;
-  float since;  // strain at which it became a fragment or softened; NaN: intact or unknown
+  double radius;
+  double since;  // strain at which it became a fragment or softened; NaN: intact or unknown
 };
 
 }  // namespace
@@ -105,90 +122,117 @@ ViewerData viewer_data(const events::LogReader& log, const std::vector<Frame>& g
   if (frames.size() >= kNever) throw std::invalid_argument("too many frames for the viewer");
 
   // When each fragment and softened grain got its status, for colouring by strain.
-  std::unordered_map<std::int64_t, float> since;
+  std::unordered_map<std::int64_t, double> since;
   for (const events::Event& e : replayer.events())
     if (e.kind == events::EventKind::fragment_insert || e.kind == events::EventKind::stiffness_reduce)
-      since[e.particle] = static_cast<float>(e.strain);
+      since[e.particle] = e.strain;
 
+  // Grains are sent once with their life; a base snapshot adds only the positions of the grains
+  // live in its frames, since positions are all that changes from one snapshot to the next.
+  struct Point { double x, y, z; };
   struct Keyframe {
     std::int64_t step = 0;
     double strain = 0;
-    std::vector<Record> records;
-    std::unordered_map<std::int64_t, std::size_t> index;
+    std::uint16_t first_frame = 0, last_frame = 0;
+    std::unordered_map<std::int64_t, Point> at;  // where each grain live in its frames stands
   };
+  std::vector<Grain> grains;
+  std::unordered_map<std::int64_t, std::size_t> grain_index;
   std::vector<Keyframe> keyframes;
   std::vector<std::uint16_t> frame_keyframe;
   std::vector<std::size_t> frame_live;
+  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  double r_max = 0, strain_lo = 0, strain_hi = 0;
+  auto extend = [&](double x, double y, double z) {
+    const double p[3] = {x, y, z};
+    for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], p[a]), hi[a] = std::max(hi[a], p[a]);
+  };
   for (std::size_t f = 0; f < frames.size(); ++f) {
     const ReplayState& s = replayer.advance_to(frames[f].step);
+    const auto fi = static_cast<std::uint16_t>(f);
     if (keyframes.empty() || keyframes.back().step != s.base_snapshot) {
       Keyframe k;
       k.step = s.base_snapshot;
+      k.first_frame = fi;
       for (const auto& si : snaps)
         if (si.step == s.base_snapshot) k.strain = si.strain;
-      k.index.reserve(s.particles.size() * 5 / 4);
+      k.at.reserve(s.particles.size() * 5 / 4);
       keyframes.push_back(std::move(k));
     }
     Keyframe& k = keyframes.back();
-    const auto fi = static_cast<std::uint16_t>(f);
+    k.last_frame = fi;
     for (const auto& [id, p] : s.particles) {
-      auto [it, inserted] = k.index.try_emplace(id, k.records.size());
+      if (k.at.try_emplace(id, Point{p.x, p.y, p.z}).second) extend(p.x, p.y, p.z);
+      auto [it, inserted] = grain_index.try_emplace(id, grains.size());
       if (inserted) {
         auto sn = since.find(id);
-        k.records.push_back(Record{static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z),
-                                   static_cast<float>(p.radius), fi, fi, kNever,
-                                   static_cast<std::uint16_t>(p.status),
-                                   sn != since.end() ? sn->second : std::numeric_limits<float>::quiet_NaN()});
+        grains.push_back(Grain{id, fi, fi, kNever, static_cast<std::uint16_t>(p.status), p.radius,
+                               sn != since.end() ? sn->second : std::numeric_limits<double>::quiet_NaN()});
+        r_max = std::max(r_max, p.radius);
       }
-      Record& r = k.records[it->second];
-      r.to = fi;
-      if (r.changed == kNever && static_cast<std::uint16_t>(p.status) != r.status) r.changed = fi;
+      Grain& g = grains[it->second];
+      if (g.to + 1u < f) throw std::logic_error("viewer: particle " + std::to_string(id) + " is live again after it left");
+      g.to = fi;
+      if (g.changed == kNever && static_cast<std::uint16_t>(p.status) != g.status) g.changed = fi;
     }
     frame_keyframe.push_back(static_cast<std::uint16_t>(keyframes.size() - 1));
     frame_live.push_back(s.particles.size());
   }
 
+  std::vector<const events::Event*> shown_events;
+  for (const events::Event& e : replayer.events())
+    if (e.kind == events::EventKind::crush || e.kind == events::EventKind::bond_break) {
+      shown_events.push_back(&e);
+      extend(e.x, e.y, e.z);
+      r_max = std::max(r_max, e.radius);
+    }
+  for (const events::Event& e : replayer.events()) strain_lo = std::min(strain_lo, e.strain), strain_hi = std::max(strain_hi, e.strain);
+  const Quantiser qpos[3] = {Quantiser::over(lo[0], hi[0]), Quantiser::over(lo[1], hi[1]), Quantiser::over(lo[2], hi[2])};
+  const Quantiser qradius = Quantiser::over(0, r_max), qstrain = Quantiser::over(strain_lo, strain_hi);
+
   ViewerData d;
+  std::vector<std::uint16_t> grain_codes;
+  grain_codes.reserve(6 * grains.size());
+  for (const Grain& g : grains)
+    grain_codes.insert(grain_codes.end(), {g.from, g.to, g.changed, g.status, qradius.code(g.radius),
+                                           std::isnan(g.since) ? kNever : qstrain.code(g.since)});
+  d.buffers.emplace_back("grains", bytes_of(grain_codes));
+  d.grains = grains.size();
+
   std::ostringstream keyframes_json;
   for (std::size_t k = 0; k < keyframes.size(); ++k) {
-    const auto& recs = keyframes[k].records;
-    std::vector<float> pos, sinces;
-    std::vector<std::uint16_t> life;
-    pos.reserve(4 * recs.size()), life.reserve(4 * recs.size()), sinces.reserve(recs.size());
-    for (const Record& r : recs) {
-      pos.insert(pos.end(), {r.x, r.y, r.z, r.r});
-      life.insert(life.end(), {r.from, r.to, r.changed, r.status});
-      sinces.push_back(r.since);
+    const Keyframe& kf = keyframes[k];
+    std::vector<std::uint16_t> xyz;
+    xyz.reserve(3 * kf.at.size());
+    for (const Grain& g : grains) {
+      if (g.from > kf.last_frame || g.to < kf.first_frame) continue;
+      const Point& p = kf.at.at(g.id);
+      xyz.insert(xyz.end(), {qpos[0].code(p.x), qpos[1].code(p.y), qpos[2].code(p.z)});
     }
-    const std::string p = "kf" + std::to_string(k) + "_";
-    d.buffers.emplace_back(p + "pos", bytes_of(pos));
-    d.buffers.emplace_back(p + "life", bytes_of(life));
-    d.buffers.emplace_back(p + "since", bytes_of(sinces));
-    d.particle_records += recs.size();
+    if (xyz.size() != 3 * kf.at.size()) throw std::logic_error("viewer: a snapshot's grains do not match their lives");
+    d.buffers.emplace_back("kf" + std::to_string(k) + "_xyz", bytes_of(xyz));
+    d.particle_records += kf.at.size();
     d.keyframes++;
-    keyframes_json << (k ? "," : "") << "{\"step\":" << keyframes[k].step << ",\"strain\":" << num(keyframes[k].strain)
-                   << ",\"particles\":" << recs.size() << "}";
+    keyframes_json << (k ? "," : "") << "{\"step\":" << kf.step << ",\"strain\":" << num(kf.strain)
+                   << ",\"particles\":" << kf.at.size() << "}";
   }
 
-  // Events: where, how large, when, and the first frame at or after their step.
-  std::vector<float> ev_pos;
-  std::vector<std::uint16_t> ev_info;
+  // Events: where, how large, when, the first frame at or after their step, and their kind.
+  std::vector<std::uint16_t> event_codes;
   std::vector<std::size_t> crushes_by_frame(frames.size(), 0), breaks_by_frame(frames.size(), 0);
-  for (const events::Event& e : replayer.events()) {
-    if (e.kind != events::EventKind::crush && e.kind != events::EventKind::bond_break) continue;
-    const bool crush = e.kind == events::EventKind::crush;
+  for (const events::Event* e : shown_events) {
+    const bool crush = e->kind == events::EventKind::crush;
     (crush ? d.crushes : d.bond_breaks)++;
-    auto it = std::lower_bound(frames.begin(), frames.end(), e.step,
+    auto it = std::lower_bound(frames.begin(), frames.end(), e->step,
                                [](const Frame& f, std::int64_t step) { return f.step < step; });
     const auto frame = it == frames.end() ? kNever : static_cast<std::uint16_t>(it - frames.begin());
     if (frame != kNever) (crush ? crushes_by_frame : breaks_by_frame)[frame]++;
-    ev_pos.insert(ev_pos.end(), {static_cast<float>(e.x), static_cast<float>(e.y), static_cast<float>(e.z),
-                                 static_cast<float>(e.radius), static_cast<float>(e.strain)});
-    ev_info.insert(ev_info.end(),
-                   {frame, static_cast<std::uint16_t>(crush ? ViewerEventKind::crush : ViewerEventKind::bond_break)});
+    event_codes.insert(event_codes.end(),
+                       {qpos[0].code(e->x), qpos[1].code(e->y), qpos[2].code(e->z), qradius.code(e->radius),
+                        qstrain.code(e->strain), frame,
+                        static_cast<std::uint16_t>(crush ? ViewerEventKind::crush : ViewerEventKind::bond_break)});
   }
-  d.buffers.emplace_back("ev_pos", bytes_of(ev_pos));
-  d.buffers.emplace_back("ev_info", bytes_of(ev_info));
+  d.buffers.emplace_back("events", bytes_of(event_codes));
   for (std::size_t f = 1; f < frames.size(); ++f)
     crushes_by_frame[f] += crushes_by_frame[f - 1], breaks_by_frame[f] += breaks_by_frame[f - 1];
 
@@ -214,7 +258,7 @@ ViewerData viewer_data(const events::LogReader& log, const std::vector<Frame>& g
   for (auto k : frame_keyframe) kstrain.push_back(keyframes[k].strain);
   const double H0 = report.info.H0;
   std::ostringstream j;
-  j << "{\"format\":1"
+  j << "{\"format\":2"
     << ",\"log\":" << quoted(std::filesystem::path(log.path()).filename().string())
     << ",\"status\":" << quoted(report.info.status)
     << ",\"program_version\":" << quoted(report.info.program_version)
@@ -227,6 +271,8 @@ ViewerData viewer_data(const events::LogReader& log, const std::vector<Frame>& g
     << ",\"keyframe\":" << array(frame_keyframe) << ",\"live\":" << array(frame_live)
     << ",\"crushes\":" << array(crushes_by_frame) << ",\"bond_breaks\":" << array(breaks_by_frame) << "}"
     << ",\"keyframes\":[" << keyframes_json.str() << "]"
+    << ",\"quantum\":{\"x\":" << qpos[0].json() << ",\"y\":" << qpos[1].json() << ",\"z\":" << qpos[2].json()
+    << ",\"radius\":" << qradius.json() << ",\"strain\":" << qstrain.json() << "}"
     << ",\"band\":{\"found\":" << (b.found ? "true" : "false") << ",\"lo\":" << num(b.lo) << ",\"hi\":" << num(b.hi)
     << ",\"centre\":" << num(b.centre) << ",\"width\":" << num(b.width) << ",\"share\":" << num(b.share)
     << ",\"onset_found\":" << (b.onset_found ? "true" : "false") << ",\"onset_strain\":" << num(b.onset_strain)

@@ -1,8 +1,10 @@
 // dem-replay --html: the data of the browser viewer (web/) and the page itself. Each frame's
-// particles are the replay state at that step (Replayer: snapshots + events); particles are
-// stored once per base snapshot with the frames they are live in, so scrubbing needs no
-// per-frame copy of 75,000 positions, and the events (crushes, bond breaks) once with the frame
-// in which they first show. The band is dem-analyze's (analysis/band.h), computed here.
+// particles are the replay state at that step (Replayer: snapshots + events). Each particle is
+// stored once with the frames it is live in, its radius and status; each base snapshot adds only
+// the positions of the particles live in its frames, so scrubbing needs no per-frame copy of
+// 75,000 positions; the events (crushes, bond breaks) once with the frame in which they first
+// show. Positions, radii and strains are 16-bit codes (docs/VIEWER.md). The band is
+// dem-analyze's (analysis/band.h), computed here.
 #pragma once
 #include <cstdint>
 #include <string>
@@ -20,8 +22,10 @@ struct ViewerData {
   std::string meta_json;  // frames, macro curve, band, run facts, buffer layout
   // Little-endian typed arrays by name, as the page decodes them (see web/src/viewer.js).
   std::vector<std::pair<std::string, std::string>> buffers;
-  std::size_t crushes = 0, bond_breaks = 0, particle_records = 0;
-  std::size_t keyframes = 0;  // base snapshots: buffers kfK_* for K < keyframes
+  std::size_t crushes = 0, bond_breaks = 0;
+  std::size_t grains = 0;            // particles live in any frame
+  std::size_t particle_records = 0;  // positions over all base snapshots
+  std::size_t keyframes = 0;         // base snapshots: buffers kfK_xyz for K < keyframes
 };
 
 // `frames` as frames_by_count/frames_every_strain give them; the page adds the initial state as

@@ -5,7 +5,9 @@
 #include <catch2/catch.hpp>
 #include <cstring>
 #include <filesystem>
+#include <cmath>
 #include <map>
+#include <regex>
 #include <string>
 
 #include "frames.h"
@@ -38,6 +40,21 @@ std::vector<T> buffer(const ViewerData& d, const std::string& name) {
   return {};
 }
 
+struct Quantum {
+  double origin, step;
+};
+// The 16-bit code's origin and step of `name` (x, y, z, radius, strain), as the page reads them.
+Quantum quantum(const ViewerData& d, const std::string& name) {
+  const std::regex re("\"" + name + "\":\\{\"origin\":([^,]+),\"step\":([^}]+)\\}");
+  std::smatch m;
+  REQUIRE(std::regex_search(d.meta_json, m, re));
+  return {std::stod(m[1]), std::stod(m[2])};
+}
+double decoded(const ViewerData& d, const std::string& name, std::uint16_t code) {
+  const Quantum q = quantum(d, name);
+  return q.origin + q.step * code;
+}
+
 dem::test::ToolRun replay(const std::string& args) {
   return dem::test::run_tool(DEM_REPLAY_EXE, args, scratch("tool-stderr.txt"));
 }
@@ -55,35 +72,43 @@ TEST_CASE("the viewer's data: a crushed grain leaves in the frame its crush show
   REQUIRE(d.crushes == crushes.size());
 
   // The frame (0 = the initial state, then `frames`) at which each crush shows.
-  const auto ev = buffer<std::uint16_t>(d, "ev_info");
-  REQUIRE(ev.size() == 2 * (d.crushes + d.bond_breaks));
+  const auto ev = buffer<std::uint16_t>(d, "events");  // x, y, z, r, strain, frame, kind
+  REQUIRE(ev.size() == 7 * (d.crushes + d.bond_breaks));
   std::map<std::int64_t, int> crush_frame;
-  for (std::size_t i = 0, c = 0; i < ev.size() / 2; ++i) {
-    if (ev[2 * i + 1] != static_cast<std::uint16_t>(ViewerEventKind::crush)) continue;
-    const int f = ev[2 * i];
+  for (std::size_t i = 0, c = 0; i < ev.size() / 7; ++i) {
+    if (ev[7 * i + 6] != static_cast<std::uint16_t>(ViewerEventKind::crush)) continue;
+    const int f = ev[7 * i + 5];
     REQUIRE(f <= static_cast<int>(frames.size()));  // shown by the last frame
     // the first frame at or past the crush's step, and no earlier one
     CHECK((f == 0 ? run.step(0) : frames[f - 1].step) >= crushes[c].step);
     if (f > 1) CHECK(frames[f - 2].step < crushes[c].step);
+    CHECK(std::abs(decoded(d, "radius", ev[7 * i + 3]) - crushes[c].radius) <= 0.5 * quantum(d, "radius").step);
     crush_frame[crushes[c++].particle] = f;
   }
   // One base snapshot (the planted log has only step 0): every grain once, live from its first
   // to its last frame; a crushed one up to the frame before its crush shows.
-  const auto pos = buffer<float>(d, "kf0_pos");
-  const auto life = buffer<std::uint16_t>(d, "kf0_life");
-  REQUIRE(d.particle_records == life.size() / 4);
+  const auto xyz = buffer<std::uint16_t>(d, "kf0_xyz");
+  const auto grains = buffer<std::uint16_t>(d, "grains");  // first, last frame, softened, status, r, since
+  REQUIRE(d.particle_records == xyz.size() / 3);
+  REQUIRE(d.grains == grains.size() / 6);
   dem::events::LogReader again(db.string());
   const auto snap = again.snapshot_particles(0);
   REQUIRE(d.particle_records == snap.size());
+  REQUIRE(d.grains == snap.size());
+  // 16-bit codes: within half a step, and the step 1/65534 of the sample's extent
+  const double step_z = quantum(d, "z").step;
+  CHECK(step_z <= 1.01 * run.H0 / 65534);
   std::size_t checked = 0;
-  for (std::size_t i = 0; i < snap.size(); ++i) {  // records in the snapshot's id order
-    CHECK(pos[4 * i + 2] == static_cast<float>(snap[i].z));
-    CHECK(life[4 * i] == 0);
+  for (std::size_t i = 0; i < snap.size(); ++i) {  // grains in the snapshot's id order
+    CHECK(std::abs(decoded(d, "x", xyz[3 * i]) - snap[i].x) <= 0.5 * quantum(d, "x").step);
+    CHECK(std::abs(decoded(d, "z", xyz[3 * i + 2]) - snap[i].z) <= 0.5 * step_z);
+    CHECK(std::abs(decoded(d, "radius", grains[6 * i + 4]) - snap[i].radius) <= 0.5 * quantum(d, "radius").step);
+    CHECK(grains[6 * i] == 0);
     auto it = crush_frame.find(snap[i].id);
     if (it == crush_frame.end()) {
-      CHECK(life[4 * i + 1] == frames.size());
+      CHECK(grains[6 * i + 1] == frames.size());
     } else {
-      CHECK(life[4 * i + 1] + 1 == it->second);
+      CHECK(grains[6 * i + 1] + 1 == it->second);
       ++checked;
     }
   }

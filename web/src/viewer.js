@@ -99,22 +99,48 @@ function main() {
   const bx = mm(meta.box_x ?? 0) || H0, by = mm(meta.box_y ?? 0) || H0;
   const maxStrain = frames.strain.reduce((a, b) => Math.max(a, b), 0) || 1;
 
-  // Each base snapshot's grains come in their own script, loaded when first needed and then,
+  // 16-bit codes to values (html_viewer.cpp's Quantiser), lengths in mm.
+  const q = meta.quantum;
+  const qx = (c) => mm(q.x.origin + q.x.step * c), qy = (c) => mm(q.y.origin + q.y.step * c), qz = (c) => mm(q.z.origin + q.z.step * c);
+  const qr = (c) => mm(q.radius.origin + q.radius.step * c), qs = (c) => q.strain.origin + q.strain.step * c;
+
+  // Every grain of the run once (grains: first frame, last frame, frame softened, status at its
+  // first frame, radius, strain at which it became a fragment or softened); each base snapshot
+  // adds only the positions of the grains live in its frames, in this order.
+  const grainCodes = decode(run, 'grains', Uint16Array);
+  const ngrains = grainCodes.length / 6;
+  const life = new Uint16Array(4 * ngrains), radius = new Float32Array(ngrains), since = new Float32Array(ngrains);
+  for (let g = 0; g < ngrains; ++g) {
+    for (let j = 0; j < 4; ++j) life[4 * g + j] = grainCodes[6 * g + j];
+    radius[g] = qr(grainCodes[6 * g + 4]);
+    since[g] = grainCodes[6 * g + 5] === NEVER ? NaN : qs(grainCodes[6 * g + 5]);
+  }
+
+  // Each base snapshot's positions come in their own script, loaded when first needed and then,
   // once the first frame is drawn, one after the other in the background.
-  const keyframes = meta.keyframes.map((k) => ({ ...k, pos: null, requested: false }));
+  const keyframes = meta.keyframes.map((k) => ({ ...k, xyz: null, requested: false }));
+  for (const [i, k] of keyframes.entries()) {
+    const first = frames.keyframe.indexOf(i), last = frames.keyframe.lastIndexOf(i);
+    const members = [];
+    for (let g = 0; g < ngrains; ++g) if (life[4 * g] <= last && life[4 * g + 1] >= first) members.push(g);
+    if (members.length !== k.particles) fail(`data.js: snapshot ${i} has ${members.length} grains, the meta data says ${k.particles}`);
+    k.grains = Uint32Array.from(members);
+  }
   let unloaded = keyframes.length;
   run.add = (i, buffers) => {
     Object.assign(run.buffers, buffers);
     const k = keyframes[i];
-    k.pos = decode(run, `kf${i}_pos`, Float32Array);
-    k.life = decode(run, `kf${i}_life`, Uint16Array);
-    k.since = decode(run, `kf${i}_since`, Float32Array);
+    const codes = decode(run, `kf${i}_xyz`, Uint16Array);
+    if (codes.length !== 3 * k.particles) fail(`snapshot-${i}.js: ${codes.length / 3} positions for ${k.particles} grains`);
+    const xyz = new Float32Array(codes.length);
+    for (let j = 0; j < codes.length; j += 3) { xyz[j] = qx(codes[j]); xyz[j + 1] = qy(codes[j + 1]); xyz[j + 2] = qz(codes[j + 2]); }
+    k.xyz = xyz;
     for (const name of Object.keys(buffers)) delete run.buffers[name];  // decoded: the text can go
     state.loading = --unloaded;
   };
   function request(i, then) {
     const k = keyframes[i];
-    if (k.pos) return then();
+    if (k.xyz) return then();
     (k.waiting ??= []).push(then);
     if (k.requested) return;
     k.requested = true;
@@ -128,8 +154,14 @@ function main() {
     const next = keyframes.findIndex((k) => !k.requested);
     if (next >= 0) request(next, () => { if (frames.keyframe[frame] === next) show(); loadRest(); });
   }
-  const evPos = decode(run, 'ev_pos', Float32Array), evInfo = decode(run, 'ev_info', Uint16Array);
-  const nevents = evInfo.length / 2;
+  // Events as x, y, z, r [mm], strain, then frame and kind (evInfo).
+  const eventCodes = decode(run, 'events', Uint16Array);
+  const nevents = eventCodes.length / 7;
+  const evPos = new Float32Array(5 * nevents), evInfo = new Uint16Array(2 * nevents);
+  for (let i = 0, c = 0; i < nevents; ++i, c += 7) {
+    evPos.set([qx(eventCodes[c]), qy(eventCodes[c + 1]), qz(eventCodes[c + 2]), qr(eventCodes[c + 3]), qs(eventCodes[c + 4])], 5 * i);
+    evInfo[2 * i] = eventCodes[c + 5]; evInfo[2 * i + 1] = eventCodes[c + 6];
+  }
   const macro = decode(run, 'macro', Float32Array);
 
   // ---- scene: z up, millimetres ----
@@ -201,20 +233,21 @@ function main() {
     const k = keyframes[frames.keyframe[f]];
     const { xyz, r, rgb } = grains;
     let n = 0;
-    if (!k.pos) request(frames.keyframe[f], () => { if (keyframes[frames.keyframe[frame]] === k) show(); });
-    for (let i = 0; k.pos && i < k.particles; ++i) {
-      const from = k.life[4 * i], to = k.life[4 * i + 1];
+    if (!k.xyz) request(frames.keyframe[f], () => { if (keyframes[frames.keyframe[frame]] === k) show(); });
+    for (let i = 0; k.xyz && i < k.particles; ++i) {
+      const g = k.grains[i];
+      const from = life[4 * g], to = life[4 * g + 1];
       if (f < from || f > to) continue;
-      const z = mm(k.pos[4 * i + 2]);
+      const z = k.xyz[3 * i + 2];
       if (z < lo || z > hi) continue;
-      const changedFrame = k.life[4 * i + 2];
-      const status = changedFrame !== NEVER && f >= changedFrame ? STATUS_SOFTENED : k.life[4 * i + 3];
+      const changedFrame = life[4 * g + 2];
+      const status = changedFrame !== NEVER && f >= changedFrame ? STATUS_SOFTENED : life[4 * g + 3];
       if (status === 0 ? !showIntact : !showChanged) continue;
       if (status === 0) colour.copy(palette.intact);
-      else if (byStrain && !Number.isNaN(k.since[i])) ramp(k.since[i] / maxStrain, colour);
+      else if (byStrain && !Number.isNaN(since[g])) ramp(since[g] / maxStrain, colour);
       else colour.copy(status === STATUS_FRAGMENT ? palette.fragment : palette.softened);
-      xyz[3 * n] = mm(k.pos[4 * i]); xyz[3 * n + 1] = mm(k.pos[4 * i + 1]); xyz[3 * n + 2] = z;
-      r[n] = mm(k.pos[4 * i + 3]);
+      xyz[3 * n] = k.xyz[3 * i]; xyz[3 * n + 1] = k.xyz[3 * i + 1]; xyz[3 * n + 2] = z;
+      r[n] = radius[g];
       rgb[3 * n] = colour.r; rgb[3 * n + 1] = colour.g; rgb[3 * n + 2] = colour.b;
       ++n;
     }
@@ -226,7 +259,7 @@ function main() {
     for (let i = 0; i < nevents; ++i) {
       const ef = evInfo[2 * i], kind = evInfo[2 * i + 1];
       if (ef === NEVER || ef > f) continue;
-      const z = mm(evPos[5 * i + 2]);
+      const z = evPos[5 * i + 2];
       if (z < lo || z > hi) continue;
       const crush = kind === EVENT_CRUSH;
       if (crush ? !showCrush : !showBond) continue;
@@ -234,8 +267,8 @@ function main() {
       if (byStrain) ramp(evPos[5 * i + 4] / maxStrain, colour);
       else colour.copy(crush ? palette.crush : palette.bond);
       // a marker inside the grain it stands for; this frame's events larger, to catch the eye
-      re[ne] = mm(evPos[5 * i + 3]) * (crush ? 0.55 : 0.3) * (ef === f && f > 0 ? 1.6 : 1);
-      me[3 * ne] = mm(evPos[5 * i]); me[3 * ne + 1] = mm(evPos[5 * i + 1]); me[3 * ne + 2] = z;
+      re[ne] = evPos[5 * i + 3] * (crush ? 0.55 : 0.3) * (ef === f && f > 0 ? 1.6 : 1);
+      me[3 * ne] = evPos[5 * i]; me[3 * ne + 1] = evPos[5 * i + 1]; me[3 * ne + 2] = z;
       ce[3 * ne] = colour.r; ce[3 * ne + 1] = colour.g; ce[3 * ne + 2] = colour.b;
       ++ne;
     }
@@ -259,7 +292,7 @@ function main() {
     const s = refill();
     const f = frame;
     slider.value = f;
-    const posNote = !s.keyframe.pos ? ' &middot; <b>loading the grains</b>'
+    const posNote = !s.keyframe.xyz ? ' &middot; <b>loading the grains</b>'
       : s.keyframe.step !== frames.step[f] ? ` &middot; positions of strain ${pct(s.keyframe.strain)}` : '';
     $('frameinfo').innerHTML = `frame ${f} / ${nframes - 1} &middot; strain <b>${pct(frames.strain[f])}</b> &middot; step ${frames.step[f]}`;
     $('hud').innerHTML = `<b>strain ${pct(frames.strain[f])}</b> &middot; ${stressAt(frames.strain[f]).toFixed(2)} MPa<br>` +

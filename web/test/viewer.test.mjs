@@ -109,7 +109,14 @@ test('the height slab hides what lies outside it', async () => {
   const H0 = await browser.evaluate('DEM_RUN.meta.H0');
   const zCut = Number(await browser.evaluate("document.getElementById('slab-lo').value")) / 1e3;
   assert.ok(zCut > 0.3 * H0 && zCut < 0.7 * H0, `slab from ${zCut} m`);
-  assert.equal(Number(upper.crushesShown), sql(`select count(*) from events where kind = 'crush' and z >= ${zCut}`));
+  // positions reach the page as 16-bit codes: an event within one code step of the cut may fall either side
+  const dz = await browser.evaluate('DEM_RUN.meta.quantum.z.step');
+  for (const [kind, shown] of [['crush', upper.crushesShown]]) {
+    const inside = sql(`select count(*) from events where kind = '${kind}' and z >= ${zCut + dz}`);
+    const near = sql(`select count(*) from events where kind = '${kind}' and z >= ${zCut - dz}`);
+    assert.ok(Number(shown) >= inside && Number(shown) <= near, `${shown} ${kind} events shown above z = ${zCut} m, ${inside}-${near} logged`);
+    assert.ok(inside > 0 && inside < sql(`select count(*) from events where kind = '${kind}'`), `${inside} ${kind} events above the cut`);
+  }
   assert.ok(Number(upper.grainsShown) < Number(all.grainsShown));
   await browser.click('#slab-all');
   await browser.drawn();
