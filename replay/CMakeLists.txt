@@ -13,8 +13,15 @@ target_link_libraries(dem_replay_lib PUBLIC dem_events PRIVATE dem_plot)
 add_library(dem_replay_html STATIC html_viewer.cpp)
 target_link_libraries(dem_replay_html PUBLIC dem_replay_lib dem_analysis_lib)
 
+# --serve's HTTP server: cpp-httplib, Debian's libcpp-httplib-dev (scripts/install-deps).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
+find_package(Threads REQUIRED)
+add_library(dem_replay_serve STATIC viewer_server.cpp)
+target_link_libraries(dem_replay_serve PUBLIC dem_replay_html PRIVATE PkgConfig::HTTPLIB Threads::Threads)
+
 add_executable(dem-replay dem_replay_main.cpp)
-target_link_libraries(dem-replay PRIVATE dem_replay_html CLI11::CLI11)
+target_link_libraries(dem-replay PRIVATE dem_replay_html dem_replay_serve CLI11::CLI11)
 # The page's script and HTML, bundled from web/ at build time (web/CMakeLists.txt).
 target_compile_definitions(dem-replay PRIVATE DEM_WEB_ASSETS_DIR="${DEM_WEB_ASSETS_DIR}")
 if(TARGET dem_web)

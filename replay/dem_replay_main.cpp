@@ -1,6 +1,6 @@
 // dem-replay RUN.db --out DIR: rebuilds the sample frame by frame from the log alone (snapshots
 // plus events) and writes PNG frames and a GIF of band growth and a ParaView time series;
-// --html DIR writes the browser viewer of the same frames. The log is opened and the frames
+// --html DIR writes the browser viewer of the same frames, --serve serves it on 127.0.0.1. The log is opened and the frames
 // chosen before DIR is touched, so a bad log leaves nothing.
 #include <CLI/CLI.hpp>
 #include <cmath>
@@ -13,6 +13,7 @@
 #include "log_reader.h"
 #include "program.h"
 #include "replay_writer.h"
+#include "viewer_server.h"
 
 namespace {
 namespace run_key = dem::events::run_key;
@@ -35,16 +36,22 @@ int main(int argc, char** argv) {
       "Writes frames/frame_NNNN.png (x-y and x-z views of the crushes, this frame's in red), "
       "band_growth.gif, particles.pvd + crushes.pvd (ParaView time series of vtk/*.vtp, time = "
       "axial strain), frames.csv and crush_frames.csv; with --html DIR a 3-D viewer to open in a browser "
-      "(DIR/index.html, no network or server needed). An existing DIR is written into: only the "
+      "(DIR/index.html, no network or server needed); with --serve the same page served on 127.0.0.1 "
+      "until Ctrl-C. An existing DIR is written into: only the "
       "tool's own files are overwritten, others are left alone.",
       "dem-replay"};
   std::string log_path, out_dir, html_dir;
-  int nframes = 0;
+  int nframes = 0, port = 8021;
   double every = 0;
   bool no_png = false, no_gif = false, no_vtk = false;
   app.add_option("RUN.db", log_path, "the run log written by dem-sim")->required();
   auto* out = app.add_option("--out", out_dir, "output directory of the frames, GIF and ParaView files (created if missing)");
   auto* html = app.add_option("--html", html_dir, "output directory of the browser viewer (created if missing)");
+  bool serve_flag = false;
+  auto* serve = app.add_flag("--serve", serve_flag, "serve the browser viewer on http://127.0.0.1:PORT/ until Ctrl-C (nothing written)");
+  app.add_option("--port", port, "the port of --serve (default 8021; 0: any free one)")
+      ->check(dem::events::within(0, 65535))
+      ->needs(serve);
   auto* fr = app.add_option("--frames", nframes, "this many frames at equal strain steps (default 24; the viewer's 200)")
                  ->check(dem::events::within(1, kMaxFrames));
   app.add_option("--every-strain", every, "one frame every this much axial strain [-]")
@@ -54,7 +61,7 @@ int main(int argc, char** argv) {
   app.add_flag("--no-gif", no_gif, "no animated GIF");
   app.add_flag("--no-vtk", no_vtk, "no ParaView files");
   app.callback([&] {
-    if (out->count() + html->count() == 0) throw CLI::RequiredError("--out or --html");
+    if (out->count() + html->count() + serve->count() == 0) throw CLI::RequiredError("--out, --html or --serve");
   });
   if (const int status = dem::cli::parse(app, argc, argv); status >= 0) return status;
   try {
@@ -69,7 +76,8 @@ int main(int argc, char** argv) {
     };
     // Both before any output, so that a log with nothing to replay leaves no directory behind.
     std::vector<Frame> frames = out->count() ? frames_for(24) : std::vector<Frame>{};
-    std::vector<Frame> html_frames = html->count() ? frames_for(200) : std::vector<Frame>{};
+    const bool viewer = html->count() || serve->count();
+    std::vector<Frame> html_frames = viewer ? frames_for(200) : std::vector<Frame>{};
     if (log.incomplete())
       std::cerr << "dem-replay: note: " << log_path << " is from a run that did not finish; replaying what was committed\n";
     int status = 0;
@@ -95,12 +103,20 @@ int main(int argc, char** argv) {
                 << out_dir << "\n";
       if (!files.notes.empty()) status = 1;
     }
-    if (html->count()) {
+    if (viewer) {
       const ViewerData data = viewer_data(log, html_frames);
-      write_html_viewer(data, DEM_WEB_ASSETS_DIR, html_dir);
-      std::cerr << "dem-replay: viewer of " << html_frames.size() + 1 << " frames (" << data.crushes << " crushes, "
-                << data.bond_breaks << " bond breaks) written to " << (std::filesystem::path(html_dir) / "index.html").string()
-                << "\n";
+      const std::string what = "viewer of " + std::to_string(html_frames.size() + 1) + " frames (" +
+                               std::to_string(data.crushes) + " crushes, " + std::to_string(data.bond_breaks) + " bond breaks)";
+      if (html->count()) {
+        write_html_viewer(data, DEM_WEB_ASSETS_DIR, html_dir);
+        std::cerr << "dem-replay: " << what << " written to " << (std::filesystem::path(html_dir) / "index.html").string() << "\n";
+      }
+      if (serve->count()) {
+        serve_viewer(viewer_files(data, DEM_WEB_ASSETS_DIR), port, [&](int bound) {
+          std::cerr << "dem-replay: " << what << " at http://127.0.0.1:" << bound << "/ (Ctrl-C stops)" << std::endl;
+        });
+        std::cerr << "dem-replay: stopped\n";
+      }
     }
     return status;
   } catch (const std::exception& e) {

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <sstream>
 #include <unordered_map>
@@ -285,45 +286,54 @@ ViewerData viewer_data(const events::LogReader& log, const std::vector<Frame>& g
   return d;
 }
 
-std::vector<std::string> write_html_viewer(const ViewerData& data, const std::string& assets_dir,
-                                           const std::string& dir) {
+std::vector<ViewerFile> viewer_files(const ViewerData& data, const std::string& assets_dir) {
   namespace fs = std::filesystem;
-  const std::vector<std::string> assets{"index.html", "viewer.js"};
-  for (const auto& a : assets)
-    if (!fs::is_regular_file(fs::path(assets_dir) / a))
-      throw std::runtime_error("the viewer's page is missing (" + (fs::path(assets_dir) / a).string() +
+  std::vector<ViewerFile> files;
+  for (const char* a : {"index.html", "viewer.js"}) {
+    const fs::path path = fs::path(assets_dir) / a;
+    std::ifstream in(path, std::ios::binary);
+    if (!fs::is_regular_file(path) || !in)
+      throw std::runtime_error("the viewer's page is missing (" + path.string() +
                                "): it is built with the project (target dem_web, needs node and npm: "
                                "scripts/install-deps)");
-  fs::create_directories(dir);
-  std::vector<std::string> written;
-  for (const auto& a : assets) {
-    fs::copy_file(fs::path(assets_dir) / a, fs::path(dir) / a, fs::copy_options::overwrite_existing);
-    written.push_back(a);
+    files.push_back({a, std::string(std::istreambuf_iterator<char>(in), {})});
   }
-  auto write = [&](const std::string& name, const std::string& head, const std::string& prefix, const std::string& tail) {
-    const fs::path out = fs::path(dir) / name;
-    std::ofstream f(out, std::ios::binary);
-    f << head;
+  auto script = [&](const std::string& name, const std::string& head, const std::string& prefix, const std::string& tail) {
+    std::string body = head;
     bool first = true;
     for (const auto& [n, bytes] : data.buffers)
       if (n.rfind(prefix, 0) == 0 && (!prefix.empty() || n.rfind("kf", 0) != 0)) {
-        f << (first ? "" : ",\n") << quoted(n) << ": \"" << base64(bytes) << "\"";
+        body += (first ? "" : ",\n") + quoted(n) + ": \"" + base64(bytes) + "\"";
         first = false;
       }
-    f << tail;
-    if (!f.flush()) throw std::runtime_error("could not write " + out.string());
-    written.push_back(name);
+    files.push_back({name, body + tail});
   };
   // A script, not JSON, since pages opened from the file system may not fetch(); one per base
   // snapshot, which the page loads when it needs it, so that a large run shows its first frame
   // without waiting for all of them.
-  write("data.js",
-        "// dem-replay --html: the run for viewer.js; its snapshots' grains are in snapshot-K.js.\n"
-        "window.DEM_RUN = {meta: " + data.meta_json + ",\nbuffers: {\n",
-        "", "}};\n");
+  script("data.js",
+         "// dem-replay --html: the run for viewer.js; its snapshots' grains are in snapshot-K.js.\n"
+         "window.DEM_RUN = {meta: " + data.meta_json + ",\nbuffers: {\n",
+         "", "}};\n");
   for (std::size_t k = 0; k < data.keyframes; ++k)
-    write("snapshot-" + std::to_string(k) + ".js", "DEM_RUN.add(" + std::to_string(k) + ", {\n",
-          "kf" + std::to_string(k) + "_", "});\n");
+    script("snapshot-" + std::to_string(k) + ".js", "DEM_RUN.add(" + std::to_string(k) + ", {\n",
+           "kf" + std::to_string(k) + "_", "});\n");
+  return files;
+}
+
+std::vector<std::string> write_html_viewer(const ViewerData& data, const std::string& assets_dir,
+                                           const std::string& dir) {
+  namespace fs = std::filesystem;
+  const std::vector<ViewerFile> files = viewer_files(data, assets_dir);  // before DIR is made
+  fs::create_directories(dir);
+  std::vector<std::string> written;
+  for (const ViewerFile& file : files) {
+    const fs::path out = fs::path(dir) / file.name;
+    std::ofstream f(out, std::ios::binary);
+    f << file.body;
+    if (!f.flush()) throw std::runtime_error("could not write " + out.string());
+    written.push_back(file.name);
+  }
   return written;
 }
 

@@ -32,9 +32,15 @@ struct ViewerData {
 // frame 0 in front of them.
 ViewerData viewer_data(const events::LogReader& log, const std::vector<Frame>& frames);
 
-// Writes DIR/index.html, DIR/viewer.js (copied from `assets_dir`, the bundle the build made in
-// web/), DIR/data.js (the data as base64 in a classic script: browsers refuse fetch() and
-// module scripts on file:// pages) and DIR/snapshot-K.js, each base snapshot's grains. Returns
+// The page's files: index.html and viewer.js (read from `assets_dir`, the bundle the build made
+// in web/), data.js (the data as base64 in a classic script: browsers refuse fetch() and module
+// scripts on file:// pages) and snapshot-K.js, each base snapshot's grains.
+struct ViewerFile {
+  std::string name, body;
+};
+std::vector<ViewerFile> viewer_files(const ViewerData& data, const std::string& assets_dir);
+
+// Writes viewer_files() into DIR (created if missing; nothing when the page is missing). Returns
 // the files written, relative to `dir`.
 std::vector<std::string> write_html_viewer(const ViewerData& data, const std::string& assets_dir,
                                            const std::string& dir);

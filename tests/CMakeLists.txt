@@ -76,7 +76,8 @@ if(DEM_WITH_BONDS AND DEM_WITH_CRUSHING)  # the export test's run crushes bonded
   add_dependencies(dem_tests_export dem-sim)
 endif()
 
-dem_add_test(NAME dem_tests_html_viewer SOURCES test_html_viewer.cpp LIBS dem_replay_html)
+dem_add_test(NAME dem_tests_html_viewer SOURCES test_html_viewer.cpp test_viewer_server.cpp
+             LIBS dem_replay_html PkgConfig::HTTPLIB)
 target_compile_definitions(dem_tests_html_viewer PRIVATE DEM_REPLAY_EXE="$<TARGET_FILE:dem-replay>")
 add_dependencies(dem_tests_html_viewer dem-replay)
 

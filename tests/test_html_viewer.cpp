@@ -134,7 +134,7 @@ TEST_CASE("dem-replay needs --out or --html, and --html says when the page was n
   dem::testing::write_planted_log(db.string(), dem::testing::PlantedRun{});
   auto r = replay(db.string());
   CHECK(r.status == 2);
-  CHECK(r.err == "dem-replay: --out or --html is required (see dem-replay --help)\n");
+  CHECK(r.err == "dem-replay: --out, --html or --serve is required (see dem-replay --help)\n");
 
   const fs::path out = scratch("page");
   dem::events::LogReader log(db.string());
