@@ -81,16 +81,16 @@ dem_add_test(NAME dem_tests_html_viewer SOURCES test_html_viewer.cpp test_viewer
 target_compile_definitions(dem_tests_html_viewer PRIVATE DEM_REPLAY_EXE="$<TARGET_FILE:dem-replay>")
 add_dependencies(dem_tests_html_viewer dem-replay)
 
-# The browser viewer (dem-replay --html, web/) in a real browser: a small crushing run, its page,
-# then web/test/viewer.test.mjs in headless Chromium. Only where Chromium is installed
-# (scripts/install-deps installs it).
+# The browser viewer (dem-replay --html, web/) in a real browser: a small run with crushes and
+# bond breaks (tests/scenes/viewer-bonded.toml), its page, then web/test/viewer.test.mjs in
+# headless Chromium. Only where Chromium is installed (scripts/install-deps installs it).
 find_program(DEM_CHROMIUM chromium)
 find_program(DEM_NODE node)
 if(DEM_BUILD_WEB AND DEM_CHROMIUM AND DEM_NODE)
   set(viewer_dir ${CMAKE_CURRENT_BINARY_DIR}/scratch/viewer)
   file(MAKE_DIRECTORY ${viewer_dir})
   add_test(NAME viewer_run COMMAND ${CMAKE_COMMAND} -E env OMP_WAIT_POLICY=passive
-           $<TARGET_FILE:dem-sim> run ${PROJECT_SOURCE_DIR}/scenes/crushing-small.toml --out ${viewer_dir}/run.db
+           $<TARGET_FILE:dem-sim> run ${PROJECT_SOURCE_DIR}/tests/scenes/viewer-bonded.toml --out ${viewer_dir}/run.db
            --force --threads 1 --quiet)
   add_test(NAME viewer_page COMMAND dem-replay ${viewer_dir}/run.db --html ${viewer_dir}/page)
   add_test(NAME viewer_browser COMMAND ${DEM_NODE} --test --test-reporter=spec ${PROJECT_SOURCE_DIR}/web/test/viewer.test.mjs)
@@ -99,7 +99,11 @@ if(DEM_BUILD_WEB AND DEM_CHROMIUM AND DEM_NODE)
   set_tests_properties(viewer_browser PROPERTIES FIXTURES_REQUIRED viewer_page TIMEOUT 300
                        ENVIRONMENT "CHROMIUM=${DEM_CHROMIUM};DEM_VIEWER_LOG=${viewer_dir}/run.db;DEM_VIEWER_PAGE=${viewer_dir}/page")
 else()
-  message(STATUS "chromium or node not found: the viewer's browser tests are left out (scripts/install-deps installs them)")
+  # Reported by ctest as skipped, with the reason, rather than silently left out.
+  set(why "chromium, node or the page (DEM_BUILD_WEB) missing: the viewer's browser tests are skipped (scripts/install-deps installs them)")
+  message(STATUS "${why}")
+  add_test(NAME viewer_browser COMMAND sh -c "echo '${why}'; exit 77")
+  set_tests_properties(viewer_browser PROPERTIES SKIP_RETURN_CODE 77)
 endif()
 dem_add_test(NAME dem_tests_scene_overrides SOURCES test_scene_overrides.cpp LIBS dem_sim)
 target_compile_definitions(dem_tests_scene_overrides PRIVATE DEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

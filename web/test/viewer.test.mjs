@@ -1,6 +1,7 @@
-// The viewer of a small crushing run, in a real browser (headless Chromium, WebGL on
-// SwiftShader). ctest (tests/CMakeLists.txt) runs dem-sim and dem-replay --html first and passes
-// DEM_VIEWER_LOG (the log) and DEM_VIEWER_PAGE (the page's directory).
+// The viewer of a small run with crushes and bond breaks (tests/scenes/viewer-bonded.toml), in a
+// real browser (headless Chromium, WebGL on SwiftShader). ctest (tests/CMakeLists.txt) runs
+// dem-sim and dem-replay --html first and passes DEM_VIEWER_LOG (the log) and DEM_VIEWER_PAGE
+// (the page's directory).
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
 import { pathToFileURL } from 'node:url';
@@ -39,21 +40,23 @@ async function share(rgb, tol = 10) {
 }
 const rgbOf = (hex) => [1, 3, 5].map((i) => parseInt(hex.slice(i, i + 2), 16));
 
-test('the last frame shows every crush of the log', async () => {
+test('the last frame shows every crush and bond break of the log', async () => {
   const crushes = sql("select count(*) from events where kind = 'crush'");
+  const breaks = sql("select count(*) from events where kind = 'bond_break'");
   assert.ok(crushes > 0, 'the test run must crush grains');
+  assert.ok(breaks > 0, 'the test run must break bonds');
   const s = await browser.state();
   assert.equal(Number(s.frame), Number(s.frames) - 1);
   assert.equal(Number(s.crushesShown), crushes);
   assert.equal(Number(s.crushesTotal), crushes);
-  assert.equal(Number(s.bondBreaksShown), sql("select count(*) from events where kind = 'bond_break'"));
+  assert.equal(Number(s.bondBreaksShown), breaks);
   // the live grains of the last frame, with the slab filter open: those of the log's last step
   const lastStep = sql('select max(step) from snapshots');
   assert.equal(Number(s.grainsShown), sql(`select count(*) from snapshot_particles where step = ${lastStep}`));
   assert.deepEqual(browser.exceptions, []);
 });
 
-test('dragging the slider moves the strain and the crushes shown with it', async () => {
+test('dragging the slider moves the strain and the crushes and bond breaks shown with it', async () => {
   const end = await browser.state();
   const slider = await browser.centre('#frame');
   // press on the thumb at the right end, drag it to the middle of the track
@@ -65,9 +68,10 @@ test('dragging the slider moves the strain and the crushes shown with it', async
   const mid = await browser.state();
   assert.ok(Number(mid.frame) > 0 && Number(mid.frame) < Number(end.frame), `frame ${mid.frame} of ${end.frames}`);
   assert.ok(Number(mid.strain) < Number(end.strain), `strain ${mid.strain} after the drag, ${end.strain} before`);
-  // the crushes shown are those logged up to the frame's step
+  // the crushes and bond breaks shown are those logged up to the frame's step
   const step = await browser.evaluate('DEM_RUN.meta.frames.step[Number(document.body.dataset.frame)]');
   assert.equal(Number(mid.crushesShown), sql(`select count(*) from events where kind = 'crush' and step <= ${step}`));
+  assert.equal(Number(mid.bondBreaksShown), sql(`select count(*) from events where kind = 'bond_break' and step <= ${step}`));
   await browser.key('Home', 'Home', 36);  // the slider keeps the focus
   await browser.drawn();
   const first = await browser.state();
@@ -111,7 +115,7 @@ test('the height slab hides what lies outside it', async () => {
   assert.ok(zCut > 0.3 * H0 && zCut < 0.7 * H0, `slab from ${zCut} m`);
   // positions reach the page as 16-bit codes: an event within one code step of the cut may fall either side
   const dz = await browser.evaluate('DEM_RUN.meta.quantum.z.step');
-  for (const [kind, shown] of [['crush', upper.crushesShown]]) {
+  for (const [kind, shown] of [['crush', upper.crushesShown], ['bond_break', upper.bondBreaksShown]]) {
     const inside = sql(`select count(*) from events where kind = '${kind}' and z >= ${zCut + dz}`);
     const near = sql(`select count(*) from events where kind = '${kind}' and z >= ${zCut - dz}`);
     assert.ok(Number(shown) >= inside && Number(shown) <= near, `${shown} ${kind} events shown above z = ${zCut} m, ${inside}-${near} logged`);
