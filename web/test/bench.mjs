@@ -1,16 +1,17 @@
-// node web/test/bench.mjs DIR [STEPS]: loads DIR/index.html in headless Chromium (WebGL on
+// node web/test/bench.mjs DIR [STEPS] [FROM]: loads DIR/index.html in headless Chromium (WebGL on
 // SwiftShader) and prints how long it took until the first frame was drawn and how many frames
-// per second scrubbing the slider gives (one frame further per key press, each drawn before the
-// next), with the grains shown and with only the crushes. scripts/viewer-bench runs it.
+// per second scrubbing the slider gives (STEPS frames from frame FROM, default 0: one frame
+// further per key press, each drawn before the next), with the grains shown and with only the
+// crushes. scripts/viewer-bench runs it.
 import { readdirSync, readFileSync } from 'node:fs';
 import { pathToFileURL } from 'node:url';
 import { join } from 'node:path';
 
 import { launch } from './browser.mjs';
 
-const [dir, stepsArg] = process.argv.slice(2);
-if (!dir) { console.error('usage: node bench.mjs DIR [STEPS]'); process.exit(2); }
-const steps = Number(stepsArg ?? 40);
+const [dir, stepsArg, fromArg] = process.argv.slice(2);
+if (!dir) { console.error('usage: node bench.mjs DIR [STEPS] [FROM]'); process.exit(2); }
+const steps = Number(stepsArg ?? 40), from = Number(fromArg ?? 0);
 
 // CPU seconds used by a process and all its descendants (the GPU process renders): on a machine
 // shared with other jobs, a figure that wall-clock time is not.
@@ -40,7 +41,9 @@ try {
               `snapshots after ${Date.now() - t0} ms (${(cpuSeconds(browser.pid) - cpu0).toFixed(1)} s CPU); ` +
               `${s.frames} frames, ${s.grainsShown} grains in the first`);
   const scrub = async (label) => {
-    await browser.evaluate("document.getElementById('frame').focus()");
+    await browser.evaluate(`(() => { const s = document.getElementById('frame'); s.value = ${from};
+      s.dispatchEvent(new Event('input')); s.focus(); })()`);
+    await browser.drawn();
     let update = 0;
     const t = Date.now(), cpu = cpuSeconds(browser.pid);
     for (let i = 0; i < steps; ++i) {
@@ -54,7 +57,6 @@ try {
                 `${st.grainsShown} grains and ${st.crushesShown} crushes at frame ${st.frame}`);
   };
   await browser.key('End', 'End', 35);
-  await browser.key('Home', 'Home', 36);
   await scrub('all grains');
   for (const id of ['#show-intact', '#show-changed']) await browser.click(id);
   await scrub('crush sites only');
