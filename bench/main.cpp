@@ -73,6 +73,7 @@ struct Figures {
   std::size_t pairs = 0, bonds = 0;
   dem::events::MacroRow macro;
   double dt = 0;
+  dem::PhaseTimes phases;  // the timed steps' wall time by stage of the step
 };
 
 // Times `steps` steps of a prepared run after 200 warm-up steps.
@@ -83,9 +84,11 @@ Figures time_run(dem::PreparedRun& run, long steps) {
   for (int k = 0; k < 200; ++k) sim.step();  // warm caches and the first rebuilds
   const int builds0 = sim.neighbour_builds();
   const double strain0 = dem::axial_strain(sim.world(), run.box);
+  sim.time_phases(&f.phases);
   const auto t0 = std::chrono::steady_clock::now();
   for (long k = 0; k < steps; ++k) sim.step();
   f.secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  sim.time_phases(nullptr);
   const double strain = dem::axial_strain(sim.world(), run.box) - strain0;
   f.pss = static_cast<double>(f.particles) * static_cast<double>(steps) / f.secs;
   f.s_per_strain = f.secs / (strain / 0.001);
@@ -103,21 +106,37 @@ Figures time_run(dem::PreparedRun& run, long steps) {
   return f;
 }
 
+// The stages' shares of the timed steps, e.g. "contacts 61 %, forces 0 %, ...", or as JSON.
+std::string phase_text(const dem::PhaseTimes& t, bool json) {
+  std::string out;
+  char buf[64];
+  for (int k = 0; k < static_cast<int>(dem::StepPhase::count); ++k) {
+    if (json)
+      std::snprintf(buf, sizeof buf, "%s\"%s\":%.4g", k ? "," : "", dem::kStepPhaseNames[k], t.seconds[k]);
+    else
+      std::snprintf(buf, sizeof buf, "%s%s %.0f %%", k ? ", " : "", dem::kStepPhaseNames[k],
+                    100 * t.seconds[k] / t.total());
+    out += buf;
+  }
+  return json ? "{" + out + "}" : out;
+}
+
 void print(const char* bench, const std::string& variant, int threads, long steps, const Figures& f, bool json) {
   if (json) {
     std::printf("{\"bench\":\"%s\",\"variant\":\"%s\",\"particles\":%zu,\"steps\":%ld,\"threads\":%d,"
                 "\"particle_steps_per_s\":%.4g,\"wall_s\":%.4g,\"wall_s_per_0.001_strain\":%.4g,"
                 "\"bytes_per_particle\":%.0f,\"rss_kib\":%ld,\"rebuilds\":%d,\"pairs\":%zu,\"bonds\":%zu,"
-                "\"dt\":%.4g,\"stress_zz_Pa\":%.6g,\"strain\":%.6g}\n",
+                "\"dt\":%.4g,\"stress_zz_Pa\":%.6g,\"strain\":%.6g,\"phase_s\":%s}\n",
                 bench, variant.c_str(), f.particles, steps, threads, f.pss, f.secs, f.s_per_strain, f.bytes,
-                f.rss, f.rebuilds, f.pairs, f.bonds, f.dt, f.macro.stress_zz, f.macro.strain);
+                f.rss, f.rebuilds, f.pairs, f.bonds, f.dt, f.macro.stress_zz, f.macro.strain,
+                phase_text(f.phases, true).c_str());
   } else {
     std::printf("%s %-9s %8zu grains %2d thread(s) %6ld steps: %.4g particle-steps/s, %.4g ns/particle-step, "
                 "%.3g s per 0.001 strain, %.0f B/grain, RSS %ld KiB, %d rebuilds, %.2f pairs/grain, "
-                "%.2f bonds/grain, stress_zz %.4g Pa\n",
+                "%.2f bonds/grain, stress_zz %.4g Pa; step time: %s\n",
                 bench, variant.c_str(), f.particles, threads, steps, f.pss, 1e9 / f.pss, f.s_per_strain, f.bytes,
                 f.rss, f.rebuilds, double(f.pairs) / double(f.particles), double(f.bonds) / double(f.particles),
-                f.macro.stress_zz);
+                f.macro.stress_zz, phase_text(f.phases, false).c_str());
   }
   std::fflush(stdout);
 }

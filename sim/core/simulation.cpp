@@ -315,8 +315,11 @@ void Simulation::contact_and_wall_forces() {
 
 void Simulation::step() {
   World& w = world_;
+  PhaseClock clock(phase_times_);
   contact_and_wall_forces();
+  clock.lap(StepPhase::contacts);
   for (Effect* e : effect_ptrs_) e->add_forces(w);
+  clock.lap(StepPhase::forces);
 
   const IntegrationResult r =
       settings_.local_damping > 0
@@ -330,6 +333,7 @@ void Simulation::step() {
   }
   w.time += w.dt;
   ++w.step;
+  clock.lap(StepPhase::integrate);
 
   // The neighbour list needs no bound here: a particle that moves half the skin, in one step or
   // many, triggers a rebuild before the next force evaluation (rebuild_due below). What one step
@@ -352,8 +356,11 @@ void Simulation::step() {
 
   StepChanges changes;
   for (Effect* e : effect_ptrs_) e->after_step(w, changes, events_);
+  clock.lap(StepPhase::checks);
   apply(changes, events_);
+  clock.lap(StepPhase::changes);
   if (builder_.rebuild_due(max_disp2_, w.walls)) rebuild({});
+  clock.lap(StepPhase::rebuild);
 }
 
 }  // namespace dem

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "core/effect.h"
+#include "core/step_phases.h"
 #include "core/world.h"
 #include "integrate/time_step.h"
 #include "log_records.h"
@@ -77,6 +78,8 @@ class Simulation {
   // Events the checks produced since the last take_events().
   std::vector<events::Event> take_events();
   int neighbour_builds() const { return builder_.builds(); }
+  // Sums each stage's wall time into `times` from now on (nullptr: off, the default).
+  void time_phases(PhaseTimes* times) { phase_times_ = times; }
   // Positions at the last neighbour rebuild (one per particle; memory accounting, tests).
   const std::vector<Vec3>& reference_positions() const { return builder_.reference_positions(); }
 
@@ -118,6 +121,7 @@ class Simulation {
   // [m] the smallest radius, taken at every rebuild (radii change only with the particle set,
   // and every change rebuilds): the per-step guard's scale.
   double min_radius_ = 0;
+  PhaseTimes* phase_times_ = nullptr;
 };
 
 }  // namespace dem
