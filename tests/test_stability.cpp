@@ -282,28 +282,26 @@ TEST_CASE("a blow-up is stopped by the energy balance before the per-step guard 
   CHECK(out.status.find("time step") != std::string::npos);
 }
 
-TEST_CASE("the overlap check: half the smaller radius for a grain, a fragment's whole diameter",
+TEST_CASE("the overlap check: half the smaller radius for a grain; a fragment until it has no normal",
           "[stability]") {
-  // A grain of 1 mm and a neighbour of 0.1 mm pressed into it, in a 10 mm box: as a grain the
-  // neighbour may take 0.5 of its radius, as a fragment (below the comminution limit nothing
-  // caps its force) up to 2 radii, where it would lie wholly inside the grain.
-  const double big = 1e-3, small = 1e-4;
-  auto world_with = [&](double overlap_in_radii, ParticleStatus status) {
+  // A grain of 1 mm and a neighbour of 0.1 mm pressed into it, in a 10 mm box. As a grain the
+  // neighbour may take 0.5 of its radius. As a fragment (below the comminution limit nothing caps
+  // its force) it may go deep into the grain, until its centre is within 1 % of its radius of the
+  // grain's (an overlap of 11 radii less 0.01); against a wall until it is wholly outside (2 radii).
+  const double big = 1e-3, small = 1e-4, mid = 0.005;
+  auto verdict = [&](double overlap_in_radii, ParticleStatus status, bool at_wall = false) -> std::string {
     World w;
     w.walls = BoxWalls::make(0.01, 0.01, 0.01, 4e6, 4e6, 0.0, 0.0);
-    w.particles.add(test::ball(Vec3(0.005, 0.005, 0.005), big, Vec3::Zero(), 4e6));
-    ParticleSpec s = test::ball(Vec3(0.005 + big + small - overlap_in_radii * small, 0.005, 0.005), small,
-                                Vec3::Zero(), 4e6);
+    if (!at_wall) w.particles.add(test::ball(Vec3(mid, mid, mid), big, Vec3::Zero(), 4e6));
+    const Vec3 x = at_wall ? Vec3(mid, mid, small - overlap_in_radii * small)
+                           : Vec3(mid + big + small - overlap_in_radii * small, mid, mid);
+    ParticleSpec s = test::ball(x, small, Vec3::Zero(), 4e6);
     s.status = status;
     w.particles.add(s);
-    return test::make_sim(std::move(w), 1e-4);
-  };
-  const BoxGeometry box{0.01, 0.01, 0.01};
-  auto verdict = [&](double overlap_in_radii, ParticleStatus status) -> std::string {
-    auto sim = world_with(overlap_in_radii, status);
-    REQUIRE(sim->world().contacts.size() == 1);
+    auto sim = test::make_sim(std::move(w), 1e-4);
+    REQUIRE(sim->world().contacts.size() == (at_wall ? 0u : 1u));
     try {
-      check_state(sim->world(), box, std::nullopt);
+      check_state(sim->world(), BoxGeometry{0.01, 0.01, 0.01}, std::nullopt);
       return "ok";
     } catch (const InstabilityError& e) {
       return e.what();
@@ -313,7 +311,11 @@ TEST_CASE("the overlap check: half the smaller radius for a grain, a fragment's 
   const std::string grain = verdict(0.6, ParticleStatus::intact);
   CHECK(grain.find("overlap by 0.6") != std::string::npos);
   CHECK(grain.find("more than 0.5") != std::string::npos);
-  CHECK(verdict(1.7, ParticleStatus::fragment) == "ok");
-  const std::string fragment = verdict(2.1, ParticleStatus::fragment);
-  CHECK(fragment.find("more than 2 (a fragment swallowed)") != std::string::npos);
+  CHECK(verdict(3.0, ParticleStatus::fragment) == "ok");
+  CHECK(verdict(10.98, ParticleStatus::fragment) == "ok");
+  const std::string fragment = verdict(10.995, ParticleStatus::fragment);
+  CHECK(fragment.find("more than 10.99 (the fragment's centre has reached the other's)") != std::string::npos);
+  CHECK(verdict(0.6, ParticleStatus::intact, true).find("overlaps the bottom wall by 0.6") != std::string::npos);
+  CHECK(verdict(1.9, ParticleStatus::fragment, true) == "ok");
+  CHECK(verdict(2.1, ParticleStatus::fragment, true).find("more than 2") != std::string::npos);
 }

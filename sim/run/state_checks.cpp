@@ -9,9 +9,19 @@
 
 namespace dem {
 
-double overlap_limit(const Particles& p, std::size_t q) {
-  const bool fragment = p.status[q] == ParticleStatus::fragment;
-  return (fragment ? kMaxFragmentOverlap : kMaxRunOverlap) * p.radius[q];
+namespace {
+bool is_fragment(const Particles& p, std::size_t q) { return p.status[q] == ParticleStatus::fragment; }
+std::size_t smaller_of(const Particles& p, std::size_t a, std::size_t b) { return p.radius[a] <= p.radius[b] ? a : b; }
+}  // namespace
+
+double pair_overlap_limit(const Particles& p, std::size_t a, std::size_t b) {
+  const std::size_t s = smaller_of(p, a, b);
+  if (!is_fragment(p, s)) return kMaxRunOverlap * p.radius[s];
+  return p.radius[a] + p.radius[b] - kMinFragmentCentreDistance * p.radius[s];
+}
+
+double wall_overlap_limit(const Particles& p, std::size_t q) {
+  return (is_fragment(p, q) ? kMaxFragmentWallOverlap : kMaxRunOverlap) * p.radius[q];
 }
 
 void check_state(const World& w, const BoxGeometry& box, std::optional<double> end_strain) {
@@ -38,7 +48,7 @@ void check_state(const World& w, const BoxGeometry& box, std::optional<double> e
   for (std::size_t q = 0; q < p.size(); ++q)
     for (const Wall& wall : w.walls) {
       const double overlap = p.radius[q] - wall.distance(p.x[q]);
-      const double limit = overlap_limit(p, q);
+      const double limit = wall_overlap_limit(p, q);
       if (overlap > limit) {
         m << "particle " << p.id[q] << " overlaps the " << wall.name << " wall by " << overlap / p.radius[q]
           << " of its radius" << (overlap > p.radius[q] ? " (its centre is outside the box)" : "")
@@ -54,13 +64,13 @@ void check_state(const World& w, const BoxGeometry& box, std::optional<double> e
   const ContactList& c = w.contacts;
   for (std::size_t k = 0; k < c.size(); ++k) {
     const std::uint32_t a = c.i[k], b = c.j[k];
-    const std::uint32_t smaller = p.radius[a] <= p.radius[b] ? a : b;
-    const double r = p.radius[smaller], limit = overlap_limit(p, smaller);
+    const std::size_t smaller = smaller_of(p, a, b);
+    const double r = p.radius[smaller], limit = pair_overlap_limit(p, a, b);
     const double overlap = p.radius[a] + p.radius[b] - (p.x[b] - p.x[a]).norm();
     if (overlap > limit) {
       m << "particles " << p.id[a] << " and " << p.id[b] << " overlap by " << overlap / r
         << " of the smaller radius, more than " << limit / r
-        << (p.status[smaller] == ParticleStatus::fragment ? " (a fragment swallowed)" : "");
+        << (is_fragment(p, smaller) ? " (the fragment's centre has reached the other's)" : "");
       fail(too_far);
     }
   }

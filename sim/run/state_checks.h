@@ -14,16 +14,22 @@ namespace dem {
 // A grain-grain or grain-wall overlap beyond this fraction of the smaller radius is outside
 // what linear springs on small overlaps describe (a sample loaded to tens of MPa has a few %).
 inline constexpr double kMaxRunOverlap = 0.5;
-// A fragment's limit, in its own radii: it lies wholly inside the other body. Fragments keep
-// their parent's ball stiffness (the paper's scheme) and below the comminution limit never break
-// again, so nothing caps what a force chain puts on them: on the paper's scene 2, 0.1 mm
-// fragments held between grains sat at 0.5-1.7 of their radius for up to 36,000 steps at cm/s,
-// the linear model doing what it says. Only a fragment swallowed whole is beyond it.
-inline constexpr double kMaxFragmentOverlap = 2.0;
+// A fragment is judged only by what no force can undo. Fragments keep their parent's ball
+// stiffness (the paper's scheme) and below the comminution limit never break again, so nothing
+// caps what a force chain puts on them: a 0.1 mm fragment between two grains at 300 N overlaps
+// each by 1.5 of its radius. On the paper's scene 2 such fragments sat at 0.5-1.7 radii for up
+// to 36,000 steps at cm/s (sample s1) and passed 2 radii (s2): the linear model doing what it
+// says. So against a wall a fragment may go until it lies wholly outside the box (2 radii), and
+// against another body until its centre reaches the other's (closer than this fraction of its
+// radius), where the contact has no normal left to push along.
+inline constexpr double kMaxFragmentWallOverlap = 2.0;
+inline constexpr double kMinFragmentCentreDistance = 0.01;
 
-// The overlap particle q may take with another body before the run stops: kMaxRunOverlap of
-// its radius for a grain, kMaxFragmentOverlap for a fragment. A pair is judged by its smaller one.
-double overlap_limit(const Particles& p, std::size_t q);
+// The overlap a pair (a, b) or particle q against a wall may take before the run stops: for a
+// grain kMaxRunOverlap of its radius (a pair judged by its smaller body), for a fragment the
+// limits above.
+double pair_overlap_limit(const Particles& p, std::size_t a, std::size_t b);
+double wall_overlap_limit(const Particles& p, std::size_t q);
 // The platen may pass the end strain by a step; by more than this fraction of it, the run had
 // fewer than 10 steps: far too large ones (a short test run of 50 has 2 % steps).
 inline constexpr double kEndStrainOvershoot = 0.1;
