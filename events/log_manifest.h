@@ -53,7 +53,8 @@ inline constexpr std::string_view kWhere = "where: grain centre (crush, insert, 
   X(radius, "REAL", "m", "the particle's radius (bond: the bond radius)")                                       \
   X(value, "REAL", "per kind",                                                                                   \
     "crush: characteristic stress σ_ch = F_max / D² [Pa]; bond_break: the stress that broke it [Pa]; "          \
-    "stiffness_reduce: the factor kn, ks were divided by")                                                      \
+    "stiffness_reduce: what the ball kn, ks were divided by (the soften factor f, or 2f - 1 with "              \
+    "`soften_divides = \"contact\"`)")                                                                            \
   X(force, "REAL", "N",                                                                                          \
     "crush: F_max, the largest normal contact force on the grain; bond_break: the bond's normal force")         \
   X(mass, "REAL", "kg", "crush, particle_remove, fragment_insert: the particle's mass")                          \
@@ -212,6 +213,8 @@ inline constexpr Index kIndexes[] = {{"events_kind_step", &kEventsTable, "kind, 
   X(crushing_weibull_modulus, "start (crushing)", "the Weibull modulus (Weibull only)")                           \
   X(crushing_weibull_reference_diameter_m, "start (crushing)", "the Weibull reference diameter [m] (Weibull only)") \
   X(crushing_soften_factor, "start (crushing)", "what kn, ks are divided by (soften only)")                       \
+  X(crushing_soften_divides, "start (crushing)", "ball or contact: which stiffness the factor divides (soften only)") \
+  X(crushing_soften_bonds, "start (crushing)", "delete or keep: the softened grain's bonds (soften only)")          \
   X(crushing_comminution_radius_m, "start (crushing)", "grains of a smaller radius never break [m]")             \
   X(crushing_no_crush_end_zone_m, "start (crushing)", "depth of the end zones where grains never crush [m]")     \
   X(crushing_end_zone_grains, "start (crushing)", "grains in those zones")                                        \

@@ -245,6 +245,8 @@ strength_Pa = 4e7
 weibull_modulus = 3.0
 weibull_reference_diameter_m = 3e-3
 soften_factor = 2.0
+soften_divides = "contact"
+soften_bonds = "keep"
 no_crush_end_zone_m = 0.009
 )", "test.toml");
   const CrushingSettings* crushing = sc.find<CrushingSettings>();
@@ -254,6 +256,9 @@ no_crush_end_zone_m = 0.009
   CHECK(*crushing->weibull_modulus == 3.0);
   CHECK(crushing->weibull_reference_diameter == 3e-3);
   CHECK(crushing->soften_factor == 2.0);
+  CHECK(crushing->soften_divides == SoftenDivides::contact);
+  CHECK(crushing->soften_keeps_bonds);
+  CHECK(crushing->soften_ball_divisor() == 3.0);
   CHECK(crushing->comminution_radius == 0);
   CHECK(crushing->no_crush_end_zone == 0.009);
   CHECK(sc.effect_names() == "contacts,damping,loading,crushing(soften)");
@@ -270,6 +275,11 @@ no_crush_end_zone_m = 0.009
              Contains("crushing.soften_factor"));
   CHECK_THAT(scene_error("[crushing]\nmode = \"remove\"\nstrength_Pa = 4e7\nsoften_factor = 2\n"),
              Contains("crushing.soften_factor"));
+  const std::string soften = "[crushing]\nmode = \"soften\"\nstrength_Pa = 4e7\nsoften_factor = 2\n";
+  CHECK_THAT(scene_error(soften + "soften_divides = \"grain\"\n"), Contains("crushing.soften_divides"));
+  CHECK_THAT(scene_error(soften + "soften_bonds = \"kept\"\n"), Contains("crushing.soften_bonds"));
+  CHECK_THAT(scene_error("[crushing]\nmode = \"remove\"\nstrength_Pa = 4e7\nsoften_bonds = \"keep\"\n"),
+             Contains("crushing.soften_bonds"));
   CHECK_THAT(scene_error("[crushing]\nmode = \"fragments\"\nstrength_Pa = 4e7\n"),
              Contains("crushing.comminution_radius_m"));
   CHECK_THAT(scene_error("[crushing]\nmode = \"remove\"\nstrength_Pa = 4e7\nweibull_modulus = 3\n"),

@@ -201,41 +201,55 @@ TEST_CASE("inserted fragments overlap a neighbour no more than the parent did", 
 // ---------------------------------------------------------------------------------------------
 // Soften
 
-TEST_CASE("soften divides the grain's kn, ks by the factor: its contacts follow the series law", "[crushing]") {
-  // PFC: a contact's stiffness is its two balls' in series. Dividing one ball's kn by 2 turns a
-  // contact with an intact grain from k/2 into (k/2 k)/(k/2 + k) = k/3, one between two
-  // softened grains into k/4 (exactly half), and one with a wall into (k/2 kw)/(k/2 + kw).
-  const double r = 1e-3, ov = 20e-6;
-  World w = box(0.01, 0.01, 0.01, 0);
-  w.particles.add(grain({0.004, 0.005, r - ov}, r));               // A, pressed into the bottom wall
-  w.particles.add(grain({0.004 + 2 * r - ov, 0.005, r - ov}, r));  // B beside it, overlap ov
-  std::vector<std::unique_ptr<Effect>> extra;
-  extra.push_back(std::make_unique<FakeBonds>());
-  FakeBonds* bonds = static_cast<FakeBonds*>(extra.back().get());
-  Rig rig = make_rig(std::move(w), crushing(CrushMode::soften, 40e6), 0.0, std::move(extra));
-  Simulation& sim = *rig.sim;
-  World& wd = sim.world();
+// Two grains side by side, A pressed into the bottom wall and into B (overlap ov each), with
+// a bond effect that records releases: the forces of one step from the same state at rest.
+struct SoftenPair {
+  static constexpr double r = 1e-3, ov = 20e-6;
+  Rig rig;
+  FakeBonds* bonds = nullptr;
+  std::vector<Vec3> x_start;
 
-  const std::vector<Vec3> x_start = wd.particles.x;
-  auto pair_force = [&] {  // force of the A-B contact in one step from the starting state at rest
+  explicit SoftenPair(const CrushingSettings& c) {
+    World w = box(0.01, 0.01, 0.01, 0);
+    w.particles.add(grain({0.004, 0.005, r - ov}, r));               // A
+    w.particles.add(grain({0.004 + 2 * r - ov, 0.005, r - ov}, r));  // B
+    std::vector<std::unique_ptr<Effect>> extra;
+    extra.push_back(std::make_unique<FakeBonds>());
+    bonds = static_cast<FakeBonds*>(extra.back().get());
+    rig = make_rig(std::move(w), c, 0.0, std::move(extra));
+    x_start = rig.sim->world().particles.x;
+  }
+  World& world() { return rig.sim->world(); }
+  // The A-B contact's force and overlap after one step from the starting state at rest.
+  std::pair<double, double> pair_force() {
+    World& wd = world();
     wd.particles.x = x_start;
     for (std::size_t q = 0; q < 2; ++q) wd.particles.v[q] = wd.particles.w[q] = Vec3::Zero();
     const double overlap = 2 * r - (wd.particles.x[1] - wd.particles.x[0]).norm();
-    sim.step();
+    rig.sim->step();
     REQUIRE(wd.contacts.size() == 1);
-    return std::pair{wd.contacts.fn[0], overlap};
-  };
-  auto wall_force = [&](std::size_t q) {  // force of particle q on the bottom wall, this step
+    return {wd.contacts.fn[0], overlap};
+  }
+  double wall_force(std::size_t q) {  // particle q on the bottom wall, this step
+    World& wd = world();
     for (std::size_t k = 0; k < wd.wall_contacts.size(); ++k)
       if (wd.wall_contacts.particle[k] == q && wd.walls[wd.wall_contacts.wall[k]].name == "bottom")
         return wd.wall_contacts.fn[k];
     return 0.0;
-  };
-  auto [f0, o0] = pair_force();
+  }
+};
+
+TEST_CASE("soften divides the grain's kn, ks by the factor: its contacts follow the series law", "[crushing]") {
+  // PFC: a contact's stiffness is its two balls' in series. Dividing one ball's kn by 2 turns a
+  // contact with an intact grain from k/2 into (k/2 k)/(k/2 + k) = k/3, one between two
+  // softened grains into k/4 (exactly half), and one with a wall into (k/2 kw)/(k/2 + kw).
+  SoftenPair t(crushing(CrushMode::soften, 40e6));
+  World& wd = t.world();
+  auto [f0, o0] = t.pair_force();
   CHECK(f0 == Approx(kBall / 2 * o0).epsilon(1e-12));
 
   std::vector<Event> ev;
-  break_now(rig, {{0, 45e6, 180, 1.1}}, ev);
+  break_now(t.rig, {{0, 45e6, 180, 1.1}}, ev);
   CHECK(wd.particles.kn[0] == kBall / 2);
   CHECK(wd.particles.ks[0] == kBall / 2);
   CHECK(wd.particles.status[0] == ParticleStatus::softened);
@@ -247,18 +261,53 @@ TEST_CASE("soften divides the grain's kn, ks by the factor: its contacts follow 
   CHECK(ev[1].value == 2.0);
   CHECK(ev[2].kind == EventKind::bond_break);
   CHECK(ev[2].mode == "soften");
-  CHECK(bonds->released == std::vector<std::int64_t>{0});  // release_particle for this grain only
+  CHECK(t.bonds->released == std::vector<std::int64_t>{0});  // release_particle for this grain only
 
-  auto [f1, o1] = pair_force();
+  auto [f1, o1] = t.pair_force();
   CHECK(f1 == Approx(kBall / 3 * o1).epsilon(1e-12));
-  CHECK(wall_force(0) == Approx(in_series(kBall / 2, kWall) * ov).epsilon(1e-12));
-  CHECK(wall_force(1) == Approx(in_series(kBall, kWall) * ov).epsilon(1e-12));
+  CHECK(t.wall_force(0) == Approx(in_series(kBall / 2, kWall) * SoftenPair::ov).epsilon(1e-12));
+  CHECK(t.wall_force(1) == Approx(in_series(kBall, kWall) * SoftenPair::ov).epsilon(1e-12));
 
   ev.clear();
-  break_now(rig, {{1, 45e6, 180, 1.1}}, ev);
-  auto [f2, o2] = pair_force();
+  break_now(t.rig, {{1, 45e6, 180, 1.1}}, ev);
+  auto [f2, o2] = t.pair_force();
   CHECK(f2 == Approx(kBall / 4 * o2).epsilon(1e-12));  // both softened: half the intact k/2
-  CHECK(bonds->released == std::vector<std::int64_t>{0, 1});
+  CHECK(t.bonds->released == std::vector<std::int64_t>{0, 1});
+}
+
+TEST_CASE("soften_divides = contact: every contact with an intact body at 1/f; soften_bonds = keep",
+          "[crushing]") {
+  // The other reading of the paper: the grain's contacts, not its ball, lose the factor. The
+  // ball kn, ks / (2f - 1) halves its contact with an intact grain (k/2 -> k/4) and, for a wall
+  // of the ball's stiffness, its wall contact too; two softened grains: k/2 -> k/6. Kept bonds:
+  // no release, no bond_break.
+  CrushingSettings c = crushing(CrushMode::soften, 40e6);
+  c.soften_divides = SoftenDivides::contact;
+  c.soften_keeps_bonds = true;
+  SoftenPair t(c);
+  World& wd = t.world();
+  auto [f0, o0] = t.pair_force();
+  const double wall0 = t.wall_force(0);
+  CHECK(f0 == Approx(kBall / 2 * o0).epsilon(1e-12));
+
+  std::vector<Event> ev;
+  break_now(t.rig, {{0, 45e6, 180, 1.1}}, ev);
+  CHECK(wd.particles.kn[0] == kBall / 3);
+  CHECK(wd.particles.ks[0] == kBall / 3);
+  REQUIRE(ev.size() == 2);  // crush, stiffness_reduce: no bond_break
+  CHECK(ev[1].kind == EventKind::stiffness_reduce);
+  CHECK(ev[1].value == 3.0);
+  CHECK(t.bonds->released.empty());
+
+  auto [f1, o1] = t.pair_force();
+  CHECK(f1 == Approx(kBall / 4 * o1).epsilon(1e-12));
+  CHECK(t.wall_force(0) == Approx(in_series(kBall / 3, kWall) * SoftenPair::ov).epsilon(1e-12));
+  CHECK(t.wall_force(0) == Approx(wall0 / 2).epsilon(1e-12));  // kWall = kBall: halved too
+
+  ev.clear();
+  break_now(t.rig, {{1, 45e6, 180, 1.1}}, ev);
+  auto [f2, o2] = t.pair_force();
+  CHECK(f2 == Approx(kBall / 6 * o2).epsilon(1e-12));
 }
 
 TEST_CASE("a softened grain never crushes again", "[crushing]") {

@@ -125,14 +125,15 @@ void Crushing::break_grains(World& w, const std::vector<Candidate>& grains, Step
     out.push_back(crush);
 
     if (settings_.mode == CrushMode::soften) {
-      p.kn[q] /= settings_.soften_factor;
-      p.ks[q] /= settings_.soften_factor;
+      const double divisor = settings_.soften_ball_divisor();
+      p.kn[q] /= divisor;
+      p.ks[q] /= divisor;
       p.status[q] = ParticleStatus::softened;
       strength_[q] = kNever;
       events::Event e = grain_event(events::EventKind::stiffness_reduce, p, q);
-      e.value = settings_.soften_factor;
+      e.value = divisor;
       out.push_back(e);
-      changes.released.push_back(q);
+      if (!settings_.soften_keeps_bonds) changes.released.push_back(q);
       changes.springs = true;
       continue;
     }
@@ -181,7 +182,10 @@ void Crushing::describe(std::ostream& out) const {
     out << " (Weibull sigma0, modulus " << *c.weibull_modulus << ", D0 " << c.weibull_reference_diameter << " m)";
   else
     out << " (uniform)";
-  if (c.mode == CrushMode::soften) out << ", soften factor " << c.soften_factor;
+  if (c.mode == CrushMode::soften)
+    out << ", soften factor " << c.soften_factor << " of the " << soften_divides_name(c.soften_divides)
+        << " stiffness (ball kn, ks / " << c.soften_ball_divisor() << "), bonds "
+        << (c.soften_keeps_bonds ? "kept" : "deleted");
   out << ", comminution radius " << c.comminution_radius << " m, end zones " << c.no_crush_end_zone << " m ("
       << totals_.end_zone_grains << " grains never break)\n";
 }
@@ -195,7 +199,11 @@ void Crushing::start_facts(RunFacts& f) const {
     f.emplace_back(run_key::crushing_weibull_modulus, exact_text(*c.weibull_modulus));
     f.emplace_back(run_key::crushing_weibull_reference_diameter_m, exact_text(c.weibull_reference_diameter));
   }
-  if (c.mode == CrushMode::soften) f.emplace_back(run_key::crushing_soften_factor, exact_text(c.soften_factor));
+  if (c.mode == CrushMode::soften) {
+    f.emplace_back(run_key::crushing_soften_factor, exact_text(c.soften_factor));
+    f.emplace_back(run_key::crushing_soften_divides, soften_divides_name(c.soften_divides));
+    f.emplace_back(run_key::crushing_soften_bonds, c.soften_keeps_bonds ? "keep" : "delete");
+  }
   f.emplace_back(run_key::crushing_comminution_radius_m, exact_text(c.comminution_radius));
   f.emplace_back(run_key::crushing_no_crush_end_zone_m, exact_text(c.no_crush_end_zone));
   f.emplace_back(run_key::crushing_end_zone_grains, std::to_string(totals_.end_zone_grains));

@@ -24,6 +24,16 @@ const char* crush_mode_name(CrushMode m) {
   return "unknown";
 }
 
+const char* soften_divides_name(SoftenDivides d) {
+  return d == SoftenDivides::ball ? "ball" : "contact";
+}
+
+double CrushingSettings::soften_ball_divisor() const {
+  // In series with an intact body of stiffness k: (k/d) k / (k/d + k) = k / (d + 1), which is
+  // (k/2) / f for d = 2 f - 1.
+  return soften_divides == SoftenDivides::ball ? soften_factor : 2 * soften_factor - 1;
+}
+
 std::shared_ptr<const EffectSettings> parse_crushing(TomlReader& t) {
   auto c = std::make_shared<CrushingSettings>();
   const auto mode = t.string("mode");
@@ -48,6 +58,18 @@ std::shared_ptr<const EffectSettings> parse_crushing(TomlReader& t) {
     if (!(c->soften_factor > 1)) t.fail("soften_factor", "must be > 1 (kn and ks are divided by it)");
   } else if (c->mode == CrushMode::soften) {
     t.fail("soften_factor", "missing (the paper divides kn and ks by 2)");
+  }
+  if (auto d = t.string("soften_divides")) {
+    if (c->mode != CrushMode::soften) t.fail("soften_divides", "only for mode = \"soften\"");
+    if (*d == "ball") c->soften_divides = SoftenDivides::ball;
+    else if (*d == "contact") c->soften_divides = SoftenDivides::contact;
+    else t.fail("soften_divides", "expected \"ball\" or \"contact\", got \"" + *d + "\"");
+  }
+  if (auto b = t.string("soften_bonds")) {
+    if (c->mode != CrushMode::soften) t.fail("soften_bonds", "only for mode = \"soften\"");
+    if (*b == "delete") c->soften_keeps_bonds = false;
+    else if (*b == "keep") c->soften_keeps_bonds = true;
+    else t.fail("soften_bonds", "expected \"delete\" or \"keep\", got \"" + *b + "\"");
   }
   if (t.has("comminution_radius_m"))
     c->comminution_radius = t.non_negative("comminution_radius_m", t.required_number("comminution_radius_m"));
