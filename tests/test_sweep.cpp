@@ -200,6 +200,18 @@ TEST_CASE("a sweep killed with -9 mid-way, run again, ends as the uninterrupted 
   waitpid(pid, &ws, 0);
   REQUIRE(mid);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // its runs die with it (PR_SET_PDEATHSIG)
+  // A point the sweep started between the last look and the kill has a log but no checkpoint
+  // yet: it runs again from the start (two starts, no resume). On a loaded machine that happens.
+  std::map<std::string, int> starts_expected;
+  for (const std::string id : {"p000", "p001", "p002"}) {
+    const std::string point = dir + "/points/" + id, db = point + "/run.db";
+    const bool started = fs::exists(point + "/dem-sim.txt") &&
+                         slurp(point + "/dem-sim.txt").find("== dem-sim run") != std::string::npos;
+    const bool has_log = fs::exists(db);
+    const bool completed = has_log && column(db, "SELECT value FROM run WHERE key = 'status'")[0] == "completed";
+    const bool cut_before_checkpoint = started && !completed && (!has_log || checkpoints_in(db) == 0);
+    starts_expected[id] = cut_before_checkpoint ? 2 : 1;
+  }
 
   const auto r = run_tool(DEM_SIM_EXE, sweep_args(file, dir, "--jobs 2"), scratch("kill-2.txt"));
   INFO(r.err);
@@ -214,7 +226,7 @@ TEST_CASE("a sweep killed with -9 mid-way, run again, ends as the uninterrupted 
       return n;
     };
     const int starts = count("== dem-sim run"), resumes = count("resumed from the checkpoint at step");
-    CHECK(starts - resumes == 1);
+    CHECK(starts - resumes == starts_expected.at(id));
     resumed += resumes;
     CHECK(outcome(dir + "/points/" + id + "/run.db") == outcome(ref + "/points/" + id + "/run.db"));
   }
