@@ -105,11 +105,50 @@ TEST_CASE("resume refuses a damaged checkpoint, one from another step, or one it
   exec_sql(db, "UPDATE macro SET particles = particles + 1 WHERE step = " + std::to_string(last));
   CHECK(dem_sim({"resume", db}, out) == 2);
   CHECK_THAT(slurp(out), Catch::Matchers::Contains("disagrees with the macro row of its step"));
-  // Undamaged, it resumes (and, at the end already, completes at once).
   exec_sql(db, "UPDATE macro SET particles = particles - 1 WHERE step = " + std::to_string(last));
+  // A scene in the log that gives other solver settings than the checkpoint was saved with:
+  // refused, naming the setting and both values.
+  const std::string settings_refused = "saved with other solver settings than run.scene gives: ";
+  exec_sql(db, "UPDATE run SET value = replace(value, 'local = 0.7', 'local = 0.6') WHERE key = 'scene'");
+  CHECK(dem_sim({"resume", db}, out) == 2);
+  CHECK_THAT(slurp(out), Catch::Matchers::Contains(settings_refused + "damping.local = 0.7 against 0.6"));
+  const std::string mass_scaling = "'[timestep]' || char(10) || 'mass_scaling = true' || char(10)";
+  exec_sql(db, "UPDATE run SET value = replace(value, 'local = 0.6', 'local = 0.7') || " + mass_scaling +
+                   " WHERE key = 'scene'");
+  CHECK(dem_sim({"resume", db}, out) == 2);
+  CHECK_THAT(slurp(out), Catch::Matchers::Contains(settings_refused + "timestep.mass_scaling = false against true"));
+  exec_sql(db, "UPDATE run SET value = replace(value, " + mass_scaling + ", '') WHERE key = 'scene'");
+  CHECK(rows(db, "macro", "step") == before);
+  // Undamaged, it resumes (and, at the end already, completes at once).
   CHECK(rows(db, "macro", "step") == before);
   CHECK(dem_sim({"resume", db}, out) == 0);
   CHECK(query1(db, "SELECT value FROM run WHERE key = 'status'") == "completed");
+}
+
+TEST_CASE("every solver setting that differs is named by its scene key, with both values", "[resume][checkpoint]") {
+  const SolverSettings saved;
+  std::vector<std::string> keys;
+  visit_settings([&keys](const char* key, const auto&) { keys.push_back(key); }, saved);
+  REQUIRE(!keys.empty());
+  CHECK(differing_setting(saved, saved).empty());
+  for (std::size_t changed = 0; changed < keys.size(); ++changed) {
+    SolverSettings wanted = saved;
+    std::size_t at = 0;
+    visit_settings(
+        [&](const char*, auto& field) {
+          using T = std::remove_reference_t<decltype(field)>;
+          if (at++ != changed) return;
+          if constexpr (std::is_same_v<T, bool>) field = !field;
+          else if constexpr (std::is_same_v<T, double>) field = field * 2 + 1;
+          else field = field.value_or(1e-7) * 2;
+        },
+        wanted);
+    INFO(keys[changed]);
+    CHECK(differing_setting(saved, wanted).rfind(keys[changed] + " = ", 0) == 0);
+  }
+  SolverSettings wanted = saved;
+  wanted.dt_fixed = 2e-8;
+  CHECK(differing_setting(saved, wanted) == "timestep.fixed_s = none against 2e-08");
 }
 
 namespace {

@@ -13,6 +13,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -40,6 +41,25 @@ struct SolverSettings {
   // whose callers read grain q at index q.
   bool spatial_sort = false;
 };
+
+// The settings' one field list, each with the scene key it comes from: it serves the checkpoint
+// (in this order), the check that a checkpoint fits the scene it is resumed with, and that
+// check's message, so a setting added here is saved and compared without more code. With two
+// settings, v sees each field of both: v(key, a.field, b.field).
+template <class V, class... S>
+  requires(std::is_same_v<std::remove_const_t<S>, SolverSettings> && ...)
+void visit_settings(V&& v, S&... s) {
+  v("neighbour.skin_m", s.skin...);
+  v("damping.local", s.local_damping...);
+  v("timestep.safety_factor", s.dt_safety...);
+  v("timestep.fixed_s", s.dt_fixed...);
+  v("timestep.mass_scaling", s.mass_scaling...);
+  v("neighbour.spatial_sort", s.spatial_sort...);
+}
+
+// The first setting in which `saved` and `wanted` differ, as "key = saved value against wanted
+// value"; empty when they agree.
+std::string differing_setting(const SolverSettings& saved, const SolverSettings& wanted);
 
 // Thrown when the run goes numerically wrong; the run stops with "stopped: unstable".
 class InstabilityError : public std::runtime_error {

@@ -11,6 +11,7 @@
 // Bump kStateFormat whenever the layout changes (a field added to a visit_state() list).
 #include <algorithm>
 #include <array>
+#include <charconv>
 #include <cmath>
 
 #include "core/simulation.h"
@@ -26,8 +27,16 @@ constexpr std::uint32_t kStateFormat = 7;  // 2: mass scaling (settings, step fl
 template <class V, class S>
   requires std::is_same_v<std::remove_const_t<S>, SolverSettings>
 void visit_state(V& v, S& s) {
-  v(s.skin), v(s.local_damping), v(s.dt_safety), v(s.dt_fixed), v(s.mass_scaling), v(s.spatial_sort);
+  visit_settings([&v](const char*, auto& field) { v(field); }, s);
 }
+
+// The shortest text that reads back as the value: exact, as a scene would write it.
+std::string setting_text(double v) {
+  char text[32];
+  return std::string(text, std::to_chars(text, text + sizeof text, v).ptr);
+}
+std::string setting_text(bool v) { return v ? "true" : "false"; }
+std::string setting_text(const std::optional<double>& v) { return v ? setting_text(*v) : "none"; }
 
 template <class V, class E>
   requires std::is_same_v<std::remove_const_t<E>, TimeStepEstimate>
@@ -105,6 +114,16 @@ void check_world(const StateReader& r, const World& w) {
 
 }  // namespace
 
+std::string differing_setting(const SolverSettings& saved, const SolverSettings& wanted) {
+  std::string found;
+  visit_settings(
+      [&found](const char* key, const auto& a, const auto& b) {
+        if (found.empty() && a != b) found = std::string(key) + " = " + setting_text(a) + " against " + setting_text(b);
+      },
+      saved, wanted);
+  return found;
+}
+
 std::string Simulation::save_state() const {
   if (!events_.empty()) throw std::logic_error("Simulation::save_state: events not yet taken");
   StateWriter out;
@@ -145,10 +164,8 @@ void Simulation::load_state(std::string_view state) {
   read_header(r);
   SolverSettings s;
   visit_state(r, s);
-  if (s.skin != settings_.skin || s.local_damping != settings_.local_damping ||
-      s.dt_safety != settings_.dt_safety || s.dt_fixed != settings_.dt_fixed ||
-      s.mass_scaling != settings_.mass_scaling || s.spatial_sort != settings_.spatial_sort)
-    r.fail("saved with other solver settings");
+  if (const std::string other = differing_setting(s, settings_); !other.empty())
+    r.fail("saved with other solver settings (" + other + ")");
   World w;
   visit_state(r, w);
   check_world(r, w);

@@ -56,6 +56,17 @@ double end_time(const Scene& sc, const BoxGeometry& box) {
   return sc.loading ? sc.loading->end_strain * box.h0 / sc.loading->platen_velocity : sc.duration.value_or(0);
 }
 
+SolverSettings solver_settings(const Scene& scene, double sample_skin) {
+  SolverSettings s;
+  s.skin = scene.skin.value_or(sample_skin);
+  s.local_damping = scene.local_damping.value_or(0.0);
+  s.dt_safety = scene.timestep.safety_factor;
+  s.dt_fixed = scene.timestep.fixed;
+  s.mass_scaling = scene.timestep.mass_scaling;
+  s.spatial_sort = scene.spatial_sort;
+  return s;
+}
+
 // The scene's effects, in the registry's order (effects/registry.h): a checkpoint stores their
 // states in this order. Built before initialise(), so that the first time step counts their
 // springs (the bonds'); on a resume the checkpoint's state then replaces what building made.
@@ -100,15 +111,8 @@ PreparedRun prepare_run(const Scene& scene) {
     w.particles.add(spec);
     r_min = std::min(r_min, pk.radius[q]);
   }
-  SolverSettings solver;
-  solver.skin = scene.skin ? *scene.skin : 0.05 * r_min;
-  solver.local_damping = scene.local_damping.value_or(0.0);
-  solver.dt_safety = scene.timestep.safety_factor;
-  solver.dt_fixed = scene.timestep.fixed;
-  solver.mass_scaling = scene.timestep.mass_scaling;
-  solver.spatial_sort = scene.spatial_sort;
   check_against_sample(scene, pk);
-  run.sim = std::make_unique<Simulation>(std::move(w), solver);
+  run.sim = std::make_unique<Simulation>(std::move(w), solver_settings(scene, 0.05 * r_min));
   add_scene_effects(run, scene, true);
   run.sim->initialise();
 

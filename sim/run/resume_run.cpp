@@ -86,12 +86,9 @@ RunOutcome resume_run(const std::string& path, const RunOptions& opt_in, ResumeR
                                std::to_string(world.particles.size()) + " against " + std::to_string(m.particles) +
                                "); refusing to resume from it");
     // The checkpoint must be of this scene's solver settings.
-    if (settings.local_damping != scene.local_damping.value_or(0.0) ||
-        settings.dt_safety != scene.timestep.safety_factor || settings.dt_fixed != scene.timestep.fixed ||
-        settings.mass_scaling != scene.timestep.mass_scaling || settings.spatial_sort != scene.spatial_sort ||
-        (scene.skin && settings.skin != *scene.skin))
-      throw CheckpointError("checkpoint at step " + std::to_string(from) +
-                            " was saved with other solver settings than run.scene gives");
+    if (const std::string other = differing_setting(settings, solver_settings(scene, settings.skin)); !other.empty())
+      throw CheckpointError("checkpoint at step " + std::to_string(from) + " was saved with other solver settings than "
+                            "run.scene gives: " + other);
     run.sim = std::make_unique<Simulation>(std::move(world), settings);
     add_scene_effects(run, scene, false);
     run.sim->load_state(*state);

@@ -17,6 +17,9 @@ std::string now_utc();
 // [s] when the run ends: the loading's end strain reached, or [run] duration_s.
 double end_time(const Scene& sc, const BoxGeometry& box);
 double mean_diameter(const Particles& p);  // [m] over all particles
+// The solver settings a scene gives; `sample_skin` [m] is the skin when the scene leaves it to
+// the sample (prepare_run: 5 % of the smallest radius; resume: the checkpoint's own).
+SolverSettings solver_settings(const Scene& scene, double sample_skin);
 // The scene's effects, built and added to run.sim in the registry's order (prepare_run.cpp).
 void add_scene_effects(PreparedRun& run, const Scene& scene, bool fresh);
 // Steps the run from where it stands to its end, writing the log (run_steps.cpp).
