@@ -13,7 +13,7 @@ std::string Scene::effect_names() const {
   std::string e = "contacts";
   if (local_damping) e += ",damping";
   if (loading) e += ",loading";
-  for (const auto& fx : effects) e += "," + fx->log_name();
+  for (const auto& fx : effects) e.append(",").append(fx->log_name());
   return e;
 }
 

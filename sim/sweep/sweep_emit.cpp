@@ -36,7 +36,7 @@ void emit_parallel(const SweepPlan& plan, const SweepOptions& o) {
   std::string jobs;
   for (const SweepPoint& p : plan.points) {
     std::string line = quote(o.dem_sim);
-    for (const std::string& a : point_command(o, p, false)) line += " " + quote(a);
+    for (const std::string& a : point_command(o, p, false)) line.append(" ").append(quote(a));
     jobs += line + " >> " + quote(point_dir(o.out, p) + "/dem-sim.txt") + " 2>&1\n";
   }
   write_file(fs::path(o.out) / "jobs.txt", jobs, false);

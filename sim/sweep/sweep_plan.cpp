@@ -119,8 +119,8 @@ SweepPlan plan_sweep(const std::string& path) {
   const fs::path base_dir = fs::path(plan.base_scene).parent_path();
   for (std::size_t i = 0; i < count; ++i) {
     SweepPoint p;
-    std::string id = std::to_string(i);
-    p.id = "p" + std::string(width - id.size(), '0') + id;
+    const std::string number = std::to_string(i);
+    p.id.append("p").append(width - number.size(), '0').append(number);
     std::vector<SceneOverride> o = fixed;
     std::size_t rest = i;
     std::vector<std::size_t> index(ordered.size());
