@@ -2,7 +2,9 @@
 # version, the command-line conventions). Depends on SQLite and the CLI11 header.
 add_library(dem_events STATIC
   log_schema.cpp
+  log_file.cpp
   log_writer.cpp
+  sqlite_calls.cpp
   log_reader.cpp
   ${DEM_VERSION_SOURCE}
 )

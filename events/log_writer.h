@@ -1,34 +1,21 @@
 // Writes a run log. Rows are buffered in memory and written by commit() in one transaction
-// (WAL mode), so a run killed at any moment leaves every row up to its last commit.
+// (WAL mode), so a run killed at any moment leaves every row up to its last commit. The file's
+// own life (made as .partial, published, its journal modes, the one-writer lock) is LogFile's
+// (log_file.h).
 #pragma once
 #include <cstdint>
 #include <memory>
 #include <optional>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "log_error.h"
 #include "log_manifest.h"  // run_key::..., the names set_run takes
 #include "log_records.h"
 
-struct sqlite3;
-
 namespace dem::events {
 
-// Any failure of the log (cannot create, disk full, read-only...): the message names the file.
-// `sqlite_code` is SQLite's primary result code when SQLite reported it (0 otherwise): it
-// decides what remedy() advises.
-class LogError : public std::runtime_error {
- public:
-  explicit LogError(const std::string& what, int sqlite_code = 0)
-      : std::runtime_error(what), sqlite_code_(sqlite_code) {}
-  int sqlite_code() const { return sqlite_code_; }
-  // What to do before `dem-sim resume` can continue, for this kind of failure.
-  std::string remedy() const;
-
- private:
-  int sqlite_code_;
-};
+class LogFile;
 
 class LogWriter {
  public:
@@ -76,18 +63,12 @@ class LogWriter {
   void discard_pending();
   // Caps the database at this many pages: commits beyond fail as on a full disk (tests).
   void limit_pages(std::int64_t pages);
-  const std::string& path() const { return path_; }
+  const std::string& path() const;
 
  private:
-  LogWriter(sqlite3* db, std::string path, int lock_fd, bool overwrite);
+  explicit LogWriter(std::unique_ptr<LogFile> file);
   void write_buffer(std::optional<std::int64_t> truncate_after);
-  void publish();  // moves a new log from .partial to its name (first commit)
-  sqlite3* db_;
-  std::string path_;
-  int lock_fd_;  // holds flock(LOCK_EX) on the log while this writer lives: one writer at a time
-  bool published_ = true;        // false until a new log's first commit has moved it into place
-  bool overwrite_ = false;       // create(..., overwrite): publish() may replace an existing log
-  std::int64_t max_pages_ = 0;   // limit_pages(), kept across the reopening at publish()
+  std::unique_ptr<LogFile> file_;
   struct Buffer;
   std::unique_ptr<Buffer> buffer_;
 };
