@@ -2,10 +2,10 @@
 // reproduction reports), one function a section, in the order of the file; units in the keys.
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <sstream>
 
 #include "report_parts.h"
+#include "text_formats.h"
 
 namespace dem::analysis::report {
 namespace {
@@ -14,12 +14,12 @@ namespace {
 class Json {
  public:
   Json() { open('{'); }
-  void key(const std::string& k) { sep(); s_ << quote(k) << ": "; fresh_ = true; }
+  void key(const std::string& k) { sep(); s_ << text::json_string(k) << ": "; fresh_ = true; }
   void value(double v) { item(); s_ << (std::isfinite(v) ? num(v) : "null"); }
   void value(std::size_t v) { item(); s_ << v; }
   void value(std::int64_t v) { item(); s_ << v; }
   void value(bool v) { item(); s_ << (v ? "true" : "false"); }
-  void value(const std::string& v) { item(); s_ << quote(v); }
+  void value(const std::string& v) { item(); s_ << text::json_string(v); }
   void value(const char* v) { value(std::string(v)); }
   template <class T>
   void field(const std::string& k, const T& v) { key(k); value(v); }
@@ -46,19 +46,6 @@ class Json {
   void item() {
     if (fresh_) { fresh_ = false; return; }  // the value of a key
     sep();
-  }
-  static std::string quote(const std::string& v) {
-    std::string q = "\"";
-    for (char c : v) {
-      if (c == '"' || c == '\\') q += '\\', q += c;
-      else if (c == '\n') q += "\\n";
-      else if (static_cast<unsigned char>(c) < 0x20) {
-        char b[8];
-        std::snprintf(b, sizeof b, "\\u%04x", c);
-        q += b;
-      } else q += c;
-    }
-    return q + "\"";
   }
   std::ostringstream s_;
   std::vector<char> stack_;

@@ -7,49 +7,19 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <sstream>
 #include <stdexcept>
 #include <vector>
 
 #include "gnuplot.h"
 #include "log_reader.h"
 #include "report_files.h"
+#include "text_formats.h"
 
 namespace dem::analysis {
 
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::vector<std::string> csv_fields(const std::string& line) {
-  std::vector<std::string> f(1);
-  bool quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') f.back() += '"', ++i;
-      else if (c == '"') quoted = false;
-      else f.back() += c;
-    } else if (c == '"') quoted = true;
-    else if (c == ',') f.emplace_back();
-    else f.back() += c;
-  }
-  return f;
-}
-
-std::string csv(const std::string& v) {
-  if (v.find_first_of(",\"\n") == std::string::npos) return v;
-  std::string q = "\"";
-  for (char c : v) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return q + "\"";
-}
 
 // The scalars of a JSON document (summary.json), nested keys joined by dots; arrays skipped.
 class Flatten {
@@ -143,7 +113,7 @@ int analyze_sweep(const std::string& dir, const std::string& out, const AnalyzeO
   std::string line;
   if (!manifest || !std::getline(manifest, line))
     throw std::runtime_error(dir + ": no manifest.csv (not a dem-sim sweep folder)");
-  const std::vector<std::string> head = csv_fields(line);
+  const std::vector<std::string> head = text::csv_fields(line);
   if (head.size() < 3 || head[0] != "id") throw std::runtime_error(dir + "/manifest.csv: not a sweep manifest");
   const std::vector<std::string> keys(head.begin() + 1, head.end() - 2);
   struct Row {
@@ -155,7 +125,7 @@ int analyze_sweep(const std::string& dir, const std::string& out, const AnalyzeO
   std::vector<std::string> names;  // every scalar name, first seen first
   std::map<std::string, bool> known;
   while (std::getline(manifest, line)) {
-    const auto f = csv_fields(line);
+    const auto f = text::csv_fields(line);
     if (f.size() != head.size()) continue;
     Row r;
     r.fields.assign(f.begin(), f.end() - 1);  // without the reason
@@ -166,7 +136,7 @@ int analyze_sweep(const std::string& dir, const std::string& out, const AnalyzeO
       const fs::path pd = fs::path(out) / "points" / f[0];
       fs::create_directories(pd);
       write_report(report, opt, pd.string(), false);
-      r.scalars = Flatten(slurp(pd / "summary.json")).run();
+      r.scalars = Flatten(text::file_text(pd / "summary.json")).run();
       for (const auto& m : log.macro()) r.curve.emplace_back(m.strain, m.stress_zz);
       for (const auto& [k, v] : r.scalars)
         if (!known[k]) known[k] = true, names.push_back(k);
@@ -186,11 +156,11 @@ int analyze_sweep(const std::string& dir, const std::string& out, const AnalyzeO
   };
   {
     std::ofstream csvf(fs::path(out) / "summary.csv");
-    for (std::size_t i = 0; i < cols.size(); ++i) csvf << (i ? "," : "") << csv(cols[i]);
+    for (std::size_t i = 0; i < cols.size(); ++i) csvf << (i ? "," : "") << text::csv_field(cols[i]);
     csvf << "\n";
     for (const Row& r : rows) {
       const auto c = cells(r);
-      for (std::size_t i = 0; i < c.size(); ++i) csvf << (i ? "," : "") << csv(c[i]);
+      for (std::size_t i = 0; i < c.size(); ++i) csvf << (i ? "," : "") << text::csv_field(c[i]);
       csvf << "\n";
     }
   }

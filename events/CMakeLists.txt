@@ -1,11 +1,13 @@
 # events/: the run log (schema, writer, reader) and what every tool shares (program.h: the
-# version, the command-line conventions). Depends on SQLite and the CLI11 header.
+# version, the command-line conventions; text_formats.h: CSV fields, JSON strings). Depends on
+# SQLite and the CLI11 header.
 add_library(dem_events STATIC
   log_schema.cpp
   log_file.cpp
   log_writer.cpp
   sqlite_calls.cpp
   log_reader.cpp
+  text_formats.cpp
   ${DEM_VERSION_SOURCE}
 )
 add_dependencies(dem_events dem_version_stamp)

@@ -15,6 +15,7 @@
 
 #include "analyze.h"
 #include "replay_state.h"
+#include "text_formats.h"
 
 namespace dem::replay {
 namespace {
@@ -34,19 +35,6 @@ std::string num(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%.9g", v);
   return b;
-}
-
-std::string quoted(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\', o += c;
-    else if (static_cast<unsigned char>(c) < 0x20) {
-      char b[8];
-      std::snprintf(b, sizeof b, "\\u%04x", c);
-      o += b;
-    } else o += c;
-  }
-  return o + "\"";
 }
 
 template <class T>
@@ -260,11 +248,11 @@ ViewerData viewer_data(const events::LogReader& log, const std::vector<Frame>& g
   const double H0 = report.info.H0;
   std::ostringstream j;
   j << "{\"format\":2"
-    << ",\"log\":" << quoted(std::filesystem::path(log.path()).filename().string())
-    << ",\"status\":" << quoted(report.info.status)
-    << ",\"program_version\":" << quoted(report.info.program_version)
-    << ",\"crushing_mode\":" << quoted(report.info.crushing_mode)
-    << ",\"effects\":" << quoted(report.info.effects)
+    << ",\"log\":" << text::json_string(std::filesystem::path(log.path()).filename().string())
+    << ",\"status\":" << text::json_string(report.info.status)
+    << ",\"program_version\":" << text::json_string(report.info.program_version)
+    << ",\"crushing_mode\":" << text::json_string(report.info.crushing_mode)
+    << ",\"effects\":" << text::json_string(report.info.effects)
     << ",\"box_x\":" << num(run_number(log, "box_x")) << ",\"box_y\":" << num(run_number(log, "box_y"))
     << ",\"H0\":" << num(H0) << ",\"mean_diameter\":" << num(report.info.mean_diameter)
     << ",\"crushes\":" << d.crushes << ",\"bond_breaks\":" << d.bond_breaks
@@ -280,7 +268,7 @@ ViewerData viewer_data(const events::LogReader& log, const std::vector<Frame>& g
     << ",\"frame\":" << onset_frame << "}"
     << ",\"buffers\":{";
   for (std::size_t i = 0; i < d.buffers.size(); ++i)
-    j << (i ? "," : "") << quoted(d.buffers[i].first) << ":" << d.buffers[i].second.size();
+    j << (i ? "," : "") << text::json_string(d.buffers[i].first) << ":" << d.buffers[i].second.size();
   j << "}}";
   d.meta_json = j.str();
   return d;
@@ -303,7 +291,7 @@ std::vector<ViewerFile> viewer_files(const ViewerData& data, const std::string& 
     bool first = true;
     for (const auto& [n, bytes] : data.buffers)
       if (n.rfind(prefix, 0) == 0 && (!prefix.empty() || n.rfind("kf", 0) != 0)) {
-        body += (first ? "" : ",\n") + quoted(n) + ": \"" + base64(bytes) + "\"";
+        body += (first ? "" : ",\n") + text::json_string(n) + ": \"" + base64(bytes) + "\"";
         first = false;
       }
     files.push_back({name, body + tail});

@@ -16,7 +16,7 @@ function(dem_add_test)
   catch_discover_tests(${T_NAME} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endfunction()
 
-dem_add_test(NAME dem_tests_log SOURCES test_log.cpp LIBS dem_events)
+dem_add_test(NAME dem_tests_log SOURCES test_log.cpp test_text_formats.cpp LIBS dem_events)
 dem_add_test(NAME dem_tests_log_schema SOURCES test_log_schema.cpp LIBS dem_events)
 target_compile_definitions(dem_tests_log_schema PRIVATE DEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 dem_add_test(NAME dem_tests_contact SOURCES test_contact_law.cpp LIBS dem_sim)

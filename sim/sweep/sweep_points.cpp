@@ -1,9 +1,10 @@
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 
 #include "scene/scene.h"
 #include "sweep/sweep.h"
+#include "text_formats.h"
 
 namespace dem {
 
@@ -11,38 +12,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::string csv(const std::string& v) {
-  if (v.find_first_of(",\"\n") == std::string::npos) return v;
-  std::string q = "\"";
-  for (char c : v) q += c == '"' ? std::string("\"\"") : std::string(1, c == '\n' ? ' ' : c);
-  return q + "\"";
-}
-
-std::vector<std::string> csv_fields(const std::string& line) {
-  std::vector<std::string> f(1);
-  bool quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') f.back() += '"', ++i;
-      else if (c == '"') quoted = false;
-      else f.back() += c;
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == ',') {
-      f.emplace_back();
-    } else {
-      f.back() += c;
-    }
-  }
-  return f;
+// manifest.csv is read a line at a time: a newline in a value is written as a space.
+std::string manifest_field(const std::string& value) {
+  std::string field = text::csv_field(value);
+  std::ranges::replace(field, '\n', ' ');
+  return field;
 }
 
 }  // namespace
@@ -64,7 +38,7 @@ void write_points(const SweepPlan& plan, const std::string& dir) {
   for (const SweepPoint& p : plan.points) {
     const fs::path pd = point_dir(dir, p), scene = pd / "scene.toml";
     if (fs::exists(scene, ec)) {
-      if (slurp(scene) != p.scene_text)
+      if (text::file_text(scene) != p.scene_text)
         throw SceneError(dir + " holds another sweep (" + scene.string() + " is not the scene " + plan.path +
                          " gives this point now); choose another --out");
       continue;
@@ -89,7 +63,7 @@ std::map<std::string, PointState> read_manifest(const std::string& dir) {
   std::string line;
   if (!std::getline(in, line)) return states;
   while (std::getline(in, line)) {
-    const auto f = csv_fields(line);
+    const auto f = text::csv_fields(line);
     if (f.size() < 3) continue;
     states[f[0]] = {f[f.size() - 2], f[f.size() - 1]};
   }
@@ -101,14 +75,14 @@ void write_manifest(const SweepPlan& plan, const std::string& dir, const std::ma
   {
     std::ofstream out(tmp);
     out << "id";
-    for (const std::string& k : plan.keys) out << "," << csv(k);
+    for (const std::string& k : plan.keys) out << "," << manifest_field(k);
     out << ",status,reason\n";
     for (const SweepPoint& p : plan.points) {
       out << p.id;
-      for (const std::string& v : p.values) out << "," << csv(v);
+      for (const std::string& v : p.values) out << "," << manifest_field(v);
       const auto it = states.find(p.id);
       const PointState s = it == states.end() ? PointState{} : it->second;
-      out << "," << s.status << "," << csv(s.reason) << "\n";
+      out << "," << s.status << "," << manifest_field(s.reason) << "\n";
     }
   }
   fs::rename(tmp, path);
