@@ -12,19 +12,6 @@ namespace {
 
 namespace run_key = events::run_key;
 
-std::optional<double> run_number(const events::LogReader& log, const std::string& key) {
-  auto v = log.run_value(key);
-  if (!v) return std::nullopt;
-  try {
-    std::size_t used = 0;
-    double d = std::stod(*v, &used);
-    if (used == 0 || !std::isfinite(d)) return std::nullopt;
-    return d;
-  } catch (const std::exception&) {
-    return std::nullopt;
-  }
-}
-
 std::string fmt(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%.6g", v);
@@ -50,7 +37,7 @@ Report analyze(const events::LogReader& log, const AnalyzeOptions& opt) {
   if (!snaps.empty()) first_particles = log.snapshot_particles(snaps.front().step);
 
   // Run facts, with estimates when the solver did not record them.
-  if (auto v = run_number(log, run_key::H0)) info.H0 = *v;
+  if (auto v = log.run_number(run_key::H0)) info.H0 = *v;
   else if (!r.macro.empty() && r.macro.front().height > 0) {
     info.H0 = r.macro.front().height / (1 - r.macro.front().strain);
     r.warnings.push_back("run.H0 missing: estimated from the first macro row as " + fmt(info.H0) + " m");
@@ -58,22 +45,22 @@ Report analyze(const events::LogReader& log, const AnalyzeOptions& opt) {
     info.H0 = snaps.front().height;
     r.warnings.push_back("run.H0 missing: taken from the first snapshot as " + fmt(info.H0) + " m");
   }
-  if (auto v = run_number(log, run_key::platen_velocity)) info.v_platen = *v;
+  if (auto v = log.run_number(run_key::platen_velocity)) info.v_platen = *v;
   else if (r.macro.size() >= 2 && r.macro.back().time > r.macro.front().time && info.H0 > 0) {
     info.v_platen = (r.macro.back().strain - r.macro.front().strain) * info.H0 /
                     (r.macro.back().time - r.macro.front().time);
     r.warnings.push_back("run.platen_velocity missing: estimated from macro as " + fmt(info.v_platen) + " m/s");
   }
-  if (auto v = run_number(log, run_key::mean_diameter)) info.mean_diameter = *v;
+  if (auto v = log.run_number(run_key::mean_diameter)) info.mean_diameter = *v;
   else if (!first_particles.empty()) {
     double s = 0;
     for (const auto& p : first_particles) s += 2 * p.radius;
     info.mean_diameter = s / static_cast<double>(first_particles.size());
     r.warnings.push_back("run.mean_diameter missing: taken from the first snapshot as " + fmt(info.mean_diameter) + " m");
   }
-  if (auto v = run_number(log, run_key::box_x)) info.box_x = *v;
-  if (auto v = run_number(log, run_key::box_y)) info.box_y = *v;
-  if (auto v = run_number(log, run_key::crushing_comminution_radius_m)) info.comminution_radius = *v;
+  if (auto v = log.run_number(run_key::box_x)) info.box_x = *v;
+  if (auto v = log.run_number(run_key::box_y)) info.box_y = *v;
+  if (auto v = log.run_number(run_key::crushing_comminution_radius_m)) info.comminution_radius = *v;
 
   // Events. A fragment's insertion comes before its crush, so its id is known by then.
   std::unordered_set<std::int64_t> fragment_ids;

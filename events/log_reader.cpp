@@ -6,6 +6,8 @@
 
 #include <sqlite3.h>
 
+#include <charconv>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -130,6 +132,16 @@ std::optional<std::string> LogReader::run_value(const std::string& key) const {
   q.bind(1, key);
   if (!q.next() || q.null(col::run::value)) return std::nullopt;
   return q.t(col::run::value);
+}
+
+std::optional<double> LogReader::run_number(const std::string& key) const {
+  const std::optional<std::string> text = run_value(key);
+  if (!text) return std::nullopt;
+  double v = 0;
+  const char* end = text->data() + text->size();
+  const auto [stop, error] = std::from_chars(text->data(), end, v);
+  if (error != std::errc() || stop != end || !std::isfinite(v)) return std::nullopt;
+  return v;
 }
 
 bool LogReader::incomplete() const {

@@ -26,6 +26,9 @@ class LogReader {
 
   std::map<std::string, std::string> run() const;
   std::optional<std::string> run_value(const std::string& key) const;
+  // The value as a number; nullopt when the key is missing or its text is not wholly a finite
+  // number (a key the run set empty, as a resume does for the end's keys).
+  std::optional<double> run_number(const std::string& key) const;
   // True when run.status is missing or "running": the run did not finish (killed or still going).
   bool incomplete() const;
   // Throws LogError with SQLite's first finding when the file fails PRAGMA integrity_check

@@ -38,16 +38,10 @@ std::string num(double v, int digits = 0) {
   return b;
 }
 
-std::optional<double> run_number(const events::LogReader& log, const std::string& key) {
-  const auto v = log.run_value(key);
-  if (!v) return std::nullopt;
-  try {
-    std::size_t used = 0;
-    const double d = std::stod(*v, &used);
-    if (used == v->size() && d > 0 && std::isfinite(d)) return d;
-  } catch (const std::exception&) {
-  }
-  return std::nullopt;
+// A box size from the run table; nullopt when it is missing or not a positive number.
+std::optional<double> run_length(const events::LogReader& log, const std::string& key) {
+  const std::optional<double> v = log.run_number(key);
+  return v && *v > 0 ? v : std::nullopt;
 }
 
 }  // namespace
@@ -97,8 +91,8 @@ ExportedState export_state(const events::LogReader& log, const StepChoice& choic
   // The box: the run's, or (a log without the keys) the grains' extent.
   double ext_x = 0, ext_y = 0;
   for (const auto& [id, p] : x.state.particles) ext_x = std::max(ext_x, p.x + p.radius), ext_y = std::max(ext_y, p.y + p.radius);
-  x.box_x = run_number(log, "box_x").value_or(ext_x);
-  x.box_y = run_number(log, "box_y").value_or(ext_y);
+  x.box_x = run_length(log, events::run_key::box_x).value_or(ext_x);
+  x.box_y = run_length(log, events::run_key::box_y).value_or(ext_y);
   if (!(x.positions.height > 0)) {
     double top = 0;
     for (const auto& [id, p] : x.state.particles) top = std::max(top, p.z + p.radius);

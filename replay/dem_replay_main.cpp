@@ -15,19 +15,7 @@
 #include "replay_writer.h"
 #include "viewer_server.h"
 
-namespace {
 namespace run_key = dem::events::run_key;
-
-double run_number(const dem::events::LogReader& log, const std::string& key) {
-  auto v = log.run_value(key);
-  if (!v) return 0;
-  try {
-    return std::stod(*v);
-  } catch (const std::exception&) {
-    return 0;
-  }
-}
-}  // namespace
 
 int main(int argc, char** argv) {
   using namespace dem::replay;
@@ -84,8 +72,9 @@ int main(int argc, char** argv) {
     if (out->count()) {
       ReplayOutputOptions opt;
       opt.png = !no_png, opt.gif = !no_gif, opt.vtk = !no_vtk;
-      opt.box_x = run_number(log, run_key::box_x), opt.box_y = run_number(log, run_key::box_y);
-      opt.H0 = run_number(log, run_key::H0);
+      // 0: unknown, taken from the grains.
+      opt.box_x = log.run_number(run_key::box_x).value_or(0), opt.box_y = log.run_number(run_key::box_y).value_or(0);
+      opt.H0 = log.run_number(run_key::H0).value_or(0);
       std::filesystem::create_directories(out_dir);
       ReplayFiles files = write_replay(log, frames, out_dir, opt);
       for (const auto& n : files.notes) std::cerr << "dem-replay: " << n << "\n";

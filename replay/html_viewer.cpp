@@ -47,16 +47,6 @@ std::string array(const std::vector<T>& v) {
   return o + "]";
 }
 
-double run_number(const events::LogReader& log, const std::string& key) {
-  auto v = log.run_value(key);
-  if (!v) return std::nan("");
-  try {
-    return std::stod(*v);
-  } catch (const std::exception&) {
-    return std::nan("");
-  }
-}
-
 std::string base64(const std::string& in) {
   static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   std::string o;
@@ -253,7 +243,8 @@ ViewerData viewer_data(const events::LogReader& log, const std::vector<Frame>& g
     << ",\"program_version\":" << text::json_string(report.info.program_version)
     << ",\"crushing_mode\":" << text::json_string(report.info.crushing_mode)
     << ",\"effects\":" << text::json_string(report.info.effects)
-    << ",\"box_x\":" << num(run_number(log, "box_x")) << ",\"box_y\":" << num(run_number(log, "box_y"))
+    << ",\"box_x\":" << num(log.run_number(events::run_key::box_x).value_or(std::nan("")))
+    << ",\"box_y\":" << num(log.run_number(events::run_key::box_y).value_or(std::nan("")))
     << ",\"H0\":" << num(H0) << ",\"mean_diameter\":" << num(report.info.mean_diameter)
     << ",\"crushes\":" << d.crushes << ",\"bond_breaks\":" << d.bond_breaks
     << ",\"frames\":{\"strain\":" << array(fs) << ",\"step\":" << array(steps)

@@ -105,6 +105,8 @@ TEST_CASE("every record type round-trips with exact values", "[log]") {
     w->set_run("scene", "[sample]\nn = 10\n");
     w->set_run("seed", "18");  // a later value replaces the earlier one
     w->set_run("sample", "");  // an empty value stays empty text
+    w->set_run("box_x", "0.012000000000000001");
+    w->set_run("box_y", "0.01 m");  // not wholly a number
     for (const Event& e : events) w->add_event(e);
     w->add_macro(m);
     w->add_snapshot(si, ps, cs, bs);
@@ -119,6 +121,11 @@ TEST_CASE("every record type round-trips with exact values", "[log]") {
   CHECK(run.at("sample").empty());
   CHECK(r.run_value("seed") == std::optional<std::string>("18"));
   CHECK_FALSE(r.run_value("nope").has_value());
+  CHECK(r.run_number("seed") == 18.0);
+  CHECK(r.run_number("box_x") == 0.012000000000000001);
+  CHECK_FALSE(r.run_number("box_y").has_value());
+  CHECK_FALSE(r.run_number("sample").has_value());
+  CHECK_FALSE(r.run_number("nope").has_value());
 
   auto ev = r.events();
   REQUIRE(ev.size() == events.size());
