@@ -12,27 +12,14 @@
 #include "effects/crushing/crushing_settings.h"
 #include "scene/scene.h"
 #include "scene/scene_overrides.h"
+#include "sweep_fixtures.h"
 #include "tool_run.h"
 
 namespace fs = std::filesystem;
 using namespace dem;
-using dem::test::run_tool;
+using namespace dem::test;
 
 namespace {
-
-const std::string kTiny = std::string(DEM_SOURCE_DIR) + "/tests/scenes/sweep-tiny.toml";
-
-std::string scratch(const std::string& name) {
-  fs::create_directories(DEM_TEST_SCRATCH);
-  const std::string p = std::string(DEM_TEST_SCRATCH) + "/" + name;
-  for (const char* s : {"", "-wal", "-shm"}) fs::remove(p + s);
-  return p;
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
 
 std::vector<SceneOverride> sets(const std::vector<std::string>& texts) {
   std::vector<SceneOverride> o;
@@ -40,33 +27,10 @@ std::vector<SceneOverride> sets(const std::vector<std::string>& texts) {
   return o;
 }
 
-// One column of every row, in order, as text.
-std::vector<std::string> column(const std::string& db_path, const std::string& sql) {
-  sqlite3* db = nullptr;
-  REQUIRE(sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK);
-  sqlite3_stmt* s = nullptr;
-  REQUIRE(sqlite3_prepare_v2(db, sql.c_str(), -1, &s, nullptr) == SQLITE_OK);
-  std::vector<std::string> out;
-  while (sqlite3_step(s) == SQLITE_ROW) {
-    const unsigned char* t = sqlite3_column_text(s, 0);
-    out.emplace_back(t ? reinterpret_cast<const char*>(t) : "");
-  }
-  sqlite3_finalize(s);
-  sqlite3_close(db);
-  return out;
-}
-
-void exec(const std::string& db_path, const std::string& sql) {
-  sqlite3* db = nullptr;
-  REQUIRE(sqlite3_open(db_path.c_str(), &db) == SQLITE_OK);
-  REQUIRE(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr) == SQLITE_OK);
-  sqlite3_close(db);
-}
-
 }  // namespace
 
 TEST_CASE("dem-sim --set values are read as the file's own keys: numbers, strings, booleans, arrays, new sections", "[scene][set]") {
-  const std::string text = slurp(kTiny);
+  const std::string text = slurp(kSweepTiny);
   const Scene sc = parse_scene(text, "tiny.toml",
                                sets({"crushing.strength_Pa=3e7", "seed=9", "sample.count = 30", "crushing.mode=\"soften\"",
                                      "crushing.soften_factor=2", "neighbour.spatial_sort=false",
@@ -95,7 +59,7 @@ TEST_CASE("dem-sim --set values are read as the file's own keys: numbers, string
 }
 
 TEST_CASE("a wrong --set key or value is refused naming the file, --set and the key", "[scene][set]") {
-  const std::string text = slurp(kTiny);
+  const std::string text = slurp(kSweepTiny);
   auto message = [&](const std::vector<std::string>& s) {
     try {
       parse_scene(text, "tiny.toml", sets(s));
@@ -123,10 +87,10 @@ TEST_CASE("a wrong --set key or value is refused naming the file, --set and the 
 
 TEST_CASE("dem-sim check and run refuse a misspelt --set key with exit 2 before anything runs", "[scene][set][cli]") {
   const std::string err = scratch("err.txt"), db = scratch("never.db");
-  for (const std::string& cmd : {"check " + kTiny, "run " + kTiny + " --out " + db}) {
+  for (const std::string& cmd : {"check " + kSweepTiny, "run " + kSweepTiny + " --out " + db}) {
     const auto r = run_tool(DEM_SIM_EXE, cmd + " --set crushing.strength_Pa=3e7 --set crushing.no_crush_end_zone_mm=0.002", err);
     CHECK(r.status == 2);
-    CHECK(r.err == "dem-sim: " + kTiny + " --set crushing.no_crush_end_zone_mm=0.002: crushing.no_crush_end_zone_mm: unknown key; did you mean crushing.no_crush_end_zone_m?\n");
+    CHECK(r.err == "dem-sim: " + kSweepTiny + " --set crushing.no_crush_end_zone_mm=0.002: crushing.no_crush_end_zone_mm: unknown key; did you mean crushing.no_crush_end_zone_m?\n");
   }
   CHECK_FALSE(fs::exists(db));
 }
@@ -137,21 +101,21 @@ TEST_CASE("a run with --set logs the resolved scene, and resume runs it: the eve
   // The override, and the same value written in a copy of the file.
   const std::string set_db = scratch("set.db"), file_db = scratch("file.db"), edited = scratch("edited.toml");
   {
-    std::string text = slurp(kTiny);
+    std::string text = slurp(kSweepTiny);
     const auto at = text.find("strength_Pa = 6e7");
     REQUIRE(at != std::string::npos);
     text.replace(at, 17, "strength_Pa = 3e7");
     std::ofstream(edited) << text;
   }
-  REQUIRE(run_tool(DEM_SIM_EXE, "run " + kTiny + " --out " + set_db + " --threads 1 --quiet --set crushing.strength_Pa=3e7", err).status == 0);
+  REQUIRE(run_tool(DEM_SIM_EXE, "run " + kSweepTiny + " --out " + set_db + " --threads 1 --quiet --set crushing.strength_Pa=3e7", err).status == 0);
   REQUIRE(run_tool(DEM_SIM_EXE, "run " + edited + " --out " + file_db + " --threads 1 --quiet", err).status == 0);
   const std::string events = "SELECT step || ' ' || kind || ' ' || particle FROM events ORDER BY id";
   const auto want = column(file_db, events);
   REQUIRE(column(file_db, "SELECT count(*) FROM events WHERE kind = 'crush'")[0] != "0");
   CHECK(column(set_db, events) == want);
   const std::string logged = column(set_db, "SELECT value FROM run WHERE key = 'scene'")[0];
-  CHECK(parse_scene(logged, kTiny).find<CrushingSettings>()->strength == 3e7);
-  CHECK(column(set_db, "SELECT value FROM run WHERE key = 'scene_path'")[0] == kTiny);
+  CHECK(parse_scene(logged, kSweepTiny).find<CrushingSettings>()->strength == 3e7);
+  CHECK(column(set_db, "SELECT value FROM run WHERE key = 'scene_path'")[0] == kSweepTiny);
 
   // Cut back to its first checkpoint, as a killed run would be: resume reads the logged scene.
   exec(set_db, "DELETE FROM checkpoints WHERE step > (SELECT min(step) FROM checkpoints WHERE step > 0);"

@@ -19,48 +19,14 @@
 
 #include "effects/crushing/crushing_settings.h"
 #include "scene/scene.h"
+#include "sweep_fixtures.h"
 #include "tool_run.h"
 
 namespace fs = std::filesystem;
 using namespace dem;
-using dem::test::run_tool;
+using namespace dem::test;
 
 namespace {
-
-const std::string kTiny = std::string(DEM_SOURCE_DIR) + "/tests/scenes/sweep-tiny.toml";
-
-std::string scratch(const std::string& name) {
-  fs::create_directories(DEM_TEST_SCRATCH);
-  const std::string p = std::string(DEM_TEST_SCRATCH) + "/" + name;
-  fs::remove_all(p);
-  return p;
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
-std::string write_sweep(const std::string& name, const std::string& body) {
-  const std::string p = scratch(name);
-  std::ofstream(p) << "scene = \"" << kTiny << "\"\n" << body;
-  return p;
-}
-
-std::vector<std::string> column(const std::string& db_path, const std::string& sql) {
-  sqlite3* db = nullptr;
-  REQUIRE(sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK);
-  sqlite3_stmt* s = nullptr;
-  REQUIRE(sqlite3_prepare_v2(db, sql.c_str(), -1, &s, nullptr) == SQLITE_OK);
-  std::vector<std::string> out;
-  while (sqlite3_step(s) == SQLITE_ROW) {
-    const unsigned char* t = sqlite3_column_text(s, 0);
-    out.emplace_back(t ? reinterpret_cast<const char*>(t) : "");
-  }
-  sqlite3_finalize(s);
-  sqlite3_close(db);
-  return out;
-}
 
 // Checkpoints in a log another process is writing; 0 while it cannot be read (busy, not yet WAL).
 int checkpoints_in(const std::string& db_path) {

@@ -12,46 +12,13 @@
 #include <sstream>
 #include <string>
 
+#include "sweep_fixtures.h"
 #include "tool_run.h"
 
 namespace fs = std::filesystem;
-using dem::test::run_tool;
+using namespace dem::test;
 
 namespace {
-
-const std::string kTiny = std::string(DEM_SOURCE_DIR) + "/tests/scenes/sweep-tiny.toml";
-
-std::string scratch(const std::string& name) {
-  fs::create_directories(DEM_TEST_SCRATCH);
-  const std::string p = std::string(DEM_TEST_SCRATCH) + "/" + name;
-  fs::remove_all(p);
-  return p;
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
-std::string query1(const std::string& db_path, const std::string& sql) {
-  sqlite3* db = nullptr;
-  REQUIRE(sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK);
-  sqlite3_stmt* s = nullptr;
-  REQUIRE(sqlite3_prepare_v2(db, sql.c_str(), -1, &s, nullptr) == SQLITE_OK);
-  std::string v;
-  if (sqlite3_step(s) == SQLITE_ROW && sqlite3_column_text(s, 0))
-    v = reinterpret_cast<const char*>(sqlite3_column_text(s, 0));
-  sqlite3_finalize(s);
-  sqlite3_close(db);
-  return v;
-}
-
-void exec(const std::string& db_path, const std::string& sql) {
-  sqlite3* db = nullptr;
-  REQUIRE(sqlite3_open(db_path.c_str(), &db) == SQLITE_OK);
-  REQUIRE(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr) == SQLITE_OK);
-  sqlite3_close(db);
-}
 
 int shell(const std::string& cmd) {
   const int rc = std::system(cmd.c_str());
@@ -59,9 +26,7 @@ int shell(const std::string& cmd) {
 }
 
 std::string study(const std::string& name) {
-  const std::string p = scratch(name);
-  std::ofstream(p) << "scene = \"" << kTiny << "\"\n[vary]\ncrushing.strength_Pa = [3e7, 6e7, 9e7]\n";
-  return p;
+  return write_sweep(name, "[vary]\ncrushing.strength_Pa = [3e7, 6e7, 9e7]\n");
 }
 
 std::size_t lines(const std::string& text) {
