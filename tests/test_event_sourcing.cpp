@@ -19,33 +19,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string scene_text(const std::string& mode) {
-  return dem::test::grown_sample(5, 300, 0.015, 0.40) + dem::test::kPaperMaterialAndWalls + R"(
-[damping]
-local = 0.7
-[loading]
-platen_velocity_m_s = 0.5
-end_strain = 0.012
-[bonds]
-radius_ratio = 0.4
-normal_stiffness_N_m3 = 5e12
-shear_stiffness_N_m3 = 5e12
-tensile_strength_Pa = 3e7
-shear_strength_Pa = 3e7
-install_gap_m = 1e-4
-[crushing]
-mode = ")" + mode + R"("
-strength_Pa = 1.5e7
-weibull_modulus = 3.0
-weibull_reference_diameter_m = 3e-3
-comminution_radius_m = 0.25e-3
-)" + (mode == "soften" ? "soften_factor = 2.0\n" : "") + R"(
-[output]
-macro_every_steps = 500
-snapshot_every_steps = 0
-)";
-}
-
 struct SolverState {
   std::map<std::int64_t, events::ParticleStatus> particles;
   std::set<replay::BondKey> bonds;
@@ -68,7 +41,7 @@ TEST_CASE("the state replay rebuilds from the log equals the solver's at random 
     fs::create_directories(DEM_TEST_SCRATCH);
     const std::string db = std::string(DEM_TEST_SCRATCH) + "/sourcing-" + mode + ".db";
     fs::remove(db);
-    Scene scene = parse_scene(scene_text(mode), "sourcing.toml");
+    Scene scene = parse_scene(dem::test::bonded_crushing_scene(mode), "sourcing.toml");
     PreparedRun run = prepare_run(scene);
     std::map<std::int64_t, SolverState> seen;
     Random pick(42);

@@ -46,34 +46,6 @@ Exported run_export(const std::string& args) {
   return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, slurp(o), slurp(e)};
 }
 
-// A small bonded sample compressed until grains crush into fragments, with snapshots only at the
-// start and the end (so a step in between has the positions of step 0).
-std::string crushing_scene(int count, double end_strain) {
-  return dem::test::grown_sample(5, count, 0.015, 0.40) + dem::test::kPaperMaterialAndWalls + R"(
-[damping]
-local = 0.7
-[loading]
-platen_velocity_m_s = 0.5
-end_strain = )" + std::to_string(end_strain) + R"(
-[bonds]
-radius_ratio = 0.4
-normal_stiffness_N_m3 = 5e12
-shear_stiffness_N_m3 = 5e12
-tensile_strength_Pa = 3e7
-shear_strength_Pa = 3e7
-install_gap_m = 1e-4
-[crushing]
-mode = "fragments"
-strength_Pa = 1.5e7
-weibull_modulus = 3.0
-weibull_reference_diameter_m = 3e-3
-comminution_radius_m = 0.25e-3
-[output]
-macro_every_steps = 500
-snapshot_every_steps = 0
-)";
-}
-
 fs::path run_scene(const std::string& name, const std::string& text) {
   const fs::path db = scratch(name + ".db");
   fs::remove(db);
@@ -229,7 +201,7 @@ bool close_rel(double a, double b, double rel) { return std::abs(a - b) <= rel *
 
 TEST_CASE("a crushing run exported at any step gives the replayed state as a packing, a LAMMPS dump and a VTP",
           "[export]") {
-  static const fs::path db = run_scene("crushing", crushing_scene(300, 0.012));  // once for every section
+  static const fs::path db = run_scene("crushing", dem::test::bonded_crushing_scene("fragments"));  // once for every section
   events::LogReader log(db.string());
   const auto snaps = log.snapshots();
   REQUIRE(snaps.size() == 2);  // start and end only
