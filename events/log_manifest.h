@@ -31,7 +31,7 @@ struct Table {
 
 // One list per table: X(name, SQL declaration, unit, meaning). Each gives the table's Column
 // array (kEventsColumns, ...) and an enum of its column positions (col::event::step, ...) that
-// the writer binds and the reader reads by.
+// the writer binds and the reader reads by (DEM_LOG_TABLE_COLUMNS below).
 #define DEM_LOG_RUN_COLUMNS(X)                                     \
   X(key, "TEXT PRIMARY KEY", "", "one of the run keys below")      \
   X(value, "TEXT", "", "its value, as text")
@@ -117,29 +117,23 @@ inline constexpr std::string_view kPairIds = "the two grains' ids, `a < b`";
   X(time, "REAL", "s", "simulated time")                                       \
   X(state, "BLOB NOT NULL", "", "the solver's complete state (layout below)")
 
+// Each table's Column array and its column positions: the index in the array, in its SELECT,
+// and (plus one) its INSERT parameter ?N.
 #define DEM_LOG_COLUMN_ROW(name, sql, unit, meaning) Column{#name, sql, unit, meaning},
 #define DEM_LOG_COLUMN_ENUM(name, sql, unit, meaning) name,
-inline constexpr Column kRunColumns[] = {DEM_LOG_RUN_COLUMNS(DEM_LOG_COLUMN_ROW)};
-inline constexpr Column kEventsColumns[] = {DEM_LOG_EVENTS_COLUMNS(DEM_LOG_COLUMN_ROW)};
-inline constexpr Column kMacroColumns[] = {DEM_LOG_MACRO_COLUMNS(DEM_LOG_COLUMN_ROW)};
-inline constexpr Column kSnapshotsColumns[] = {DEM_LOG_SNAPSHOTS_COLUMNS(DEM_LOG_COLUMN_ROW)};
-inline constexpr Column kSnapshotParticlesColumns[] = {DEM_LOG_SNAPSHOT_PARTICLES_COLUMNS(DEM_LOG_COLUMN_ROW)};
-inline constexpr Column kSnapshotContactsColumns[] = {DEM_LOG_SNAPSHOT_CONTACTS_COLUMNS(DEM_LOG_COLUMN_ROW)};
-inline constexpr Column kSnapshotBondsColumns[] = {DEM_LOG_SNAPSHOT_BONDS_COLUMNS(DEM_LOG_COLUMN_ROW)};
-inline constexpr Column kCheckpointsColumns[] = {DEM_LOG_CHECKPOINTS_COLUMNS(DEM_LOG_COLUMN_ROW)};
-
-// Column positions: the index in its table's array, in its SELECT, and (plus one) its INSERT
-// parameter ?N.
-namespace col {
-namespace run { enum : int { DEM_LOG_RUN_COLUMNS(DEM_LOG_COLUMN_ENUM) }; }
-namespace event { enum : int { DEM_LOG_EVENTS_COLUMNS(DEM_LOG_COLUMN_ENUM) }; }
-namespace macro { enum : int { DEM_LOG_MACRO_COLUMNS(DEM_LOG_COLUMN_ENUM) }; }
-namespace snapshot { enum : int { DEM_LOG_SNAPSHOTS_COLUMNS(DEM_LOG_COLUMN_ENUM) }; }
-namespace snapshot_particle { enum : int { DEM_LOG_SNAPSHOT_PARTICLES_COLUMNS(DEM_LOG_COLUMN_ENUM) }; }
-namespace snapshot_contact { enum : int { DEM_LOG_SNAPSHOT_CONTACTS_COLUMNS(DEM_LOG_COLUMN_ENUM) }; }
-namespace snapshot_bond { enum : int { DEM_LOG_SNAPSHOT_BONDS_COLUMNS(DEM_LOG_COLUMN_ENUM) }; }
-namespace checkpoint { enum : int { DEM_LOG_CHECKPOINTS_COLUMNS(DEM_LOG_COLUMN_ENUM) }; }
-}  // namespace col
+#define DEM_LOG_TABLE_COLUMNS(array, positions, COLUMNS)             \
+  inline constexpr Column array[] = {COLUMNS(DEM_LOG_COLUMN_ROW)}; \
+  namespace col::positions {                                        \
+  enum : int { COLUMNS(DEM_LOG_COLUMN_ENUM) };                      \
+  }
+DEM_LOG_TABLE_COLUMNS(kRunColumns, run, DEM_LOG_RUN_COLUMNS)
+DEM_LOG_TABLE_COLUMNS(kEventsColumns, event, DEM_LOG_EVENTS_COLUMNS)
+DEM_LOG_TABLE_COLUMNS(kMacroColumns, macro, DEM_LOG_MACRO_COLUMNS)
+DEM_LOG_TABLE_COLUMNS(kSnapshotsColumns, snapshot, DEM_LOG_SNAPSHOTS_COLUMNS)
+DEM_LOG_TABLE_COLUMNS(kSnapshotParticlesColumns, snapshot_particle, DEM_LOG_SNAPSHOT_PARTICLES_COLUMNS)
+DEM_LOG_TABLE_COLUMNS(kSnapshotContactsColumns, snapshot_contact, DEM_LOG_SNAPSHOT_CONTACTS_COLUMNS)
+DEM_LOG_TABLE_COLUMNS(kSnapshotBondsColumns, snapshot_bond, DEM_LOG_SNAPSHOT_BONDS_COLUMNS)
+DEM_LOG_TABLE_COLUMNS(kCheckpointsColumns, checkpoint, DEM_LOG_CHECKPOINTS_COLUMNS)
 
 // The tables, in the order the DDL creates them.
 inline constexpr Table kRunTable{"run", kRunColumns, "", false, false};
@@ -263,6 +257,7 @@ DEM_LOG_RUN_KEYS(DEM_LOG_RUN_KEY_NAME)
 #undef DEM_LOG_RUN_KEYS
 #undef DEM_LOG_COLUMN_ROW
 #undef DEM_LOG_COLUMN_ENUM
+#undef DEM_LOG_TABLE_COLUMNS
 #undef DEM_LOG_RUN_COLUMNS
 #undef DEM_LOG_EVENTS_COLUMNS
 #undef DEM_LOG_MACRO_COLUMNS
