@@ -1,8 +1,7 @@
 // A run's check of its own state: what no physical uniaxial test can reach (platens crossed,
-// a grain outside the box, porosity outside (0, 1), overlaps of a sizeable part of a radius
-// (a fragment's whole diameter),
-// the platen past the end strain) means the integration has gone wrong, whatever the energy
-// balance says. The runner calls it with the energy check and once more at the end.
+// a grain outside the box, porosity outside (0, 1), a grain overlapping by a sizeable part of
+// its radius or a fragment with no contact normal left, the platen past the end strain) means
+// the integration has gone wrong, whatever the energy balance says. The runner calls it with the energy check and once more at the end.
 #pragma once
 #include <optional>
 
