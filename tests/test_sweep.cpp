@@ -151,15 +151,17 @@ TEST_CASE("a sweep killed with -9 mid-way, run again, ends as the uninterrupted 
   for (int i = 0; i < 3000 && !mid; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
     if (!fs::exists(dir + "/manifest.csv")) continue;
-    int completed = 0, running = 0, logged = 0;
-    for (const auto& row : manifest(dir)) {
-      if (row.size() < 3) continue;
-      const std::string st = row[row.size() - 2];
-      completed += st == "completed";
-      const std::string db = dir + "/points/" + row[0] + "/run.db";
-      if (st == "running") ++running, logged += fs::exists(db) && checkpoints_in(db) > 0;
+    // Read from the logs themselves: the manifest says "running" until the sweep reaps a child,
+    // which on a loaded machine can be after its log completed.
+    int completed = 0, cut_able = 0;
+    for (const std::string id : {"p000", "p001", "p002"}) {
+      const std::string db = dir + "/points/" + id + "/run.db";
+      if (!fs::exists(db) || checkpoints_in(db) == 0) continue;
+      const bool done = column(db, "SELECT value FROM run WHERE key = 'status'")[0] == "completed";
+      completed += done;
+      cut_able += !done;
     }
-    mid = completed >= 1 && running >= 1 && logged == running;
+    mid = completed >= 1 && cut_able >= 1;
   }
   kill(pid, SIGKILL);
   int ws = 0;
