@@ -59,9 +59,7 @@ def runs(study, baseline):
             yield "baseline (scene 3)", d.name, json.loads(s.read_text())
     for variant in sorted(p for p in Path(study).iterdir() if (p / "points").is_dir()):
         for point in sorted((variant / "points").iterdir()):
-            s = variant / "analysis" / "points" / point.name / "summary.json"
-            if not s.exists():
-                s = point / "analysis" / "summary.json"
+            s = variant / "analysis" / "points" / point.name / "summary.json"  # dem-analyze --sweep's
             if s.exists():
                 scene = (point / "scene.toml").read_text() if (point / "scene.toml").exists() else ""
                 yield variant.name, sample_of(scene), json.loads(s.read_text())
