@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "cli_checks.h"
+#include "core/simulation.h"
 #include "frames.h"
 #include "replay_writer.h"
 
@@ -113,6 +114,39 @@ ExportedState export_state(const events::LogReader& log, const StepChoice& choic
   return x;
 }
 
+void add_velocities(const events::LogReader& log, ExportedState& s) {
+  s.velocity.clear(), s.spin.clear();
+  const std::string where = "the log holds velocities only in checkpoints ([output] checkpoint_every_steps, the start "
+                            "and the end)";
+  if (s.positions_earlier()) {
+    s.no_velocities = "the positions are of an earlier step; " + where;
+    return;
+  }
+  const std::optional<std::string> blob = log.checkpoint_state(s.step);
+  if (!blob) {
+    s.no_velocities = where + ", none at step " + std::to_string(s.step);
+    return;
+  }
+  try {
+    const auto saved = Simulation::read_state_world(*blob);
+    const Particles& p = saved.second.particles;
+    std::map<std::int64_t, std::array<double, 3>> v, w;
+    for (std::size_t q = 0; q < p.size(); ++q)
+      if (s.state.particles.count(p.id[q]))
+        v[p.id[q]] = {p.v[q].x(), p.v[q].y(), p.v[q].z()}, w[p.id[q]] = {p.w[q].x(), p.w[q].y(), p.w[q].z()};
+    // Replay and the solver agree on who is live at a step both saw; a log where they do not is
+    // one to say so about, not to half-fill an array from.
+    if (v.size() != s.state.particles.size()) {
+      s.no_velocities = "the checkpoint at step " + std::to_string(s.step) + " holds " + std::to_string(v.size()) + " of the " +
+                        std::to_string(s.state.particles.size()) + " live grains";
+      return;
+    }
+    s.velocity = std::move(v), s.spin = std::move(w);
+  } catch (const std::exception& e) {
+    s.no_velocities = "the checkpoint at step " + std::to_string(s.step) + " does not read: " + e.what();
+  }
+}
+
 Packing to_packing(const ExportedState& s) {
   Packing pk;
   pk.height = s.positions.height;
@@ -138,8 +172,15 @@ std::string lammps_dump(const ExportedState& s) {
 }
 
 std::string vtp(const ExportedState& s) {
-  return replay::particles_vtp(s.state, "dem-sim export (positions of the snapshot at step " +
-                                            std::to_string(s.positions.step) + ")");
+  replay::ExtraPointData extra;
+  extra.material = &s.material;
+  if (!s.velocity.empty()) extra.velocity = &s.velocity, extra.spin = &s.spin;
+  return replay::particles_vtp(s.state,
+                               "dem-sim export (positions of the snapshot at step " + std::to_string(s.positions.step) +
+                                   (s.velocity.empty() ? "; no velocities in this file"
+                                                       : "; velocity and spin of the checkpoint there, at t - dt/2") +
+                                   ")",
+                               extra);
 }
 
 namespace {
@@ -255,7 +296,8 @@ int run_export_command(const ExportOptions& o) {
     log.check_integrity();
     if (log.incomplete())
       std::cerr << "dem-sim: note: " << o.log << " is from a run that did not finish; exporting from what was committed\n";
-    const ExportedState x = export_state(log, choice);
+    ExportedState x = export_state(log, choice);
+    if (format == Format::vtp) add_velocities(log, x);
     write_export(x, format, o.out, o.log);
 
     std::cout << "written: " << o.out << " (" << o.format << ", " << x.state.particles.size() << " particles";
@@ -271,6 +313,11 @@ int run_export_command(const ExportOptions& o) {
               << ")";
     if (x.positions_earlier()) std::cout << ", with the " << x.events_applied << " events after it applied";
     std::cout << "\n";
+    if (format == Format::vtp)
+      std::cout << "velocities: " << (x.velocity.empty() ? "none in the file (" + x.no_velocities + ")"
+                                                        : "of the checkpoint at step " + std::to_string(x.step) +
+                                                              " (central differences: at t - dt/2)")
+                << "\n";
     if (x.positions_earlier())
       std::cerr << "dem-sim: note: the grains stand where they were at step " << x.positions.step
                 << ", the latest snapshot at or before step " << x.step

@@ -6,6 +6,7 @@
 // it, so neither the solver library nor replay depends on the other.
 #pragma once
 #include <CLI/CLI.hpp>
+#include <array>
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -48,6 +49,11 @@ struct ExportedState {
   // parent's); empty for a one-material run.
   std::map<std::int64_t, std::int64_t> material;
   std::string materials;  // run.materials: the material table, one line per material
+  // Velocities [m/s] and spins [rad/s] of every live grain, by id, when the log holds them for
+  // `step` (add_velocities: a checkpoint at it; snapshots hold none); else empty, and
+  // `no_velocities` says why.
+  std::map<std::int64_t, std::array<double, 3>> velocity, spin;
+  std::string no_velocities;
   std::int64_t material_of(std::int64_t id) const {
     const auto m = material.find(id);
     return m == material.end() ? 0 : m->second;
@@ -58,13 +64,20 @@ struct ExportedState {
 // Throws ChoiceError for a step or strain beyond the run, LogError for a log replay cannot read.
 ExportedState export_state(const events::LogReader& log, const StepChoice& choice);
 
+// Fills s.velocity and s.spin from the checkpoint at s.step, if there is one and the positions
+// are of that step too (a checkpoint and a snapshot at one step hold the same positions; the
+// velocities are the solver's, central differences' half step before: t - dt/2). Else, or if the
+// checkpoint does not read (another build's format), leaves them empty with the reason.
+void add_velocities(const events::LogReader& log, ExportedState& s);
+
 // The live grains in id order, at rest (snapshots hold no velocities), with their materials
 // (when any is not 0), H0 the platen height of the positions' snapshot.
 Packing to_packing(const ExportedState& s);
 // ITEM: TIMESTEP / NUMBER OF ATOMS / BOX BOUNDS ff ff ff / ATOMS id type x y z radius status
 // log_id; SI units; id = the log's particle id + 1 (LAMMPS ids start at 1), type = material + 1.
 std::string lammps_dump(const ExportedState& s);
-// replay's particles file: points with radius, status, id and crushed arrays, bonds as lines.
+// replay's particles file: points with radius, status, id, crushed and material arrays (and
+// velocity and spin when s has them), bonds as lines.
 std::string vtp(const ExportedState& s);
 
 // Writes `out` whole or not at all: into OUT.partial.<pid> beside it, renamed to OUT only once

@@ -59,7 +59,7 @@ void points_as_verts(std::ostringstream& o, std::size_t n, F xyz) {
 
 }  // namespace
 
-std::string particles_vtp(const ReplayState& s, const std::string& origin) {
+std::string particles_vtp(const ReplayState& s, const std::string& origin, const ExtraPointData& extra) {
   std::vector<const ParticleState*> p;
   p.reserve(s.particles.size());
   std::unordered_map<std::int64_t, std::size_t> index;
@@ -80,6 +80,19 @@ std::string particles_vtp(const ReplayState& s, const std::string& origin) {
   data_array(o, "Int32", "status", n, [&](std::size_t i) { return std::to_string(int(p[i]->status)); });
   data_array(o, "Int64", "id", n, [&](std::size_t i) { return std::to_string(p[i]->id); });
   data_array(o, "Int32", "crushed", n, [&](std::size_t i) { return std::to_string(int(p[i]->crushed)); });
+  if (extra.material)
+    data_array(o, "Int32", "material", n, [&](std::size_t i) {
+      const auto m = extra.material->find(p[i]->id);
+      return std::to_string(m == extra.material->end() ? 0 : m->second);
+    });
+  auto vectors = [&](const char* name, const std::map<std::int64_t, std::array<double, 3>>& by_id) {
+    data_array(o, "Float64", name, n, [&](std::size_t i) {
+      const std::array<double, 3>& v = by_id.at(p[i]->id);
+      return num(v[0]) + " " + num(v[1]) + " " + num(v[2]);
+    }, 3);
+  };
+  if (extra.velocity) vectors("velocity", *extra.velocity);
+  if (extra.spin) vectors("spin", *extra.spin);
   points_as_verts(o, n, [&](std::size_t i) { return num(p[i]->x) + " " + num(p[i]->y) + " " + num(p[i]->z); });
   o << "<Lines>\n";
   data_array(o, "Int64", "connectivity", nl, [&](std::size_t i) { return std::to_string(lines[i].first) + " " + std::to_string(lines[i].second); });

@@ -3,6 +3,9 @@
 // frames of band growth (x-y projection and x-z side view, the frame's new crushes highlighted
 // over the earlier ones) drawn by gnuplot, and an animated GIF of them.
 #pragma once
+#include <array>
+#include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -39,9 +42,19 @@ struct ReplayFiles {
 ReplayFiles write_replay(const events::LogReader& log, const std::vector<Frame>& frames,
                          const std::string& dir, const ReplayOutputOptions& opt);
 
-// One frame's particles as VTK XML PolyData (points, radius/status/id/crushed, bonds as lines).
-// `origin` opens the comment at the top of the file (it must not hold "--", as no XML comment may).
-std::string particles_vtp(const ReplayState& s, const std::string& origin = "dem-replay");
+// Point data a caller knows beyond the replayed state (dem-sim export: materials from the log,
+// velocities from a checkpoint). Keyed by particle id; a null map writes no such array.
+struct ExtraPointData {
+  const std::map<std::int64_t, std::int64_t>* material = nullptr;  // a live id not in it: material 0
+  // [m/s] and [rad/s]; every live id must be in them.
+  const std::map<std::int64_t, std::array<double, 3>>* velocity = nullptr;
+  const std::map<std::int64_t, std::array<double, 3>>* spin = nullptr;
+};
+
+// One frame's particles as VTK XML PolyData (points, radius/status/id/crushed, bonds as lines),
+// plus `extra`'s arrays (material, velocity, spin) when given. `origin` opens the comment at the
+// top of the file (it must not hold "--", as no XML comment may).
+std::string particles_vtp(const ReplayState& s, const std::string& origin = "dem-replay", const ExtraPointData& extra = {});
 
 struct CrushMark {
   double x = 0, y = 0, z = 0, radius = 0, strain = 0;

@@ -202,6 +202,29 @@ std::size_t count_numbers(const std::string& text) {
   return n;
 }
 
+std::vector<double> numbers(const std::string& text) {
+  std::istringstream s(text);
+  std::vector<double> v;
+  for (double x; s >> x;) v.push_back(x);
+  REQUIRE(s.eof());
+  return v;
+}
+
+// A VTP's point arrays by name ("points": the coordinates), each its numbers in point order.
+std::map<std::string, std::vector<double>> vtp_arrays(const fs::path& file) {
+  const auto xml = parse_xml(slurp(file));
+  REQUIRE(xml.front().name == "VTKFile");
+  std::map<std::string, std::vector<double>> arrays;
+  std::string within;
+  for (const auto& el : xml) {
+    if (el.name == "PointData" || el.name == "Points" || el.name == "Verts" || el.name == "Lines") within = el.name;
+    if (el.name != "DataArray") continue;
+    if (within == "Points") arrays["points"] = numbers(el.text);
+    else if (within == "PointData") arrays[el.attributes.at("Name")] = numbers(el.text);
+  }
+  return arrays;
+}
+
 bool close_rel(double a, double b, double rel) { return std::abs(a - b) <= rel * std::max(std::abs(a), std::abs(b)); }
 
 }  // namespace
@@ -321,6 +344,25 @@ TEST_CASE("a crushing run exported at any step gives the replayed state as a pac
     CHECK(arrays.at("radius") == n);
     CHECK(arrays.at("id") == n);
     CHECK(arrays.at("status") == n);
+    CHECK(arrays.at("material") == n);
+    CHECK(arrays.at("velocity") == 3 * n);  // the last step has a checkpoint
+    CHECK_THAT(r.out, Catch::Matchers::Contains("velocities: of the checkpoint at step " + std::to_string(last)));
+
+    // The values, point by point in id order: positions to the file's 9 significant digits
+    // (relative 5e-9, below 1e-10 m here), radii, ids and status as the replayed state's.
+    const auto a = vtp_arrays(vtp);
+    std::size_t q = 0;
+    for (const auto& [id, p] : want.particles) {
+      INFO("particle " << id);
+      CHECK(a.at("id")[q] == static_cast<double>(id));
+      CHECK(close_rel(a.at("points")[3 * q], p.x, 1e-8));
+      CHECK(close_rel(a.at("points")[3 * q + 1], p.y, 1e-8));
+      CHECK(close_rel(a.at("points")[3 * q + 2], p.z, 1e-8));
+      CHECK(close_rel(a.at("radius")[q], p.radius, 1e-8));
+      CHECK(a.at("status")[q] == static_cast<double>(static_cast<int>(p.status)));
+      CHECK(a.at("material")[q] == 0);
+      ++q;
+    }
   }
 
   SECTION("a step between snapshots: the state after its events, the positions of the snapshot before, said so") {
@@ -344,6 +386,16 @@ TEST_CASE("a crushing run exported at any step gives the replayed state as a pac
     CHECK_THAT(r.out, Catch::Matchers::Contains("the last snapshot or event at or before step " + std::to_string(at + 1)));
     CHECK_THAT(r.out, Catch::Matchers::Contains("positions: of the snapshot at step 0"));
     CHECK_THAT(r.err, Catch::Matchers::Contains("note: the grains stand where they were at step 0"));
+
+    // A VTP there has no velocities (the log has none for that step), and says why.
+    const fs::path vtp = scratch("mid.vtp");
+    fs::remove(vtp);
+    r = run_export(db.string() + " --step " + std::to_string(at + 1) + " --format vtp --out " + vtp.string());
+    REQUIRE(r.status == 0);
+    CHECK_THAT(r.out, Catch::Matchers::Contains("velocities: none in the file (the positions are of an earlier step"));
+    const auto a = vtp_arrays(vtp);
+    CHECK(a.at("radius").size() == mid.particles.size());
+    CHECK(a.count("velocity") == 0);
   }
 
   SECTION("--strain picks the recorded step that shows it") {
@@ -476,4 +528,59 @@ TEST_CASE("a run of two materials exports each grain's material, a fragment its 
   CHECK(of_1 == static_cast<std::size_t>(std::count(pk.material.begin(), pk.material.end(), 1)));
   CHECK_THROWS_WITH(prepare_run(parse_scene(restart, "restart.toml")),
                     Catch::Matchers::Contains("material 1 is not one of the scene's (0;"));
+
+  // The VTP's material array: each point's, a fragment its parent's.
+  const fs::path vtp = scratch("two-materials-last.vtp");
+  fs::remove(vtp);
+  REQUIRE(run_export(db.string() + " --format vtp --out " + vtp.string()).status == 0);
+  const auto a = vtp_arrays(vtp);
+  REQUIRE(a.at("id").size() == want.particles.size());
+  for (std::size_t k = 0; k < a.at("id").size(); ++k) {
+    INFO("id " << a.at("id")[k]);
+    CHECK(a.at("material")[k] == material.at(static_cast<std::int64_t>(a.at("id")[k])));
+  }
+}
+
+TEST_CASE("a VTP's velocities are the solver's: a grain thrown in free fall, v = v0 + g t at the last step",
+          "[export][vtp]") {
+  // One grain, far from every wall, thrown at v0 under gravity for 5 ms, no damping: central
+  // differences give v(t - dt/2) = v0 + g t exactly, up to rounding (the packing's velocity is
+  // v(-dt/2)); the position is x0 + v0 t + g t^2 / 2 + g t dt / 2 (the half-step sum). A
+  // snapshot at step 100 has no checkpoint with it: no velocities there, said so.
+  const fs::path start = scratch("thrown.txt");
+  { std::ofstream(start) << "# H0 0.1\n0.05 0.05 0.05 0.002 0.1 -0.2 0.3\n"; }
+  const fs::path db = run_scene("thrown", "[sample]\ngenerator = \"file\"\nfile = \"" + start.string() +
+                                              "\"\nbox_x_m = 0.1\nbox_y_m = 0.1\n" + dem::test::kPaperMaterialAndWalls +
+                                              "[gravity]\nacceleration_m_s2 = [0, 0, -9.81]\n[run]\nduration_s = 5e-3\n"
+                                              "[output]\nsnapshot_every_steps = 100\n");
+  events::LogReader log(db.string());
+  const events::SnapshotInfo end = log.snapshots().back();
+  const double t = end.time, dt = t / static_cast<double>(end.step);
+  REQUIRE(end.step > 200);
+  const fs::path vtp = scratch("thrown.vtp");
+  fs::remove(vtp);
+  Exported r = run_export(db.string() + " --format vtp --out " + vtp.string());
+  REQUIRE(r.status == 0);
+  CHECK_THAT(r.out, Catch::Matchers::Contains("velocities: of the checkpoint at step " + std::to_string(end.step)));
+  auto a = vtp_arrays(vtp);
+  REQUIRE(a.at("velocity").size() == 3);
+  CHECK(std::abs(a.at("velocity")[0] - 0.1) <= 1e-9);
+  CHECK(std::abs(a.at("velocity")[1] + 0.2) <= 1e-9);
+  CHECK(std::abs(a.at("velocity")[2] - (0.3 - 9.81 * t)) <= 1e-9);
+  CHECK(a.at("spin") == std::vector<double>{0, 0, 0});
+  const auto grain = log.snapshot_particles(end.step).at(0);
+  CHECK(close_rel(a.at("points")[2], grain.z, 1e-8));  // the log's
+  CHECK(std::abs(grain.z - (0.05 + 0.3 * t - 9.81 * t * t / 2 - 9.81 * t * dt / 2)) <= 1e-9);
+  CHECK(a.at("radius")[0] == 0.002);
+  CHECK(a.at("material")[0] == 0);
+
+  fs::remove(vtp);
+  r = run_export(db.string() + " --step 100 --format vtp --out " + vtp.string());
+  REQUIRE(r.status == 0);
+  CHECK_THAT(r.out, Catch::Matchers::Contains("velocities: none in the file (the log holds velocities only in "
+                                              "checkpoints ([output] checkpoint_every_steps, the start and the end), "
+                                              "none at step 100)"));
+  a = vtp_arrays(vtp);
+  CHECK(a.count("velocity") == 0);
+  CHECK(close_rel(a.at("points")[2], log.snapshot_particles(100).at(0).z, 1e-8));
 }
