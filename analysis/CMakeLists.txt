@@ -16,6 +16,7 @@ add_library(dem_analysis_lib STATIC
   report_figures.cpp
   report_files.cpp
   sweep_summary.cpp
+  sweep_headlines.cpp
 )
 target_include_directories(dem_analysis_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dem_analysis_lib PUBLIC dem_events PRIVATE dem_plot)

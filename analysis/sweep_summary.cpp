@@ -13,6 +13,7 @@
 #include "gnuplot.h"
 #include "log_reader.h"
 #include "report_files.h"
+#include "sweep_headlines.h"
 #include "text_formats.h"
 
 namespace dem::analysis {
@@ -206,6 +207,12 @@ int analyze_sweep(const std::string& dir, const std::string& out, const AnalyzeO
     throw;
   }
   sqlite3_close(db);
+
+  std::vector<SweepPointSummary> summaries;
+  for (const Row& r : rows)
+    summaries.push_back({r.fields[0], std::vector<std::string>(r.fields.begin() + 1, r.fields.end() - 1),
+                         std::map<std::string, std::string>(r.scalars.begin(), r.scalars.end())});
+  write_headlines(keys, summaries, out, plots);
 
   // The overlay: every point's stress-strain curve, coloured by the first varied key.
   fs::create_directories(fs::path(out) / "curves");

@@ -2,7 +2,8 @@
 // DIR/manifest.csv with a log is analysed as dem-analyze would (OUT/points/<id>/), and
 // OUT/summary.csv and OUT/summary.db (table `points`) get one row per point: its id, the varied
 // values, its status and every scalar of its summary.json (nested keys joined by dots); the
-// figure stress_strain_overlay.png/.svg draws every point's curve coloured by the first varied key.
+// figure stress_strain_overlay.png/.svg draws every point's curve coloured by the first varied
+// key, and OUT/headlines/ each headline number against the varied parameter (sweep_headlines.h).
 #pragma once
 #include <string>
 

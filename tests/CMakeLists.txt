@@ -26,6 +26,7 @@ dem_add_test(NAME dem_tests_run_log SOURCES test_run_log.cpp LIBS dem_sim)
 
 dem_add_test(NAME dem_tests_analysis
              SOURCES test_analysis_measures.cpp test_analysis_planted_log.cpp test_analyze_tool.cpp
+                     test_sweep_headlines.cpp
              LIBS dem_analysis_lib dem_plot)
 target_compile_definitions(dem_tests_analysis PRIVATE DEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            DEM_ANALYZE_EXE="$<TARGET_FILE:dem-analyze>")

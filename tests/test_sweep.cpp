@@ -1,7 +1,7 @@
 // `dem-sim sweep` (sim/sweep/): a 3 x 2 study of the tiny scene on 2 jobs, a kill -9 of the
 // sweep mid-way and the same command again (every point ends as in the uninterrupted sweep,
-// none run twice from the start), bad sweep files refused before anything runs, and the
-// job lists for GNU parallel (run for real) and Slurm (its array task run without a controller).
+// none run twice from the start), bad sweep files refused before anything runs, and
+// dem-analyze --sweep's summary and headline figures of the 3 x 2 study.
 #include <signal.h>
 #include <sqlite3.h>
 #include <sys/wait.h>
@@ -122,6 +122,38 @@ TEST_CASE("a 3 x 2 sweep on 2 jobs runs every point once with the values its man
   CHECK_THAT(csv, Catch::Matchers::StartsWith("id,crushing.strength_Pa,seed,status,"));
   CHECK(std::count(csv.begin(), csv.end(), '\n') == 7);
   CHECK(fs::exists(out + "/stress_strain_overlay.png"));
+  // Each headline against the strength, the seeds grouped: a group's min, median and max are its
+  // two points' own summary values (to the 10 digits summary.json and the CSV write).
+  for (const std::string key : {"first_crush.stress_zz_Pa", "peak.stress_zz_Pa", "counts.crushes", "band.width_mean_diameters"}) {
+    INFO(key);
+    CHECK(fs::exists(out + "/headlines/" + key + ".png"));
+    CHECK(fs::exists(out + "/headlines/" + key + ".svg"));
+    std::istringstream in(slurp(out + "/headlines/" + key + ".csv"));
+    std::string line;
+    std::getline(in, line);
+    CHECK(line == "series,crushing.strength_Pa,points,n," + key + ".min," + key + ".median," + key + ".max,ids");
+    int groups = 0;
+    while (std::getline(in, line)) {
+      std::vector<std::string> f;
+      std::istringstream l(line);
+      for (std::string x; std::getline(l, x, ',');) f.push_back(x);
+      REQUIRE(f.size() == 8);
+      INFO(line);
+      CHECK(std::stod(f[1]) == want[2 * groups].first);  // ascending strength, as the points are
+      CHECK(f[2] == "2");
+      const std::vector<std::string> v =
+          column(sdb, "SELECT \"" + key + "\" FROM points WHERE \"crushing.strength_Pa\" = " + f[1] +
+                          " AND \"run.status\" = 'completed' AND \"" + key + "\" IS NOT NULL ORDER BY 1");
+      REQUIRE(std::to_string(v.size()) == f[3]);
+      if (!v.empty()) {  // of one or two values the median is the mean of the least and the greatest
+        CHECK(std::stod(f[4]) == Approx(std::stod(v.front())).epsilon(1e-9));
+        CHECK(std::stod(f[5]) == Approx((std::stod(v.front()) + std::stod(v.back())) / 2).epsilon(1e-9));
+        CHECK(std::stod(f[6]) == Approx(std::stod(v.back())).epsilon(1e-9));
+      }
+      ++groups;
+    }
+    CHECK(groups == 3);
+  }
 
   // The same command again has nothing to do and says so.
   const auto again = run_tool(DEM_SIM_EXE, sweep_args(file, dir, "--jobs 2"), scratch("again.txt"));
