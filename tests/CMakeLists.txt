@@ -121,3 +121,8 @@ dem_add_test(NAME dem_tests_sweep_emit SOURCES test_sweep_emit.cpp LIBS dem_even
 target_compile_definitions(dem_tests_sweep_emit PRIVATE DEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            DEM_SIM_EXE="$<TARGET_FILE:dem-sim>")
 add_dependencies(dem_tests_sweep_emit dem-sim)
+# The sweep's Slurm array submitted to a real single-node Slurm it starts (about a minute); label
+# "slurm" (`ctest -LE slurm` leaves it out), skipped with its reason where no Slurm can run.
+add_test(NAME slurm_array COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_array.sh $<TARGET_FILE:dem-sim>
+         $<TARGET_FILE:dem-analyze> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/scratch/slurm_array)
+set_tests_properties(slurm_array PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 420)

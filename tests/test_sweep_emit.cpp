@@ -1,7 +1,8 @@
 // `dem-sim sweep --emit parallel | slurm` (sim/sweep/sweep_emit.cpp): the GNU parallel job list
 // run for real by Debian's parallel (--joblog, --resume; a point cut back as a killed run is
 // resumed by its --continue line), and the Slurm array's task run by hand, without a
-// controller: no Slurm runs on the machines these tests run on (see docs/SWEEPS.md).
+// controller, to kill and resume a point at will (tests/slurm_array.sh submits the whole array to
+// a real one-node Slurm).
 #include <sqlite3.h>
 #include <sys/wait.h>
 
