@@ -7,8 +7,11 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <memory>
+#include <optional>
 
 #include "effects/bonds/bond_settings.h"
+#include "effects/crushing/crushing.h"
 #include "effects/crushing/crushing_settings.h"
 #include "measure/measurements.h"
 #include "run/runner.h"
@@ -282,7 +285,8 @@ TEST_CASE("a blow-up is stopped by the energy balance before the per-step guard 
   CHECK(out.status.find("time step") != std::string::npos);
 }
 
-TEST_CASE("the overlap check: half the smaller radius for intact grains; a crushed body until it has no normal",
+TEST_CASE("the overlap check: half the smaller radius for grains a crush law caps; a crushed or unbreakable body "
+          "until it has no normal",
           "[stability]") {
   // A grain of 1 mm and a neighbour of 0.1 mm pressed into it, in a 10 mm box. Intact, the
   // neighbour may take 0.5 of its radius. Crushed, a fragment or a softened grain (neither breaks
@@ -290,8 +294,10 @@ TEST_CASE("the overlap check: half the smaller radius for intact grains; a crush
   // 1 % of its radius of the grain's (an overlap of 11 radii less 0.01); against a wall until it
   // is wholly outside (2 radii). A softened big grain makes the pair crushed as well.
   const double big = 1e-3, small = 1e-4, mid = 0.005;
+  // `crushing`: a crush law beside it, whose end zones or comminution limit may spare the grains.
   auto verdict = [&](double overlap_in_radii, ParticleStatus status, bool at_wall = false,
-                     ParticleStatus big_status = ParticleStatus::intact) -> std::string {
+                     ParticleStatus big_status = ParticleStatus::intact,
+                     std::optional<CrushingSettings> crushing = std::nullopt) -> std::string {
     World w;
     w.walls = BoxWalls::make(0.01, 0.01, 0.01, 4e6, 4e6, 0.0, 0.0);
     if (!at_wall) {
@@ -305,9 +311,10 @@ TEST_CASE("the overlap check: half the smaller radius for intact grains; a crush
     s.status = status;
     w.particles.add(s);
     auto sim = test::make_sim(std::move(w), 1e-4);
+    if (crushing) sim->add_effect(std::make_unique<Crushing>(*crushing, 1, sim->world()));
     REQUIRE(sim->world().contacts.size() == (at_wall ? 0u : 1u));
     try {
-      check_state(sim->world(), BoxGeometry{0.01, 0.01, 0.01}, std::nullopt);
+      check_state(sim->world(), BoxGeometry{0.01, 0.01, 0.01}, std::nullopt, sim->effects());
       return "ok";
     } catch (const InstabilityError& e) {
       return e.what();
@@ -318,12 +325,32 @@ TEST_CASE("the overlap check: half the smaller radius for intact grains; a crush
   CHECK(grain.find("overlap by 0.6") != std::string::npos);
   CHECK(grain.find("more than 0.5") != std::string::npos);
   CHECK(verdict(0.6, ParticleStatus::intact, true).find("overlaps the bottom wall by 0.6") != std::string::npos);
+  // An intact grain the crush law never breaks is uncapped too: one in a no-crush end zone (its
+  // centre within 1 mm of the bottom platen), or one below the comminution limit. A crush law
+  // that can break it keeps it to half its radius.
+  CrushingSettings breaks;
+  breaks.strength = 4e7;
+  CrushingSettings end_zone = breaks;
+  end_zone.no_crush_end_zone = 1e-3;
+  CrushingSettings comminuted = breaks;
+  comminuted.comminution_radius = 2 * small;
+  CHECK(verdict(0.6, ParticleStatus::intact, true, ParticleStatus::intact, breaks).find("more than 0.5") !=
+        std::string::npos);
+  CHECK(verdict(1.9, ParticleStatus::intact, true, ParticleStatus::intact, end_zone) == "ok");
+  CHECK(verdict(2.1, ParticleStatus::intact, true, ParticleStatus::intact, end_zone).find("more than 2") !=
+        std::string::npos);
+  CHECK(verdict(0.6, ParticleStatus::intact, false, ParticleStatus::intact, breaks).find("more than 0.5") !=
+        std::string::npos);
+  CHECK(verdict(3.0, ParticleStatus::intact, false, ParticleStatus::intact, comminuted) == "ok");
+  CHECK(verdict(10.995, ParticleStatus::intact, false, ParticleStatus::intact, comminuted)
+            .find("more than 10.99 (a crushed or unbreakable body") != std::string::npos);
   const ParticleStatus crushed = GENERATE(ParticleStatus::fragment, ParticleStatus::softened);
   INFO("crushed status " << int(crushed));
   CHECK(verdict(3.0, crushed) == "ok");
   CHECK(verdict(10.98, crushed) == "ok");
   const std::string deep = verdict(10.995, crushed);
-  CHECK(deep.find("more than 10.99 (a crushed body, its centre has reached the other's)") != std::string::npos);
+  CHECK(deep.find("more than 10.99 (a crushed or unbreakable body, its centre has reached the other's)") !=
+        std::string::npos);
   CHECK(verdict(3.0, ParticleStatus::intact, false, crushed) == "ok");
   CHECK(verdict(10.995, ParticleStatus::intact, false, crushed).find("more than 10.99") != std::string::npos);
   CHECK(verdict(1.9, crushed, true) == "ok");

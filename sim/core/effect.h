@@ -60,6 +60,10 @@ class Effect {
   // stiffness sums [N/m], [N m/rad].
   virtual void add_stiffness(const World&, std::vector<double>& /*k_trans*/,
                              std::vector<double>& /*k_rot*/) const {}
+  // True when this effect's crush law will never break particle q (an end-zone grain, one below
+  // the comminution limit): nothing caps its force, and the state check (run/state_checks.h)
+  // holds it only to what no force can undo.
+  virtual bool never_breaks(std::size_t /*q*/) const { return false; }
   // The particle set changed: old index -> new index, or -1 for a particle that left.
   virtual void on_particles_changed(World&, const std::vector<std::int64_t>& /*remap*/) {}
   // Drop every link this effect holds to particle p (StepChanges::released), appending an event

@@ -191,7 +191,7 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
       const bool checkpoint_due = every_checkpoint > 0 && w.step % every_checkpoint == 0;
       if (macro_due || w.step % kEnergyCheckSteps == 0) {
         check_energy(w);
-        check_state(w, run.box, end_strain);
+        check_state(w, run.box, end_strain, sim.effects());
       }
       if (macro_due) macro();
       const bool strain_snapshot_due = strain >= next_snapshot_strain;
@@ -223,7 +223,7 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
                      live ? "   " : "\n");
       }
     }
-    check_state(w, run.box, end_strain);  // the last steps, wherever the cadence left off
+    check_state(w, run.box, end_strain, sim.effects());  // the last steps, wherever the cadence left off
   } catch (const InstabilityError& e) {
     outcome.status = std::string("stopped: ") + e.what();
   } catch (const std::bad_alloc&) {

@@ -10,24 +10,27 @@
 namespace dem {
 
 namespace {
-// A body that no longer breaks: a fragment or a softened grain.
-bool is_crushed(const Particles& p, std::size_t q) {
-  return p.status[q] == ParticleStatus::fragment || p.status[q] == ParticleStatus::softened;
-}
 std::size_t smaller_of(const Particles& p, std::size_t a, std::size_t b) { return p.radius[a] <= p.radius[b] ? a : b; }
 }  // namespace
 
-double pair_overlap_limit(const Particles& p, std::size_t a, std::size_t b) {
+bool UncappedBodies::operator()(std::size_t q) const {
+  if (p.status[q] == ParticleStatus::fragment || p.status[q] == ParticleStatus::softened) return true;
+  return std::any_of(effects.begin(), effects.end(), [q](const Effect* e) { return e->never_breaks(q); });
+}
+
+double pair_overlap_limit(const UncappedBodies& uncapped, std::size_t a, std::size_t b) {
+  const Particles& p = uncapped.p;
   const std::size_t s = smaller_of(p, a, b);
-  if (!is_crushed(p, a) && !is_crushed(p, b)) return kMaxRunOverlap * p.radius[s];
+  if (!uncapped(a) && !uncapped(b)) return kMaxRunOverlap * p.radius[s];
   return p.radius[a] + p.radius[b] - kMinCrushedCentreDistance * p.radius[s];
 }
 
-double wall_overlap_limit(const Particles& p, std::size_t q) {
-  return (is_crushed(p, q) ? kMaxCrushedWallOverlap : kMaxRunOverlap) * p.radius[q];
+double wall_overlap_limit(const UncappedBodies& uncapped, std::size_t q) {
+  return (uncapped(q) ? kMaxCrushedWallOverlap : kMaxRunOverlap) * uncapped.p.radius[q];
 }
 
-void check_state(const World& w, const BoxGeometry& box, std::optional<double> end_strain) {
+void check_state(const World& w, const BoxGeometry& box, std::optional<double> end_strain,
+                 const std::vector<Effect*>& effects) {
   std::ostringstream m;
   m << "unstable: at step " << w.step << " ";
   auto fail = [&](const std::string& hint) {
@@ -48,10 +51,12 @@ void check_state(const World& w, const BoxGeometry& box, std::optional<double> e
     fail(too_large);
   }
   const Particles& p = w.particles;
+  const UncappedBodies uncapped{p, effects};
   for (std::size_t q = 0; q < p.size(); ++q)
     for (const Wall& wall : w.walls) {
       const double overlap = p.radius[q] - wall.distance(p.x[q]);
-      const double limit = wall_overlap_limit(p, q);
+      if (overlap <= kMaxRunOverlap * p.radius[q]) continue;  // within every limit; asks no effect
+      const double limit = wall_overlap_limit(uncapped, q);
       if (overlap > limit) {
         m << "particle " << p.id[q] << " overlaps the " << wall.name << " wall by " << overlap / p.radius[q]
           << " of its radius" << (overlap > p.radius[q] ? " (its centre is outside the box)" : "")
@@ -68,12 +73,14 @@ void check_state(const World& w, const BoxGeometry& box, std::optional<double> e
   for (std::size_t k = 0; k < c.size(); ++k) {
     const std::uint32_t a = c.i[k], b = c.j[k];
     const std::size_t smaller = smaller_of(p, a, b);
-    const double r = p.radius[smaller], limit = pair_overlap_limit(p, a, b);
+    const double r = p.radius[smaller];
     const double overlap = p.radius[a] + p.radius[b] - (p.x[b] - p.x[a]).norm();
+    if (overlap <= kMaxRunOverlap * r) continue;  // within every limit; asks no effect
+    const double limit = pair_overlap_limit(uncapped, a, b);
     if (overlap > limit) {
       m << "particles " << p.id[a] << " and " << p.id[b] << " overlap by " << overlap / r
         << " of the smaller radius, more than " << limit / r
-        << (is_crushed(p, a) || is_crushed(p, b) ? " (a crushed body, its centre has reached the other's)" : "");
+        << (uncapped(a) || uncapped(b) ? " (a crushed or unbreakable body, its centre has reached the other's)" : "");
       fail(too_far);
     }
   }

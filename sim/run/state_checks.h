@@ -1,10 +1,12 @@
 // A run's check of its own state: what no physical uniaxial test can reach (platens crossed,
 // a grain outside the box, porosity outside (0, 1), a grain overlapping by a sizeable part of
-// its radius or a crushed body with no contact normal left, the platen past the end strain) means
+// its radius or an uncapped body with no contact normal left, the platen past the end strain) means
 // the integration has gone wrong, whatever the energy balance says. The runner calls it with the energy check and once more at the end.
 #pragma once
 #include <optional>
+#include <vector>
 
+#include "core/effect.h"
 #include "core/world.h"
 #include "measure/measurements.h"
 
@@ -24,19 +26,32 @@ inline constexpr double kMaxRunOverlap = 0.5;
 // model doing what it says. So against a wall a crushed body may go until it lies wholly
 // outside the box (2 radii), and a pair with a crushed body until their centres are closer
 // than this fraction of the smaller radius, where the contact has no normal left to push along.
+// The same holds for a grain that the scene's crushing never breaks (Effect::never_breaks: the
+// no-crush end zones, the comminution limit): in scene 3 with the bonds kept, intact end-zone
+// grains reached half a radius against a platen at strains 0.077 and 0.125 (samples s1, s2).
+// A scene without crushing keeps the half radius for all its grains: its grains are elastic
+// spheres at small overlaps, and half a radius there is a sample loaded far beyond its scene.
 inline constexpr double kMaxCrushedWallOverlap = 2.0;
 inline constexpr double kMinCrushedCentreDistance = 0.01;
 
+// Which bodies nothing caps: crushed bodies (fragments, softened grains) and the grains that
+// one of `effects` never breaks.
+struct UncappedBodies {
+  const Particles& p;
+  const std::vector<Effect*>& effects;
+  bool operator()(std::size_t q) const;
+};
 // The overlap a pair (a, b) or particle q against a wall may take before the run stops: for
-// intact grains kMaxRunOverlap of the (smaller) radius, with a crushed body the limits above.
-double pair_overlap_limit(const Particles& p, std::size_t a, std::size_t b);
-double wall_overlap_limit(const Particles& p, std::size_t q);
+// capped grains kMaxRunOverlap of the (smaller) radius, with an uncapped body the limits above.
+double pair_overlap_limit(const UncappedBodies& uncapped, std::size_t a, std::size_t b);
+double wall_overlap_limit(const UncappedBodies& uncapped, std::size_t q);
 // The platen may pass the end strain by a step; by more than this fraction of it, the run had
 // fewer than 10 steps: far too large ones (a short test run of 50 has 2 % steps).
 inline constexpr double kEndStrainOvershoot = 0.1;
 
 // Throws InstabilityError ("unstable: ...", with the step and the numbers) for the first
-// impossible finding. `end_strain`: the loading's, if there is one.
-void check_state(const World& w, const BoxGeometry& box, std::optional<double> end_strain);
+// impossible finding. `end_strain`: the loading's, if there is one; `effects`: the simulation's.
+void check_state(const World& w, const BoxGeometry& box, std::optional<double> end_strain,
+                 const std::vector<Effect*>& effects);
 
 }  // namespace dem

@@ -20,8 +20,6 @@ namespace run_key = events::run_key;
 
 namespace {
 
-constexpr double kNever = std::numeric_limits<double>::infinity();
-
 // Independent streams from the scene seed, distinct from the sample generator's (which uses
 // the seed itself).
 std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t salt) { return Random(seed ^ salt).next(); }
@@ -62,10 +60,10 @@ Crushing::Crushing(const CrushingSettings& s, std::uint64_t seed, const World& w
       const double z = p.x[q][bottom->axis];
       if (z - bottom->position <= s.no_crush_end_zone || top->position - z <= s.no_crush_end_zone) {
         if (std::isfinite(st)) ++totals_.end_zone_grains;
-        st = kNever;
+        st = kNeverBreaks;
       }
     }
-    if (p.status[q] == ParticleStatus::softened) st = kNever;
+    if (p.status[q] == ParticleStatus::softened) st = kNeverBreaks;
     strength_.push_back(st);
   }
 }
@@ -74,7 +72,7 @@ std::string Crushing::name() const { return std::string("crushing(") + crush_mod
 
 double Crushing::new_strength(double radius) {
   const double st = law_.draw(2 * radius, strength_rng_);
-  return radius < settings_.comminution_radius ? kNever : st;
+  return radius < settings_.comminution_radius ? kNeverBreaks : st;
 }
 
 void Crushing::on_particles_changed(World& world, const std::vector<std::int64_t>& remap) {
@@ -129,7 +127,7 @@ void Crushing::break_grains(World& w, const std::vector<Candidate>& grains, Step
       p.kn[q] /= divisor;
       p.ks[q] /= divisor;
       p.status[q] = ParticleStatus::softened;
-      strength_[q] = kNever;
+      strength_[q] = kNeverBreaks;
       events::Event e = grain_event(events::EventKind::stiffness_reduce, p, q);
       e.value = divisor;
       out.push_back(e);

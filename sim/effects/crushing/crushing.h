@@ -19,6 +19,7 @@
 // longer fracture"). All three are a strength of +infinity. See docs/CRUSHING.md.
 #pragma once
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "core/effect.h"
@@ -49,10 +50,13 @@ class Crushing final : public Effect {
   // Draws every grain's strength (in index order) from a stream seeded by `seed`; the end
   // zones are measured from the walls named "bottom" and "top" as they are now.
   Crushing(const CrushingSettings& settings, std::uint64_t seed, const World& world);
+  // The strength of a grain that never breaks.
+  static constexpr double kNeverBreaks = std::numeric_limits<double>::infinity();
 
   std::string name() const override;
   void after_step(World& world, StepChanges& changes, std::vector<events::Event>& out) override;
   void on_particles_changed(World& world, const std::vector<std::int64_t>& remap) override;
+  bool never_breaks(std::size_t q) const override { return q < strength_.size() && strength_[q] == kNeverBreaks; }
   void describe(std::ostream& out) const override;
   // The settings as run keys (crushing_mode, crushing_strength_Pa, ...) and the end-zone grains.
   void start_facts(RunFacts& facts) const override;
