@@ -78,6 +78,7 @@ int make_sample(const dem::Scene& scene, const std::string& out, bool force) {
   } else {
     std::cout << "generator        " << made.origin << "\n";
   }
+  if (!made.materials.empty()) std::cout << "materials        " << made.materials << " ([[materials]] fraction)\n";
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::cout << "wall time        " << wall << " s\n"
             << "box              " << s.box_x << " x " << s.box_y << " m\n"

@@ -5,6 +5,7 @@
 // sliding oblique collision carries mu = the smaller friction of the two at every step.
 #include <omp.h>
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <csignal>
@@ -20,6 +21,7 @@
 #include "run/runner.h"
 #include "sample/packing.h"
 #include "scene/scene.h"
+#include "scene/scene_overrides.h"
 #include "scene_text.h"
 
 using namespace dem;
@@ -248,4 +250,125 @@ TEST_CASE("a grain's material survives an interrupted run's resume, and fragment
   }
   CHECK(logged.size() == of_1);
   CHECK(of_1 == 40);
+}
+
+TEST_CASE("a [[materials]] entry is reached by --set through its id or its name, validated as the file's own key",
+          "[materials][scene][set]") {
+  const fs::path pk = scratch("set-two.txt");
+  write(pk, "# H0 0.005\n0.003 0.005 0.0025 0.001 0\n0.007 0.005 0.0025 0.0015 1\n0.005 0.002 0.0025 0.001 7\n");
+  const std::string text = scene_text(pk, 1e-4, 1e-8) +
+                           "[[materials]]\nid = 7\ndensity_kg_m3 = 1000\nkn_N_m = 1e6\nks_N_m = 1e6\nfriction = 0.1\n";
+  auto with = [&](const std::vector<std::string>& sets) {
+    std::vector<SceneOverride> o;
+    for (const auto& t : sets) o.push_back(parse_set_option(t, "two.toml"));
+    return parse_scene(text, "two.toml", o);
+  };
+  const Scene sc = with({"materials.1.friction=0.2", "materials.7.kn_N_m=3e6"});
+  CHECK(sc.materials.at(1).friction == 0.2);
+  CHECK(sc.materials.at(1).kn == kKn1);  // the rest as the file says
+  CHECK(sc.materials.at(7).kn == 3e6);
+  CHECK(sc.material.friction == kMu0);
+  CHECK(with({"materials.steel.density_kg_m3=8000"}).materials.at(1).density == 8000);  // by name
+  // The log's resolved scene reads back with the values set, and the grains take them.
+  CHECK(parse_scene(sc.text, "two.toml").materials.at(1).friction == 0.2);
+  const PreparedRun run = prepare_run(sc);
+  const Particles& p = run.sim->world().particles;
+  for (std::size_t q = 0; q < p.size(); ++q) {
+    INFO("grain " << p.id[q]);
+    CHECK(p.friction[q] == (p.id[q] == 1 ? 0.2 : p.id[q] == 2 ? 0.1 : kMu0));
+    CHECK(p.kn[q] == (p.id[q] == 1 ? kKn1 : p.id[q] == 2 ? 3e6 : kKn0));
+  }
+
+  auto message = [&](const std::vector<std::string>& sets) {
+    try {
+      with(sets);
+    } catch (const SceneError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  // The loader's checks, naming the --set and the entry as a message about the file would.
+  CHECK(message({"materials.1.friction=-1"}) ==
+        "two.toml --set materials.1.friction=-1: materials[0].friction: must be >= 0, got -1");
+  CHECK(message({"materials.7.kn_N_m=soft"}) == "two.toml --set materials.7.kn_N_m=soft: materials[1].kn_N_m: expected a number");
+  CHECK(message({"materials.1.fricton=0.2"}) ==
+        "two.toml --set materials.1.fricton=0.2: materials[0].fricton: unknown key; did you mean materials[0].friction?");
+  // What picks an entry.
+  CHECK(message({"materials.3.friction=0.2"}) ==
+        "two.toml --set materials.3.friction=0.2: materials.3: no [[materials]] entry has id 3 (the file's: 1 (steel), 7); "
+        "an entry is picked by its id or its name, and --set makes none");
+  CHECK_THAT(message({"materials.brass.friction=0.2"}), Catch::Matchers::Contains("no [[materials]] entry has the name brass"));
+  CHECK(message({"materials.1=0.2"}) ==
+        "two.toml --set materials.1=0.2: materials.1 is a whole [[materials]] entry; set one of its keys (e.g. "
+        "materials.1.friction=0.3)");
+  CHECK(message({"materials.1.id=2"}) ==
+        "two.toml --set materials.1.id=2: materials.1.id: an entry's id is what picks it; give the entry its new id in the file");
+}
+
+TEST_CASE("[[materials]] fractions give a generated sample's grains their materials, at random, the counts rounded",
+          "[materials][sample]") {
+  const std::string base = dem::test::grown_sample(3, 200, 0.012, 0.42) + dem::test::kPaperMaterialAndWalls +
+                           "[run]\nduration_s = 1e-5\n";
+  auto material = [](int id, double kn, const std::string& extra) {
+    return "[[materials]]\nid = " + std::to_string(id) + "\ndensity_kg_m3 = 2650\nkn_N_m = " + std::to_string(kn) +
+           "\nks_N_m = 4e6\nfriction = 0.5\n" + extra;
+  };
+  const std::string two = material(1, 2e6, "fraction = 0.25\n") + material(4, 8e6, "fraction = 0.1\n");
+  const Scene sc = parse_scene(base + two, "mix.toml");
+  const MadeSample made = make_scene_sample(sc);
+  const Packing& pk = made.packing;
+  REQUIRE(pk.material.size() == 200);
+  std::map<int, std::size_t> count;
+  double radius_1 = 0, radius_all = 0;
+  for (std::size_t q = 0; q < 200; ++q) {
+    ++count[pk.material[q]];
+    radius_all += pk.radius[q] / 200;
+    if (pk.material[q] == 1) radius_1 += pk.radius[q] / 50;
+  }
+  CHECK(count == std::map<int, std::size_t>{{0, 130}, {1, 50}, {4, 20}});  // 0.25 x 200, 0.1 x 200, the rest
+  CHECK(made.materials == "material 0 130 grains, material 1 50 grains, material 4 20 grains");
+  CHECK_THAT(made.origin, Catch::Matchers::EndsWith("; [[materials]] fractions: " + made.materials));
+  // Chosen whatever their size: the 50 grains' mean radius is the sample's within 3 standard
+  // errors of a mean of 50 (radii uniform in 1-2 mm: sd 0.29 mm, so 0.12 mm).
+  CHECK(std::abs(radius_1 - radius_all) < 0.12e-3);
+  // The geometry is the one-material sample's: the fractions draw from a stream of their own.
+  const MadeSample plain = make_scene_sample(parse_scene(base + material(1, 2e6, "") + material(4, 8e6, ""), "mix.toml"));
+  CHECK(plain.packing.material.empty());
+  CHECK(plain.packing.centre == pk.centre);
+  CHECK(plain.packing.radius == pk.radius);
+  // The run's grains take their materials' properties.
+  const PreparedRun run = prepare_run(sc);
+  const Particles& p = run.sim->world().particles;
+  std::map<int, std::size_t> in_run;
+  for (std::size_t q = 0; q < p.size(); ++q) {
+    ++in_run[p.material[q]];
+    CHECK(p.kn[q] == (p.material[q] == 1 ? 2e6 : p.material[q] == 4 ? 8e6 : 4e6));
+  }
+  CHECK(in_run == count);
+  // The packing file written for it carries the column, and a scene of file reads it back.
+  const fs::path file = scratch("mix.txt");
+  write_packing_file(file.string(), pk);
+  CHECK(read_packing_file(file.string(), 0.012, 0.012, PackingMaterials{{0, 2650.0}, {1, 2650.0}, {4, 2650.0}}).material ==
+        pk.material);
+  // --set reaches a fraction.
+  std::vector<SceneOverride> half = {parse_set_option("materials.4.fraction=0.5", "mix.toml")};
+  const Packing more = make_scene_sample(parse_scene(base + two, "mix.toml", half)).packing;
+  CHECK(std::count(more.material.begin(), more.material.end(), 4) == 100);
+
+  auto message = [&](const std::string& text) {
+    try {
+      parse_scene(text, "mix.toml");
+    } catch (const SceneError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  CHECK_THAT(message(base + material(1, 2e6, "fraction = 0.7\n") + material(4, 8e6, "fraction = 0.4\n")),
+             Catch::Matchers::Contains("materials[1].fraction: takes the [[materials]] fractions to 1.1, above 1"));
+  CHECK_THAT(message(base + material(1, 2e6, "fraction = -0.1\n")), Catch::Matchers::Contains("materials[0].fraction: "));
+  const fs::path pkfile = scratch("one-grain.txt");
+  write(pkfile, "# H0 0.005\n0.003 0.005 0.0025 0.001\n");
+  CHECK_THAT(message("[sample]\ngenerator = \"file\"\nfile = \"" + pkfile.string() + "\"\nbox_x_m = 0.01\nbox_y_m = 0.01\n" +
+                     dem::test::kPaperMaterialAndWalls + "[run]\nduration_s = 1e-5\n" + material(1, 2e6, "fraction = 0.5\n")),
+             Catch::Matchers::Contains("materials[0].fraction: only for a generated sample (radius_growth, pluviation)"));
 }

@@ -26,7 +26,7 @@ struct Packing {
   // Initial velocity [m/s] and spin [rad/s] per grain; empty: every grain at rest.
   std::vector<Vec3> velocity, spin;
   // Material id per grain (Scene::find_material); empty: every grain of material 0 ([material]).
-  // Only packing files carry materials: the generators make one-material samples.
+  // A packing file's column, or a generated sample's [[materials]] fractions.
   std::vector<MaterialId> material;
 };
 
@@ -90,6 +90,9 @@ struct MadeSample {
   Packing packing;
   std::string origin;
   PluviationInfo pluviation;  // generator = "pluviation" only
+  // A generated sample's [[materials]] fractions as grain counts ("material 0 130 grains,
+  // material 1 50 grains"); "" when every grain is of material 0 or a packing file says.
+  std::string materials;
 };
 MadeSample make_scene_sample(const Scene& scene, const std::function<void(const PluviationInfo&)>& progress = {});
 

@@ -54,6 +54,9 @@ struct SampleSettings {
   // grows as 1/sqrt of it, and the overlaps under self-weight stay a tiny fraction of a radius.
   double settle_stiffness_factor = 1.0;
   double settle_max_time = 3.0;             // [s] simulated; not at rest by then is an error
+  // [[materials]] `fraction`: the share of a generated sample's grains (radius_growth,
+  // pluviation) of each material, by id; material 0 has the rest. Empty: every grain is of 0.
+  std::map<std::uint16_t, double> material_fraction;
 };
 
 // One material: what a grain of it is made of. A ball-ball contact's stiffness is its two balls'

@@ -5,6 +5,7 @@
 #include <map>
 #include <sstream>
 
+#include "core/number_text.h"
 #include "effects/registry.h"
 #include "scene/scene.h"
 #include "scene/toml_reader.h"
@@ -54,8 +55,9 @@ void refuse_deep_keys(const std::string& text, const std::string& path) {
 }
 
 // [[materials]]: each entry a table with an id (1 .. 65535; 0 is [material]), an optional name
-// and the four properties of [material], all required. A message names the entry as
-// materials[k] (k from 0, in the file's order) and the line of its [[materials]] header.
+// and the four properties of [material], all required, and for a generated sample an optional
+// fraction of its grains (read after [sample], whose generator it needs). A message names the
+// entry as materials[k] (k from 0, in the file's order) and the line of its [[materials]] header.
 void read_more_materials(TomlReader& top, const std::string& path, Scene& sc) {
   const toml::node* node = top.raw("materials");
   if (!node) return;
@@ -64,6 +66,7 @@ void read_more_materials(TomlReader& top, const std::string& path, Scene& sc) {
     top.fail("materials", "expected [[materials]] tables, one per material (id, density_kg_m3, kn_N_m, ks_N_m, friction)");
   std::map<MaterialId, int> line_of;
   std::map<std::string, MaterialId> id_named;
+  double fractions = 0;  // of a generated sample's grains, so far
   for (std::size_t k = 0; k < entries->size(); ++k) {
     const toml::table& t = *entries->get(k)->as_table();
     const int line = static_cast<int>(t.source().begin.line);
@@ -90,6 +93,16 @@ void read_more_materials(TomlReader& top, const std::string& path, Scene& sc) {
     m.kn = e.positive("kn_N_m", e.required_number("kn_N_m"));
     m.ks = e.positive("ks_N_m", e.required_number("ks_N_m"));
     m.friction = e.non_negative("friction", e.required_number("friction"));
+    if (const auto f = e.number("fraction")) {
+      if (sc.sample.generator == "file")
+        e.fail("fraction", "only for a generated sample (radius_growth, pluviation): a packing file gives each grain its "
+                           "material");
+      fractions += e.in_range("fraction", *f, 0, 1);
+      if (fractions > 1 + 1e-12)
+        e.fail("fraction", "takes the [[materials]] fractions to " + short_text(fractions) +
+                               ", above 1 (material 0, [material], has the grains they leave)");
+      sc.sample.material_fraction[mid] = *f;
+    }
     e.reject_unknown();
     sc.materials[mid] = m;
   }
@@ -147,12 +160,13 @@ Scene parse_scene(const std::string& text, const std::string& path, std::set<std
 Scene parse_scene(const std::string& text, const std::string& path, const std::vector<SceneOverride>& overrides) {
   if (overrides.empty()) return parse_scene(text, path);  // the file's own text, comments and all
   toml::table root = parse_scene_document(text, path);
-  apply_overrides(root, overrides);
-  const std::string resolved = resolved_scene_text(root, path, overrides);
+  std::vector<SceneOverride> applied = overrides;  // with each loader_key, for the messages
+  apply_overrides(root, applied);
+  const std::string resolved = resolved_scene_text(root, path, applied);
   // The log keeps the resolved text and `dem-sim resume` reads it: it must be the same document.
   if (parse_scene_document(resolved, path) != root)
     throw std::logic_error(path + ": the scene written with the overrides does not read back the same");
-  return read_scene_document(root, resolved, path, nullptr, &overrides);
+  return read_scene_document(root, resolved, path, nullptr, &applied);
 }
 
 Scene read_scene_document(const toml::table& root, const std::string& text, const std::string& path,

@@ -11,9 +11,12 @@
 namespace dem {
 
 struct SceneOverride {
-  std::string key;     // dotted: "crushing.strength_Pa", "seed"
+  std::string key;     // dotted: "crushing.strength_Pa", "seed", "materials.1.friction"
   std::string value;   // TOML value text: 3e7, "file", true, [0, 0, -9.81]; a bare word is a string
   std::string origin;  // what a message names instead of the file, e.g. "demo.toml --set crushing.strength_Pa=3e7"
+  // The loader's name for the key, set by apply_overrides: `key`, except in an array of tables
+  // ("materials.1.friction" is "materials[0].friction" when id 1 is the file's first entry).
+  std::string loader_key = {};
 };
 
 // "key=value" as given to --set. Throws SceneError for a missing '=' or an empty key.
@@ -22,9 +25,13 @@ SceneOverride parse_set_option(const std::string& text, const std::string& scene
 // The value text as a TOML value (a bare word that is not TOML becomes a string).
 toml::table override_value(const SceneOverride& o);  // {"v": value}
 
-// Sets each key in `root`, creating the tables on its way; throws SceneError (naming the
-// override's origin) when a part of the key is a value, not a table.
-void apply_overrides(toml::table& root, const std::vector<SceneOverride>& overrides);
+// Sets each key in `root`, creating the tables on its way, and fills each loader_key; throws
+// SceneError (naming the override's origin) when a part of the key is a value, not a table.
+// In an array of tables ([[materials]]) the part after the array's name picks an entry by its
+// `id` (an integer) or else its `name`, as packing files, logs and messages call a material
+// (its place in the file is incidental): materials.1.friction, materials.soft.kn_N_m. No
+// entry is made that way, and an entry's `id` is not set (it is what picks it).
+void apply_overrides(toml::table& root, std::vector<SceneOverride>& overrides);
 
 // The document as TOML text again, exact for every number (toml++ writes 17 digits), headed
 // by comments naming the file and the overrides. Comments of the original are not kept.

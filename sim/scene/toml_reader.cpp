@@ -44,8 +44,10 @@ bool near(const std::string& a, const std::string& b) {
 
 const std::string& TomlReader::where(const std::string& dotted) const {
   if (origins_)
-    for (const SceneOverride& o : *origins_)
-      if (o.key == dotted || o.key.rfind(dotted + ".", 0) == 0) return o.origin;
+    for (const SceneOverride& o : *origins_) {
+      const std::string& key = o.loader_key.empty() ? o.key : o.loader_key;
+      if (key == dotted || key.rfind(dotted + ".", 0) == 0) return o.origin;
+    }
   return file_;
 }
 
