@@ -75,6 +75,9 @@ int main(int argc, char** argv) {
       // 0: unknown, taken from the grains.
       opt.box_x = log.run_number(run_key::box_x).value_or(0), opt.box_y = log.run_number(run_key::box_y).value_or(0);
       opt.H0 = log.run_number(run_key::H0).value_or(0);
+      // The platens close at run.platen_velocity together, the bottom one rising at its share.
+      if (const double v = log.run_number(run_key::platen_velocity).value_or(0); v > 0)
+        opt.bottom_share = log.run_number(run_key::bottom_platen_velocity).value_or(0) / v;
       std::filesystem::create_directories(out_dir);
       ReplayFiles files = write_replay(log, frames, out_dir, opt);
       for (const auto& n : files.notes) std::cerr << "dem-replay: " << n << "\n";

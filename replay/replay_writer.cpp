@@ -231,6 +231,20 @@ ReplayFiles write_replay(const events::LogReader& log, const std::vector<Frame>&
            << "; ALL[" << i + 1 << "] = " << f.crushed_total << "; POS[" << i + 1 << "] = \"" << pos << "\"\n";
   }
   const std::string X = num(box_x * 1e3), Y = num(box_y * 1e3), Z = num(H0 * 1e3), h0 = num(H0 * 1e3);
+  // The platens where they stand at the frame's strain. Crushes are drawn at their absolute z,
+  // so a bottom platen that moves (a symmetric test) is drawn rising from 0.
+  std::string side_view, platens;
+  if (opt.bottom_share > 0) {
+    const std::string rise = h0 + "*" + num(opt.bottom_share) + "*S[k]";
+    side_view = "  set title 'x-z side view (dashed: platens)'\n  set yrange [0:" + Z +
+                "]\n  set ylabel 'z above the bottom platen at the start [mm]'\n";
+    platens = "       " + h0 + "*(1-S[k]) + " + rise + " w l dt 2 lc rgb 'black' notitle, \\\n       " + rise +
+              " w l dt 2 lc rgb 'black' notitle\n";
+  } else {
+    side_view = "  set title 'x-z side view (dashed: top platen)'\n  set yrange [0:" + Z +
+                "]\n  set ylabel 'z above the bottom platen [mm]'\n";
+    platens = "       " + h0 + "*(1-S[k]) w l dt 2 lc rgb 'black' notitle\n";
+  }
   std::ostringstream body;
   body << "  set multiplot layout 1,2 title sprintf('Band growth, frame %d of " << n
        << ": axial strain %.4f [-], %d new crushes (red), %d crushed so far (grey)%s', k, S[k], NEW[k], ALL[k], POS[k])\n"
@@ -238,10 +252,10 @@ ReplayFiles write_replay(const events::LogReader& log, const std::vector<Frame>&
        << "  set xlabel 'x [mm]'\n  set ylabel 'y [mm]'\n"
        << "  plot 'crush_frames.csv' skip 1 u ($1 < k ? $5*1e3 : 1/0):($6*1e3) w p pt 7 ps 0.5 lc rgb '#aaaaaa' notitle, \\\n"
        << "       '' skip 1 u ($1 == k ? $5*1e3 : 1/0):($6*1e3) w p pt 7 ps 0.9 lc rgb '#d62728' notitle\n"
-       << "  set title 'x-z side view (dashed: top platen)'\n  set yrange [0:" << Z << "]\n  set ylabel 'z above the bottom platen [mm]'\n"
+       << side_view
        << "  plot 'crush_frames.csv' skip 1 u ($1 < k ? $5*1e3 : 1/0):($7*1e3) w p pt 7 ps 0.5 lc rgb '#aaaaaa' notitle, \\\n"
        << "       '' skip 1 u ($1 == k ? $5*1e3 : 1/0):($7*1e3) w p pt 7 ps 0.9 lc rgb '#d62728' notitle, \\\n"
-       << "       " << h0 << "*(1-S[k]) w l dt 2 lc rgb 'black' notitle\n"
+       << platens
        << "  unset multiplot\n";
   const std::string head = "# dem-replay frames; run from the output directory.\nset datafile separator ','\n" + arrays.str();
   if (opt.png) {

@@ -18,6 +18,9 @@ namespace dem::replay {
 struct ReplayOutputOptions {
   bool png = true, gif = true, vtk = true;
   double box_x = 0, box_y = 0, H0 = 0;  // [m]; 0 = from the data
+  // The bottom platen's share of the strain: 0 when only the top platen moves, 0.5 for
+  // `platens = "both"` (run.bottom_platen_velocity over run.platen_velocity).
+  double bottom_share = 0;
   int gif_delay_cs = 40;                // GIF frame delay [1/100 s]
 };
 

@@ -281,6 +281,38 @@ TEST_CASE("dem-replay writes PNG frames, a GIF and a ParaView series", "[replay]
   CHECK(fs::exists(out / "mine.txt"));
 }
 
+TEST_CASE("dem-replay draws the platens where they stand: the bottom one rises in a symmetric test",
+          "[replay][tool]") {
+  // Crushes are drawn at their absolute z. With the top platen alone the top stands at
+  // H0 (1 - strain); with both moving at half the speed each the bottom rises by H0 strain / 2
+  // and the top stands at H0 (1 - strain / 2).
+  if (!dem::plot::gnuplot_available()) {
+    WARN("no gnuplot: dem-replay writes no frame script to check");
+    return;
+  }
+  for (const double v_bottom : {0.0, 0.05}) {
+    dem::testing::PlantedRun p;
+    p.v_bottom = v_bottom;
+    const std::string name = v_bottom > 0 ? "platens-both" : "platens-top";
+    const fs::path log = scratch(name + ".db"), out = scratch(name + "-out");
+    dem::testing::write_planted_log(log.string(), p);
+    const Run r = run_tool(log.string() + " --out " + out.string() + " --frames 3 --no-gif --no-vtk");
+    INFO(r.err);
+    REQUIRE(r.status == 0);
+    std::ifstream in(out / "gnuplot" / "frames.gp");
+    const std::string gp((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string top = "72*(1-S[k])", rise = "72*0.5*S[k]";
+    INFO(gp);
+    CHECK(gp.find(top) != std::string::npos);
+    if (v_bottom > 0) {
+      CHECK(gp.find(top + " + " + rise + " w l") != std::string::npos);  // the top platen
+      CHECK(gp.find("\\\n       " + rise + " w l") != std::string::npos);  // the bottom one
+    } else {
+      CHECK(gp.find("S[k] w l", gp.find(top) + top.size()) == std::string::npos);  // no second platen
+    }
+  }
+}
+
 TEST_CASE("dem-replay rejects bad logs with one message, exit 2, and writes nothing", "[replay][tool]") {
   dem::test::check_rejects_bad_logs("dem-replay", run_tool, scratch);
   // Replay also needs a snapshot to start from.

@@ -274,8 +274,12 @@ function main() {
     }
     markers.done(ne);
 
+    // The platens stand H0 (1 - strain) apart; in a symmetric test the bottom one has risen by
+    // its share of the strain (meta.bottom_share), and the grains' z are absolute.
+    const zBottom = H0 * (meta.bottom_share ?? 0) * frames.strain[f];
     const H = H0 * (1 - frames.strain[f]);
-    top.position.set(bx / 2, by / 2, H + platenThickness / 2);
+    bottom.position.set(bx / 2, by / 2, zBottom - platenThickness / 2);
+    top.position.set(bx / 2, by / 2, zBottom + H + platenThickness / 2);
     bandMesh.visible = band.frame >= 0 && $('show-band').checked && f >= band.frame;
     return { grains: n, crushes, breaks, keyframe: k };
   }
@@ -440,7 +444,7 @@ function main() {
         `${sw(COLOURS.fragment)}fragment<br>${sw(COLOURS.softened)}softened grain<br>`
       : `crushes, bond breaks, fragments and softened grains by the strain they happened at:<div id="ramp" style="background:linear-gradient(90deg,${RAMP.map((c) => '#' + c.getHexString()).join(',')})"></div>` +
         `<div class="ticks"><span>0 %</span><span>${(50 * maxStrain).toFixed(2)} %</span><span>${(100 * maxStrain).toFixed(2)} %</span></div>`;
-    html += `${sw(COLOURS.intact)}intact grain<br>${sw(COLOURS.platen)}platens (top at H = H0 (1 - strain))<br>`;
+    html += `${sw(COLOURS.intact)}intact grain<br>${sw(COLOURS.platen)}platens (H = H0 (1 - strain) apart)<br>`;
     if (band.frame >= 0)
       html += `${sw(COLOURS.band)}compaction band (dem-analyze): z ${mm(band.lo).toFixed(1)}&ndash;${mm(band.hi).toFixed(1)} mm, ` +
         `${(100 * band.share).toFixed(0)} % of the crushes; shown from its onset at strain ${pct(band.onset_strain)}<br>`;
