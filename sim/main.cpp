@@ -75,10 +75,10 @@ int make_sample(const dem::Scene& scene, const std::string& out, bool force) {
       std::cout << "unloaded         gravity off for " << info.unload_time << " s: mean contact force "
                 << info.unloaded_contact_force << " N at the scene's stiffness (under gravity "
                 << info.weight_contact_force << " N)\n";
+    if (!made.materials.empty()) std::cout << "materials        " << made.materials << " ([[materials]] fraction)\n";
   } else {
-    std::cout << "generator        " << made.origin << "\n";
+    std::cout << "generator        " << made.origin << "\n";  // with the materials' counts, if any
   }
-  if (!made.materials.empty()) std::cout << "materials        " << made.materials << " ([[materials]] fraction)\n";
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::cout << "wall time        " << wall << " s\n"
             << "box              " << s.box_x << " x " << s.box_y << " m\n"
