@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """The paper's headline numbers over an ensemble of samples: median and min-max beside the paper.
 
-Reads RUNS/NAME/sN/run.db and RUNS/NAME/sN/analysis/summary.json (dem-analyze) for every paper
-scene NAME and sample seed N that `scripts/reproduce --samples` ran, and SAMPLES/pluviated-sN.stats.txt
+Reads RUNS/NAME/points/P/run.db and RUNS/NAME/points/P/analysis/summary.json (dem-analyze) for
+every paper scene NAME and every point P of its sweep that `scripts/reproduce --samples` ran (the
+sample seed N from the pluviated-sN.txt its scene.toml loads), and SAMPLES/pluviated-sN.stats.txt
 (make-sample's output) for the samples themselves. Writes CSV (scene, sample_seed, quantity, value,
 unit: one row per run and quantity) and REPORT (markdown tables). Only completed runs count; the
 others are listed with their status. Nothing is estimated by hand. Standard library only.
@@ -106,6 +107,17 @@ SAMPLE_LINES = [  # (quantity, unit, regex on make-sample's output, scale, paper
 ]
 
 
+def sample_points(scene_dir):
+    """(folder, sample seed) of every point of a scene's sweep (scripts/reproduce): the seed is
+    the N of the pluviated-sN.txt its scene.toml loads."""
+    points = os.path.join(scene_dir, "points")
+    for p in sorted(os.listdir(points)) if os.path.isdir(points) else []:
+        scene = os.path.join(points, p, "scene.toml")
+        m = re.search(r"pluviated-s(\d+)\.txt", open(scene).read()) if os.path.exists(scene) else None
+        if m:
+            yield os.path.join(points, p), int(m.group(1))
+
+
 def load_run(d):
     r = {"dir": d}
     try:
@@ -171,10 +183,9 @@ def main():
     scenes = sorted(d for d in os.listdir(a.runs) if os.path.isdir(os.path.join(a.runs, d)) and re.match(r"[1-9]-", d))
     runs = {}
     for name in scenes:
-        for sd in sorted(os.listdir(os.path.join(a.runs, name))):
-            m = re.match(r"s(\d+)$", sd)
-            if m and os.path.exists(os.path.join(a.runs, name, sd, "run.db")):
-                runs[(name, int(m.group(1)))] = load_run(os.path.join(a.runs, name, sd))
+        for d, seed in sample_points(os.path.join(a.runs, name)):
+            if os.path.exists(os.path.join(d, "run.db")):
+                runs[(name, seed)] = load_run(d)
     for name in scenes:
         mine = {seed: r for (n, seed), r in runs.items() if n == name}
         if not mine:

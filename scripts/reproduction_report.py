@@ -1,13 +1,14 @@
 #!/usr/bin/env python3
 """Writes the reproduction report: the paper's results (reference/PAPER-VALUES.md) beside ours.
 
-Reads, for each paper scene NAME, RUNS/NAME/run.db (the run table: status, steps, wall time)
-and RUNS/NAME/analysis/summary.json (dem-analyze), the sample statistics next to the sample
+Reads, for each paper scene NAME, RUNS/NAME/SUB/run.db (the run table: status, steps, wall time)
+and RUNS/NAME/SUB/analysis/summary.json (dem-analyze), SUB the run of one sample (scripts/reproduce:
+points/p000, the first point of the scene's sweep), the sample statistics next to the sample
 file (SAMPLE minus .txt plus .stats.txt), copies the plots beside the report (DOCDIR/reproduction/
 NAME/*.png) and writes REPORT. Runs that are missing or unfinished are said to be so; no number
 is made up. Standard library only.
 
-  reproduction_report.py --runs out/paper --sample samples/paper/pluviated-s1.txt --report docs/REPRODUCTION.md
+  reproduction_report.py --runs out/paper --sub points/p000 --sample samples/paper/pluviated-s1.txt --report docs/REPRODUCTION.md
 """
 import argparse, json, os, shutil, sqlite3, subprocess, datetime
 
@@ -108,7 +109,7 @@ def main():
     ap.add_argument("--sample", required=True)
     ap.add_argument("--report", required=True)
     ap.add_argument("--fast", action="store_true")
-    ap.add_argument("--sub", default="", help="each scene's run in RUNS/NAME/SUB (an ensemble's sample, e.g. s1)")
+    ap.add_argument("--sub", default="", help="each scene's run in RUNS/NAME/SUB (a point of its sweep, e.g. points/p000)")
     a = ap.parse_args()
     R = {n: load(a.runs, n, a.sub) for n, _, _ in SCENES}
     docdir = os.path.dirname(os.path.abspath(a.report))
@@ -183,8 +184,9 @@ def main():
             n, what, figs, status(r), steps if steps is not None else "—",
             "%.0f s" % wall if wall is not None else "—", num(pss, "%.2e"),
             num(float(run["dt"]) if "dt" in run else None, "%.2e s"), run.get("bonds_installed", "—")))
-    w("\nParticle-steps/s = sum over macro intervals of (live particles x steps) / wall time, on this "
-      "shared 2-core machine (nice 10, `DEM_THREADS` threads, other engineers' jobs running).\n")
+    w("\nParticle-steps/s = sum over macro intervals of (live particles x steps) / wall time, on the "
+      "threads each run had (its log's `threads`), on a machine shared with other jobs: not a benchmark "
+      "(bench/README.md has those).\n")
 
     w("## The sample (§3.1, Fig. 1, 2)\n")
     w("| quantity | paper | ours |")

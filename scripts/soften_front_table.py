@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The soften-front study's comparison (issue 16): one row per run, from each run's
 dem-analyze summary.json, the variants of out/studies/soften-front/NAME/points/*/ beside the
-baseline (scene 3's own ensemble, BASELINE/sN/), and per variant the median and min-max.
+baseline (scene 3's own ensemble, the points of BASELINE/points/), and per variant the median and min-max.
 
   soften_front_table.py --study out/studies/soften-front --baseline out/paper/3-sandstone-soften \
                         --md fronts.md --csv fronts.csv [--overlay DIR [--sample s1]]
@@ -60,10 +60,10 @@ def sample_of(scene_text):
 
 def runs(study, baseline):
     """(variant, sample, summary, analysis folder) for every analysed run."""
-    for d in sorted(Path(baseline).glob("s*")):
+    for d in sorted((Path(baseline) / "points").glob("p*")):  # scripts/reproduce's sweep of scene 3
         s = d / "analysis" / "summary.json"
         if s.exists():
-            yield "baseline (scene 3)", d.name, json.loads(s.read_text()), s.parent
+            yield "baseline (scene 3)", sample_of((d / "scene.toml").read_text()), json.loads(s.read_text()), s.parent
     for variant in sorted(p for p in Path(study).iterdir() if (p / "points").is_dir()):
         for point in sorted((variant / "points").iterdir()):
             s = variant / "analysis" / "points" / point.name / "summary.json"  # dem-analyze --sweep's

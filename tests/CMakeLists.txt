@@ -126,3 +126,7 @@ add_dependencies(dem_tests_sweep_emit dem-sim)
 add_test(NAME slurm_array COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_array.sh $<TARGET_FILE:dem-sim>
          $<TARGET_FILE:dem-analyze> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/scratch/slurm_array)
 set_tests_properties(slurm_array PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 420)
+# scripts/reproduce's layout (one sweep a paper scene, points by sample seed) as the report
+# scripts read it, on a planted ensemble.
+add_test(NAME reproduce_layout COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/reproduce_layout.py ${PROJECT_SOURCE_DIR}
+         ${CMAKE_CURRENT_BINARY_DIR}/scratch/reproduce_layout)
