@@ -73,12 +73,15 @@ inline Scene paper_variant(const std::string& variant, const std::string& packin
 }
 
 // Writes a packing file ('# H0', then 'x y z r') of about n grains on a simple cubic lattice of
-// spacing s = 1.9 r_max in a square-based box, radii uniform in [0.9, 1] r_max, centres jittered
-// by +-0.5 % of s: about half the lattice neighbours touch, overlapping by at most 0.11 r_max.
+// spacing s = 1.985 r_max in a square-based box, radii uniform in [0.985, 1] r_max, centres
+// jittered by +-0.1 % of s: about half the lattice neighbours touch, overlapping by at most
+// 0.019 r_max (about 6 MPa of stress), and every lattice neighbour is inside the Verlet skin.
+// The start is near rest, so the timed steps measure the step: a lattice overlapping by up to
+// 0.11 r_max relaxed through the timed steps and rebuilt its lists every 5-7 steps.
 // Returns the base side [m].
 inline double write_lattice_packing(const std::string& path, long n, double r_max = 1.5e-3,
                                     unsigned seed = 1) {
-  const double s = 1.9 * r_max;
+  const double s = 1.985 * r_max;
   // Base of nx x nx cells, height nz = 1.2 nx (like the paper's 60 x 60 x 72 mm).
   long nx = 1;
   while (nx * nx * static_cast<long>(1.2 * nx) < n) ++nx;
@@ -93,8 +96,8 @@ inline double write_lattice_packing(const std::string& path, long n, double r_ma
   for (long k = 0; k < nz && written < n; ++k)
     for (long j = 0; j < nx && written < n; ++j)
       for (long i = 0; i < nx && written < n; ++i, ++written) {
-        const double jx = 0.01 * s * (u(rng) - 0.5), jy = 0.01 * s * (u(rng) - 0.5), jz = 0.01 * s * (u(rng) - 0.5);
-        const double r = r_max * (0.9 + 0.1 * u(rng));
+        const double jx = 0.002 * s * (u(rng) - 0.5), jy = 0.002 * s * (u(rng) - 0.5), jz = 0.002 * s * (u(rng) - 0.5);
+        const double r = r_max * (0.985 + 0.015 * u(rng));
         std::fprintf(f, "%.9e %.9e %.9e %.9e\n", (i + 0.5) * s + jx, (j + 0.5) * s + jy, (k + 0.5) * s + jz, r);
       }
   std::fclose(f);
