@@ -62,9 +62,8 @@ Report analyze(const events::LogReader& log, const AnalyzeOptions& opt) {
   if (auto v = log.run_number(run_key::box_y)) info.box_y = *v;
   if (auto v = log.run_number(run_key::crushing_comminution_radius_m)) info.comminution_radius = *v;
   if (auto v = log.run_number(run_key::bottom_platen_velocity)) info.v_bottom = *v;
-  // Heights are above the bottom platen. Where it moves (a symmetric test) it has risen by
-  // H0 strain v_bottom / v_platen by the time the sample reaches `strain`.
-  const double bottom_share = info.v_platen > 0 ? info.v_bottom / info.v_platen : 0.0;
+  // Heights are above the bottom platen, wherever it has risen to (a symmetric test).
+  const double bottom_share = info.bottom_share();
   const auto above_bottom = [&](double z, double at_strain) { return z - bottom_share * info.H0 * at_strain; };
 
   // Events. A fragment's insertion comes before its crush, so its id is known by then.

@@ -47,6 +47,10 @@ struct RunInfo {
   double v_bottom = 0;            // [m/s] upward speed of the bottom platen (a symmetric test)
   double comminution_radius = 0;  // [m] particles below it no longer crush; 0 = no limit
   bool incomplete = false;
+
+  // The bottom platen's share of the closing speed (0: fixed, 0.5: a symmetric test): by strain
+  // e it has risen by bottom_share() H0 e.
+  double bottom_share() const { return v_platen > 0 ? v_bottom / v_platen : 0.0; }
 };
 
 struct FirstEvent {

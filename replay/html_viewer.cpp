@@ -247,7 +247,7 @@ ViewerData viewer_data(const events::LogReader& log, const std::vector<Frame>& g
     << ",\"box_y\":" << num(log.run_number(events::run_key::box_y).value_or(std::nan("")))
     << ",\"H0\":" << num(H0) << ",\"mean_diameter\":" << num(report.info.mean_diameter)
     // The bottom platen's share of the strain (0.5 in a symmetric test), to draw it where it stands.
-    << ",\"bottom_share\":" << num(report.info.v_platen > 0 ? report.info.v_bottom / report.info.v_platen : 0.0)
+    << ",\"bottom_share\":" << num(report.info.bottom_share())
     << ",\"crushes\":" << d.crushes << ",\"bond_breaks\":" << d.bond_breaks
     << ",\"frames\":{\"strain\":" << array(fs) << ",\"step\":" << array(steps)
     << ",\"keyframe\":" << array(frame_keyframe) << ",\"live\":" << array(frame_live)
