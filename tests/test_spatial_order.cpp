@@ -2,6 +2,8 @@
 // neighbours close in index, and a run that reorders its particles, mid-run and with loaded
 // contacts and bonds (whose stored forces and moments belong to one side of the pair), must
 // follow the same trajectory and log the same events as one that never does.
+#include <omp.h>
+
 #include <catch2/catch.hpp>
 #include <algorithm>
 #include <cmath>
@@ -11,6 +13,7 @@
 #include <tuple>
 
 #include "effects/bonds/parallel_bonds.h"
+#include "core/parallel.h"
 #include "core/simulation.h"
 #include "effects/crushing/crushing.h"
 #include "neighbour/spatial_order.h"
@@ -58,12 +61,12 @@ struct Outcome {
   int reorders = 0;
 };
 
-// 1000 bonded grains shaken for 160 steps, crushing into fragments (Weibull strengths, so that
-// a few dozen grains break, fragments among them). `reverse_at`: at that step the particle
-// order is reversed by hand, so every pair and every bond swaps its two sides.
-Outcome shake(bool spatial_sort, int reverse_at) {
+// side^3 bonded grains (1000 by default) shaken for 160 steps, crushing into fragments (Weibull
+// strengths, so that a few dozen grains break, fragments among them). `reverse_at`: at that step
+// the particle order is reversed by hand, so every pair and every bond swaps its two sides.
+Outcome shake(bool spatial_sort, int reverse_at, int side = 10) {
   World w;
-  w.particles = shuffled_lattice(10, 3, 0.5);
+  w.particles = shuffled_lattice(side, 3, 0.5);
   BondSettings bs;
   bs.radius_ratio = 0.4;
   bs.normal_stiffness = bs.shear_stiffness = 5e12;
@@ -166,4 +169,31 @@ TEST_CASE("reordering the particles mid-run, with loaded contacts and bonds, cha
     CHECK(dx < 1e-12);
     CHECK(dw < 1e-6);
   }
+}
+
+TEST_CASE("a bonded sample crushing into fragments runs bit for bit the same on 1 and 2 threads",
+          "[neighbour][bonds][crushing][threads]") {
+  // 17^3 = 4913 grains and about 14,000 bonds: above kParallelMinItems (core/parallel.h), so the
+  // contact, bond and particle loops all split over both threads. Every sum runs in the
+  // particles' order, never in the threads' split, so crushes, fragments and re-sorts included,
+  // the trajectories are the same to the last bit (what a resume on another thread count, and a
+  // rank decomposition (docs/MPI-PLAN.md), rely on).
+  REQUIRE(17 * 17 * 17 > kParallelMinItems);
+  omp_set_num_threads(1);
+  const Outcome one = shake(true, -1, 17);
+  omp_set_num_threads(2);
+  const Outcome two = shake(true, -1, 17);
+  omp_set_num_threads(1);
+  int crushes = 0;
+  for (const auto& e : one.events) crushes += std::get<1>(e) == static_cast<int>(events::EventKind::crush);
+  INFO("crushes " << crushes << ", events " << one.events.size() << ", particles " << one.x.size());
+  REQUIRE(crushes >= 5);
+  CHECK(two.events == one.events);
+  REQUIRE(two.x.size() == one.x.size());
+  std::size_t moved = 0;
+  for (const auto& [id, x] : one.x) {
+    REQUIRE(two.x.count(id) == 1);
+    moved += !(two.x.at(id) == x) || !(two.w.at(id) == one.w.at(id));
+  }
+  CHECK(moved == 0);
 }
