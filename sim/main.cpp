@@ -137,7 +137,7 @@ int main(int argc, char** argv) {
   CLI::App* resume = app.add_subcommand("resume", "continue a run from the last checkpoint in its log");
   resume->add_option("log", resume_path, "the run log (SQLite) of a run that did not finish")->required();
   resume->add_option("--threads", resume_threads,
-                     "OpenMP threads (default: the run's own; another count gives other results)")
+                     "OpenMP threads (default: the run's own; any count gives the same motion and events)")
       ->check(dem::events::within(1, kInf));
   progress_options(resume);
 
@@ -213,7 +213,9 @@ int main(int argc, char** argv) {
       std::cerr << "dem-sim: resumed from the checkpoint at step " << rep.from_step << " on " << rep.threads
                 << " thread(s)";
       if (rep.threads != rep.recorded_threads)
-        std::cerr << " (the run used " << rep.recorded_threads << ": results differ from an uninterrupted run)";
+        std::cerr << " (the run used " << rep.recorded_threads
+                  << ": the same motion and events; only the summed damping work, an energy-check figure, "
+                     "differs at rounding level)";
       std::cerr << "\n";
       return report(resume_path, r);
     };
