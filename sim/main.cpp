@@ -2,7 +2,7 @@
 //   dem-sim run SCENE.toml --out RUN.db [--set KEY=VALUE ...] [--threads N] [--seed S] [--force] [--progress PCT | --quiet]
 //   dem-sim resume RUN.db [--threads N] [--progress PCT | --quiet]
 //   dem-sim check SCENE.toml [--set KEY=VALUE ...]
-//   dem-sim make-sample SCENE.toml [--out PACKING.txt] [--threads N] [--seed S] [--force]
+//   dem-sim make-sample SCENE.toml [--out PACKING.txt] [--set KEY=VALUE ...] [--threads N] [--seed S] [--force]
 //   dem-sim export RUN.db --format packing|lammps-dump|vtp --out FILE [--step S|last | --strain E] [--force]
 //   dem-sim sweep SWEEP.toml --out DIR [--jobs N] [--threads-per-run T] [--retry-failed] [--emit parallel|slurm]
 // Exit status: 0 completed, 1 the run stopped early (unstable, interrupted, the log could not
@@ -155,6 +155,7 @@ int main(int argc, char** argv) {
   make->add_option("--threads", threads, "OpenMP threads (default: all cores)")->check(dem::events::within(1, kInf));
   make->add_option("--seed", seed, "overrides the scene's seed")->check(dem::events::within(0, kInf));
   make->add_flag("--force", force, "overwrite an existing packing file");
+  set_option(make);
 
   // `dem-sim export`: the state at a step, rebuilt from a log, for another scene, LAMMPS or ParaView.
   dem::log_export::ExportOptions export_options;

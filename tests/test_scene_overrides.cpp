@@ -95,6 +95,24 @@ TEST_CASE("dem-sim check and run refuse a misspelt --set key with exit 2 before 
   CHECK_FALSE(fs::exists(db));
 }
 
+TEST_CASE("dem-sim make-sample takes --set like run and check: the sample it makes, and a misspelt key refused",
+          "[scene][set][cli]") {
+  const std::string err = scratch("make-err.txt"), packing = scratch("made-25.txt");
+  fs::remove(packing);
+  auto r = run_tool(DEM_SIM_EXE, "make-sample " + kSweepTiny + " --set sample.count=25 --out " + packing, err);
+  REQUIRE(r.status == 0);
+  std::ifstream in(packing);
+  int grains = 0;
+  for (std::string line; std::getline(in, line);) grains += !line.empty() && line[0] != '#';
+  CHECK(grains == 25);  // the scene's own count is 40
+  const std::string never = scratch("made-never.txt");
+  fs::remove(never);
+  r = run_tool(DEM_SIM_EXE, "make-sample " + kSweepTiny + " --set sample.cont=25 --out " + never, err);
+  CHECK(r.status == 2);
+  CHECK(r.err == "dem-sim: " + kSweepTiny + " --set sample.cont=25: sample.cont: unknown key; did you mean sample.count?\n");
+  CHECK_FALSE(fs::exists(never));
+}
+
 TEST_CASE("a run with --set logs the resolved scene, and resume runs it: the events of the same scene written out",
           "[scene][set][cli][resume]") {
   const std::string err = scratch("run.txt");
