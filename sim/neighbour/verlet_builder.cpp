@@ -14,7 +14,9 @@ namespace dem {
 namespace {
 
 // Linked cells over the particles' bounding box, particles sorted by cell (x fastest), so a run
-// of cells along x is one contiguous range of `order`.
+// of cells along x is one contiguous range of `order`. The cell is the median grain's reach
+// (its diameter plus the skin), not the largest's: once crushing has made most particles small
+// fragments, cells sized for the intact grains hold hundreds of fragments each.
 struct CellGrid {
   Vec3 origin;
   double h = 0;
@@ -33,14 +35,14 @@ struct CellGrid {
   void build(const Particles& p, double skin) {
     const std::size_t np = p.size();
     Vec3 lo = p.x[0], hi = p.x[0];
-    double r_max = 0;
     for (std::size_t k = 0; k < np; ++k) {
       lo = lo.cwiseMin(p.x[k]);
       hi = hi.cwiseMax(p.x[k]);
-      r_max = std::max(r_max, p.radius[k]);
     }
+    std::vector<double> r(p.radius.begin(), p.radius.end());
+    std::nth_element(r.begin(), r.begin() + static_cast<std::ptrdiff_t>(np / 2), r.end());
     origin = lo;
-    h = r_max + skin;
+    h = 2 * r[np / 2] + skin;
     // Keep the grid within a few cells per particle even if one particle strays far.
     const double max_cells = 8.0 * static_cast<double>(np) + 64;
     for (;;) {
@@ -71,13 +73,14 @@ std::uint64_t key(std::uint32_t a, std::uint32_t b) {
   return (static_cast<std::uint64_t>(a) << 32) | b;
 }
 
-// Candidate pairs (i < j, gap below the skin), sorted by (i, j).
+// Candidate pairs (i < j, gap below the skin), sorted by (i, j). Each pair is found by its larger
+// particle (ties: the lower index), which need look only as far as its own diameter plus the
+// skin: a fragment searches a fragment's reach, not an intact grain's.
 std::vector<std::uint64_t> find_pairs(const Particles& p, double skin) {
   const std::size_t np = p.size();
   if (np < 2) return {};
   CellGrid grid;
   grid.build(p, skin);
-  const double r_max_reach = *std::max_element(p.radius.begin(), p.radius.end()) + skin;
   const int threads = omp_get_max_threads();
   std::vector<std::vector<std::uint64_t>> found(threads);
   // A packing of many coincident grains has pairs beyond any memory: the allocation fails
@@ -89,29 +92,28 @@ std::vector<std::uint64_t> find_pairs(const Particles& p, double skin) {
       const int t = omp_get_thread_num(), team = omp_get_num_threads();
       const std::size_t begin = np * t / team, end = np * (t + 1) / team;
       std::vector<std::uint64_t>& out = found[t];
-      std::vector<std::uint32_t> mine;
       for (std::size_t a = begin; a < end; ++a) {
         const Vec3& xa = p.x[a];
-        const double reach = p.radius[a] + r_max_reach;
+        const double ra = p.radius[a];
+        const double reach = 2 * ra + skin;
         int lo[3], hi[3];
         for (int ax = 0; ax < 3; ++ax) {
           lo[ax] = grid.coord(xa[ax] - reach, ax);
           hi[ax] = grid.coord(xa[ax] + reach, ax);
         }
-        mine.clear();
         for (int cz = lo[2]; cz <= hi[2]; ++cz)
           for (int cy = lo[1]; cy <= hi[1]; ++cy) {
             const std::uint32_t s = grid.cell_start[grid.cell(lo[0], cy, cz)];
             const std::uint32_t e = grid.cell_start[grid.cell(hi[0], cy, cz) + 1];
             for (std::uint32_t k = s; k < e; ++k) {
               const std::uint32_t b = grid.order[k];
-              if (b <= a) continue;
-              const double cut = p.radius[a] + p.radius[b] + skin;
-              if ((p.x[b] - xa).squaredNorm() < cut * cut) mine.push_back(b);
+              const double rb = p.radius[b];
+              if (rb > ra || (rb == ra && b <= a)) continue;  // b finds this pair (or it is a)
+              const double cut = ra + rb + skin;
+              if ((p.x[b] - xa).squaredNorm() < cut * cut)
+                out.push_back(b < a ? key(b, static_cast<std::uint32_t>(a)) : key(static_cast<std::uint32_t>(a), b));
             }
           }
-        std::sort(mine.begin(), mine.end());
-        for (std::uint32_t b : mine) out.push_back(key(static_cast<std::uint32_t>(a), b));
       }
     } catch (const std::bad_alloc&) {
 #pragma omp atomic write
@@ -119,8 +121,16 @@ std::vector<std::uint64_t> find_pairs(const Particles& p, double skin) {
     }
   });
   if (out_of_memory) throw std::bad_alloc();
-  std::vector<std::uint64_t> all;
-  for (auto& v : found) all.insert(all.end(), v.begin(), v.end());
+  // Sorted by (i, j): counted into place by i, then each i's few partners sorted.
+  std::vector<std::uint32_t> first(np + 1, 0);
+  for (const auto& v : found)
+    for (std::uint64_t k : v) ++first[(k >> 32) + 1];
+  for (std::size_t q = 0; q < np; ++q) first[q + 1] += first[q];
+  std::vector<std::uint64_t> all(first[np]);
+  std::vector<std::uint32_t> fill(first.begin(), first.end() - 1);
+  for (const auto& v : found)
+    for (std::uint64_t k : v) all[fill[k >> 32]++] = k;
+  for (std::size_t q = 0; q < np; ++q) std::sort(all.begin() + first[q], all.begin() + first[q + 1]);
   return all;
 }
 
