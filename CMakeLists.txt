@@ -15,6 +15,7 @@ option(DEM_BUILD_BENCH "Build dem-bench" ON)
 option(DEM_BUILD_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; see scripts/fuzz)" OFF)
 option(DEM_WITH_BONDS "Build the parallel-bonds effect (off: a scene with [bonds] is refused)" ON)
 option(DEM_WITH_CRUSHING "Build the grain-crushing effect (off: a scene with [crushing] is refused)" ON)
+option(DEM_WITH_MPI "Build dem-sim to run one scene across MPI ranks (mpirun; needs libopenmpi-dev; docs/MPI-PLAN.md)" OFF)
 option(DEM_BUILD_WEB "Bundle dem-replay --html's browser viewer (needs node and npm; off: --html says it is missing)" ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -61,4 +62,12 @@ endif()
 if(DEM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+# One run across 1-4 MPI ranks gives the one-process log (tests/mpi_ranks.sh; scripts/test
+# builds this configuration in build-mpi/).
+if(DEM_WITH_MPI)
+  enable_testing()
+  add_test(NAME mpi_ranks COMMAND bash ${PROJECT_SOURCE_DIR}/tests/mpi_ranks.sh $<TARGET_FILE:dem-sim>
+           ${PROJECT_SOURCE_DIR}/tests/mpi/column.toml)
+  set_tests_properties(mpi_ranks PROPERTIES LABELS mpi TIMEOUT 300)
 endif()

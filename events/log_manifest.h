@@ -180,6 +180,7 @@ inline constexpr Index kIndexes[] = {{"events_kind_step", &kEventsTable, "kind, 
   X(scene_path, "start", "the path the scene file was read from, as given (resume's messages name it)")           \
   X(seed, "start", "random seed (integer)")                                                                       \
   X(threads, "start", "threads used")                                                                             \
+  X(ranks, "start", "MPI ranks the run was split across (`mpirun -np`); absent: one process")                     \
   X(effects, "start",                                                                                             \
     "comma-separated list of the active effects, e.g. `contacts,damping,loading,bonds,crushing(fragments)`")      \
   X(sample, "start",                                                                                              \

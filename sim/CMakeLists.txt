@@ -47,6 +47,13 @@ if(DEM_WITH_CRUSHING)
 else()
   target_sources(dem_sim PRIVATE effects/crushing/crushing_off.cpp)
 endif()
+# MPI: one run across ranks (distributed/). Off, dem-sim has no MPI at all and runs in one process.
+if(DEM_WITH_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  target_sources(dem_sim PRIVATE distributed/slab_domain.cpp)
+  target_link_libraries(dem_sim PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(dem_sim PUBLIC DEM_WITH_MPI)
+endif()
 target_include_directories(dem_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dem_sim PUBLIC dem_events Eigen3::Eigen OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus)
 # The sweeps are SIMD loops, so the vector width matters (bench/README.md: x86-64-v4, AVX-512,

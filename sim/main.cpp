@@ -5,6 +5,7 @@
 //   dem-sim make-sample SCENE.toml [--out PACKING.txt] [--set KEY=VALUE ...] [--threads N] [--seed S] [--force]
 //   dem-sim export RUN.db --format packing|lammps-dump|vtp --out FILE [--step S|last | --strain E] [--force]
 //   dem-sim sweep SWEEP.toml --out DIR [--jobs N] [--threads-per-run T] [--retry-failed] [--emit parallel|slurm]
+//   mpirun -np N dem-sim run ... (built with -DDEM_WITH_MPI=ON): one run split across N ranks
 // Exit status: 0 completed, 1 the run stopped early (unstable, interrupted, the log could not
 // be written), 2 bad input (scene, log, a log that cannot be resumed, a usage error).
 #include <omp.h>
@@ -28,6 +29,11 @@
 #include "sample/packing.h"
 #include "scene/scene_overrides.h"
 #include "sweep/sweep.h"
+#ifdef DEM_WITH_MPI
+#include <mpi.h>
+
+#include "distributed/slab_domain.h"
+#endif
 
 namespace {
 
@@ -92,7 +98,31 @@ int make_sample(const dem::Scene& scene, const std::string& out, bool force) {
 
 }  // namespace
 
+namespace {
+
+// The MPI ranks this dem-sim runs on (1 without mpirun, or in a build without MPI).
+struct Ranks {
+#ifdef DEM_WITH_MPI
+  Ranks(int& argc, char**& argv) {
+    MPI_Init(&argc, &argv);
+    MPI_Comm_size(MPI_COMM_WORLD, &size);
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  }
+  ~Ranks() { MPI_Finalize(); }
+  std::unique_ptr<dem::Domain> domain() const {
+    return size > 1 ? std::make_unique<dem::SlabDomain>(MPI_COMM_WORLD) : nullptr;
+  }
+#else
+  Ranks(int&, char**&) {}
+  std::unique_ptr<dem::Domain> domain() const { return nullptr; }
+#endif
+  int size = 1, rank = 0;
+};
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  const Ranks ranks(argc, argv);
   CLI::App app{"dem-sim: discrete element simulation of grain crushing and compaction bands", "dem-sim"};
   app.require_subcommand(1);
   std::string scene_path, out;
@@ -174,6 +204,11 @@ int main(int argc, char** argv) {
 
   if (const int status = dem::cli::parse(app, argc, argv); status >= 0) return status;
   if (export_cmd->parsed()) return dem::log_export::run_export_command(export_options);
+  if (ranks.size > 1 && !(run->parsed() && !keep_going)) {
+    if (ranks.rank == 0)
+      std::cerr << "dem-sim: only `dem-sim run` (without --continue) runs across MPI ranks; run the others in one process\n";
+    return 2;
+  }
   omp_set_num_threads(threads);
   // Past the file size limit (ulimit -f) a write then fails like one on a full disk, and the
   // run stops with its log consistent and a message, instead of dying of SIGXFSZ.
@@ -185,7 +220,8 @@ int main(int argc, char** argv) {
   };
   // The rate counts each step's live particles (a fragments run grows 8x), not the final count
   // times the steps.
-  auto report = [](const std::string& log, const dem::RunOutcome& r) {
+  auto report = [&ranks](const std::string& log, const dem::RunOutcome& r) {
+    if (ranks.rank > 0) return r.ok() ? 0 : 1;  // the root reports for all
     std::cout << "log: " << log << "\nstatus: " << r.status << "\nsteps: " << r.steps
               << "  wall: " << r.wall_seconds << " s  (" << r.particle_steps / r.wall_seconds
               << " particle-steps/s, each step's live particles; " << r.final_particles << " particles at the end)\n";
@@ -243,7 +279,7 @@ int main(int argc, char** argv) {
       force = true;  // no log, or one with no checkpoint to continue from
     }
     if (run->parsed()) dem::events::LogWriter::check_target(out, force);  // before the sample is built
-    dem::PreparedRun prepared = dem::prepare_run(scene);
+    dem::PreparedRun prepared = dem::prepare_run(scene, ranks.domain());
     if (check->parsed()) {
       dem::describe_run(prepared, std::cout);
       return 0;

@@ -11,7 +11,8 @@
 namespace dem {
 
 struct ContactList {
-  // Pairs sorted by (i, j), i < j (particle indices).
+  // Pairs sorted by (i, j), i < j: by particle index, or, split across processes, by the
+  // particles' global keys (core/domain.h), i the lower.
   std::vector<std::uint32_t> i, j;
   std::vector<double> kn, ks, mu;  // [N/m] series stiffness of the two balls; min friction
   std::vector<Vec3> fs;            // [N] shear force on i (history); zero while not touching

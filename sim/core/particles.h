@@ -45,8 +45,13 @@ struct Particles {
   std::vector<std::uint16_t> material;
   std::vector<ParticleStatus> status;
   std::int64_t next_id = 0;  // ids are handed out in increasing order and never reused
+  // A run split across processes (core/domain.h): the last `ghosts` particles are read-only
+  // copies of neighbouring processes' particles, for the contacts across the cut; the rest are
+  // this process's own, the only ones it integrates. 0 in a single process.
+  std::size_t ghosts = 0;
 
   std::size_t size() const { return x.size(); }
+  std::size_t owned() const { return x.size() - ghosts; }
 
   // Room for n particles without reallocation (a sample's grains are added one by one).
   void reserve(std::size_t n);

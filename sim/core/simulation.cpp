@@ -72,9 +72,10 @@ void sweep_pairs(const Particles& p, ContactList& c, double dt) {
   }
 }
 
-// Each particle sums its pairs' forces in the fixed order of the per-particle index.
+// Each particle sums its pairs' forces in the fixed order of the per-particle index (the owned
+// ones: a ghost's forces are its owner's to sum).
 void gather_pairs(Particles& p, const ContactList& c) {
-  const std::ptrdiff_t np = static_cast<std::ptrdiff_t>(p.size());
+  const std::ptrdiff_t np = static_cast<std::ptrdiff_t>(p.owned());
   const Vec3* __restrict cf = c.f.data();
   const Vec3* __restrict cm = c.nxfs.data();
   const double* __restrict ch = c.half_overlap.data();
@@ -154,17 +155,29 @@ void Simulation::add_effect(std::unique_ptr<Effect> e) {
   effects_.push_back(std::move(e));
 }
 
+void Simulation::set_domain(std::unique_ptr<Domain> d) {
+  if (!settings_.spatial_sort) throw std::invalid_argument("a run split across processes needs the spatial sort");
+  domain_ = std::move(d);
+}
+
 void Simulation::initialise() {
   world_.wall_force.assign(world_.walls.size(), Vec3::Zero());
   world_.contacts.slots_per_pair = world_.wall_contacts.slots_per_pair = contact_slots_;
-  rebuild(sort_particles({}));
+  const std::vector<std::int64_t> sorted = sort_particles({});
+  if (domain_) domain_->distribute(world_, settings_.skin);  // the keys are the slots just sorted
+  rebuild(domain_ ? std::vector<std::int64_t>{} : sorted);
   // What step 0 measures: the forces of the overlaps as they are, the contact stage run over no
   // time (no shear spring loaded, nothing slid, the lists' fresh histories unchanged).
   contact_and_wall_forces(0.0);
 }
 
 void Simulation::rebuild(const std::vector<std::int64_t>& remap) {
-  builder_.rebuild(world_.particles, world_.walls, world_.contacts, world_.wall_contacts, remap);
+  if (domain_) {
+    domain_->migrate(world_);  // rewrites the old lists for the new indices
+    builder_.rebuild(world_.particles, world_.walls, world_.contacts, world_.wall_contacts, {}, domain_->key_order());
+  } else {
+    builder_.rebuild(world_.particles, world_.walls, world_.contacts, world_.wall_contacts, remap);
+  }
   max_disp2_ = 0;
   take_min_radius();
   update_time_step();
@@ -173,17 +186,25 @@ void Simulation::rebuild(const std::vector<std::int64_t>& remap) {
 void Simulation::take_min_radius() {
   const std::vector<double>& r = world_.particles.radius;
   min_radius_ = r.empty() ? 0.0 : *std::min_element(r.begin(), r.end());
+  if (domain_) {
+    double negative = -min_radius_;
+    domain_->max_over_processes(&negative, 1);
+    min_radius_ = -negative;
+  }
 }
 
 void Simulation::update_time_step() {
   // Mass scaling holds the first estimate (step_floor_ is 0 until then).
   const bool hold = settings_.mass_scaling && step_floor_ > 0;
   estimate_ = hold ? hold_time_step(world_, effect_ptrs_, step_floor_) : estimate_time_step(world_, effect_ptrs_);
+  if (domain_) estimate_ = domain_->smallest(estimate_, world_.particles);
   if (settings_.mass_scaling && step_floor_ == 0) step_floor_ = estimate_.critical;
   world_.dt = settings_.dt_fixed ? *settings_.dt_fixed : settings_.dt_safety * estimate_.critical;
 }
 
 void Simulation::particles_changed(const std::vector<std::int64_t>& remap) {
+  // Stage 4 of docs/MPI-PLAN.md; prepare_run refuses the effects that change the set.
+  if (domain_) throw std::logic_error("the particle set changed in a run split across processes");
   for (Effect* e : effect_ptrs_) e->on_particles_changed(world_, remap);
   rebuild(sort_particles(remap));
 }
@@ -263,21 +284,28 @@ void Simulation::contact_and_wall_forces(double dt) {
     w.particles.torque[c.particle[k]] += c.t[k];
     w.wall_force[c.wall[k]] -= c.f[k];
   }
+  if (domain_) domain_->sum_wall_forces(w);
 }
 
 void Simulation::step() {
   World& w = world_;
   PhaseClock clock(phase_times_);
+  if (domain_) domain_->update_ghosts(w);
   contact_and_wall_forces(w.dt);
   clock.lap(StepPhase::contacts);
   for (Effect* e : effect_ptrs_) e->add_forces(w);
   clock.lap(StepPhase::forces);
 
-  const IntegrationResult r =
+  IntegrationResult r =
       settings_.local_damping > 0
           ? integrate<true>(w.particles, builder_.reference_positions(), settings_.local_damping, w.dt)
           : integrate<false>(w.particles, builder_.reference_positions(), 0.0, w.dt);
-  w.damping_work += r.damping_work;
+  w.damping_work += r.damping_work;  // this process's share (not logged: the energy check's)
+  if (domain_) {  // the guard and the rebuild decide for all processes alike
+    double largest[2] = {r.max_step2, r.max_disp2};
+    domain_->max_over_processes(largest, 2);
+    r.max_step2 = largest[0], r.max_disp2 = largest[1];
+  }
   for (std::size_t k = 0; k < w.walls.size(); ++k) {
     Wall& wall = w.walls[k];
     w.boundary_work -= w.wall_force[k][wall.axis] * wall.velocity * w.dt;

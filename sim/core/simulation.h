@@ -17,6 +17,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/domain.h"
 #include "core/effect.h"
 #include "core/step_phases.h"
 #include "core/world.h"
@@ -72,6 +73,10 @@ class Simulation {
   Simulation(World world, SolverSettings settings);
 
   void add_effect(std::unique_ptr<Effect> e);
+  // Splits the run across processes (core/domain.h); before initialise(). Without one, this
+  // process holds every particle.
+  void set_domain(std::unique_ptr<Domain> d);
+  Domain* domain() const { return domain_.get(); }
   // Builds the neighbour lists and the time step; call once before stepping.
   void initialise();
   // One step. Throws InstabilityError when a particle's position or velocity is not finite or
@@ -136,6 +141,7 @@ class Simulation {
   std::vector<std::unique_ptr<Effect>> effects_;
   std::vector<Effect*> effect_ptrs_;
   std::vector<events::Event> events_;
+  std::unique_ptr<Domain> domain_;
   std::uint32_t contact_slots_ = 0;  // the effects' per-contact history vectors, per pair
   double max_disp2_ = 0;  // [m^2] largest squared displacement since the last rebuild
   // [m] the smallest radius, taken at every rebuild (radii change only with the particle set,

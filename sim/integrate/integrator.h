@@ -80,7 +80,7 @@ IntegrationResult integrate_range(Particles& p, const std::vector<Vec3>& x_ref, 
 
 template <bool Damped>
 IntegrationResult integrate(Particles& p, const std::vector<Vec3>& x_ref, double alpha, double dt) {
-  const std::ptrdiff_t np = static_cast<std::ptrdiff_t>(p.size());
+  const std::ptrdiff_t np = static_cast<std::ptrdiff_t>(p.owned());  // ghosts move with their owners
   const int threads = omp_get_max_threads();
   // Per-thread partial results, combined in thread order: the same thread count gives the
   // same sums bit for bit.

@@ -50,11 +50,12 @@ double particle_step(const Particles& p, std::size_t q, double kt, double kr) {
   return std::sqrt(2.0) / std::sqrt(kt * p.inv_mass[q] + kr * p.inv_inertia[q]);
 }
 
-// The smallest per-particle step and the particle that sets it.
+// The smallest per-particle step and the particle that sets it (the first such), of the
+// particles this process owns: a ghost's sums lack its springs on the other side of the cut.
 TimeStepEstimate smallest_step(const Particles& p, const std::vector<double>& kt, const std::vector<double>& kr) {
   TimeStepEstimate est;
   est.critical = std::numeric_limits<double>::infinity();
-  for (std::size_t q = 0; q < p.size(); ++q) {
+  for (std::size_t q = 0; q < p.owned(); ++q) {
     const double dt = particle_step(p, q, kt[q], kr[q]);
     if (dt < est.critical) {
       est.critical = dt;
@@ -79,7 +80,7 @@ TimeStepEstimate hold_time_step(World& w, const std::vector<Effect*>& effects, d
   Particles& p = w.particles;
   std::vector<double> kt, kr;
   stiffness_sums(w, effects, kt, kr);
-  for (std::size_t q = 0; q < p.size(); ++q) {
+  for (std::size_t q = 0; q < p.owned(); ++q) {
     const double dt = particle_step(p, q, kt[q], kr[q]);
     if (dt >= floor) continue;
     // dt scales as sqrt(inertia): (dt/floor)^2 brings it to the floor (a hair above, so that

@@ -134,6 +134,21 @@ std::vector<std::uint64_t> find_pairs(const Particles& p, double skin) {
   return all;
 }
 
+// The pairs (local indices, i < j) as keys of their places in `order`, the lower first, sorted,
+// without the pairs of two ghosts.
+std::vector<std::uint64_t> in_order(const std::vector<std::uint64_t>& pairs, const std::vector<std::uint32_t>& order,
+                                    std::size_t owned) {
+  std::vector<std::uint64_t> out;
+  out.reserve(pairs.size());
+  for (std::uint64_t k : pairs) {
+    const std::uint32_t a = static_cast<std::uint32_t>(k >> 32), b = static_cast<std::uint32_t>(k & 0xffffffffu);
+    if (a >= owned && b >= owned) continue;
+    out.push_back(key(std::min(order[a], order[b]), std::max(order[a], order[b])));
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
 }  // namespace
 
 void VerletBuilder::refresh_springs(const Particles& p, const std::vector<Wall>& walls,
@@ -154,9 +169,17 @@ void VerletBuilder::refresh_springs(const Particles& p, const std::vector<Wall>&
 }
 
 void VerletBuilder::rebuild(const Particles& p, const std::vector<Wall>& walls, ContactList& c,
-                            WallContactList& wc, const std::vector<std::int64_t>& remap) {
+                            WallContactList& wc, const std::vector<std::int64_t>& remap,
+                            const std::vector<std::uint32_t>& order) {
   const std::size_t np = p.size();
   ++builds_;
+  // A particle's place in the pairs' order, and the particle at each place.
+  const auto place = [&order](std::int64_t q) { return order.empty() ? static_cast<std::uint32_t>(q) : order[q]; };
+  std::vector<std::uint32_t> at_place;
+  if (!order.empty()) {
+    at_place.resize(np);
+    for (std::size_t q = 0; q < np; ++q) at_place[order[q]] = static_cast<std::uint32_t>(q);
+  }
 
   for (double wk : c.slip_work) c.retired_slip_work += wk;
   for (double wk : wc.slip_work) wc.retired_slip_work += wk;
@@ -181,10 +204,11 @@ void VerletBuilder::rebuild(const Particles& p, const std::vector<Wall>& walls, 
     if (!(c.fn[k] > 0 || c.fs[k].squaredNorm() > 0)) continue;
     // A reordering may swap the pair: fs is the shear force on i, so it changes sign.
     const auto from = static_cast<std::uint32_t>(k);
-    if (a < b)
-      old_pairs.push_back({key(static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b)), c.fs[k], c.fn[k], from, 1.0});
+    const std::uint32_t pa = place(a), pb = place(b);
+    if (pa < pb)
+      old_pairs.push_back({key(pa, pb), c.fs[k], c.fn[k], from, 1.0});
     else
-      old_pairs.push_back({key(static_cast<std::uint32_t>(b), static_cast<std::uint32_t>(a)), -c.fs[k], c.fn[k], from, -1.0});
+      old_pairs.push_back({key(pb, pa), -c.fs[k], c.fn[k], from, -1.0});
   }
   std::vector<Carried> old_walls;
   for (std::size_t k = 0; k < wc.size(); ++k) {
@@ -208,7 +232,8 @@ void VerletBuilder::rebuild(const Particles& p, const std::vector<Wall>& walls, 
   };
 
   // Ball-ball pairs, with the history of those that survive.
-  const std::vector<std::uint64_t> pairs = find_pairs(p, skin_);
+  const std::vector<std::uint64_t> pairs =
+      order.empty() ? find_pairs(p, skin_) : in_order(find_pairs(p, skin_), order, p.owned());
   const std::size_t n = pairs.size();
   // assign, not resize: a vector that grows by resize doubles its capacity, and pair counts
   // creep up at every rebuild while a sample compacts (up to twice the list's memory held).
@@ -226,8 +251,9 @@ void VerletBuilder::rebuild(const Particles& p, const std::vector<Wall>& walls, 
   c.slots.assign(n * c.slots_per_pair, Vec3::Zero());
   std::size_t o = 0;
   for (std::size_t k = 0; k < n; ++k) {
-    c.i[k] = static_cast<std::uint32_t>(pairs[k] >> 32);
-    c.j[k] = static_cast<std::uint32_t>(pairs[k] & 0xffffffffu);
+    const std::uint32_t pi = static_cast<std::uint32_t>(pairs[k] >> 32), pj = static_cast<std::uint32_t>(pairs[k] & 0xffffffffu);
+    c.i[k] = order.empty() ? pi : at_place[pi];
+    c.j[k] = order.empty() ? pj : at_place[pj];
     while (o < old_pairs.size() && old_pairs[o].key < pairs[k]) ++o;
     if (o < old_pairs.size() && old_pairs[o].key == pairs[k]) {
       c.fs[k] = old_pairs[o].fs;
@@ -241,7 +267,7 @@ void VerletBuilder::rebuild(const Particles& p, const std::vector<Wall>& walls, 
   // Particle-wall pairs.
   wc.particle.clear();
   wc.wall.clear();
-  for (std::size_t q = 0; q < np; ++q)
+  for (std::size_t q = 0; q < p.owned(); ++q)  // in index order: the owned particles are in key order
     for (std::size_t w = 0; w < walls.size(); ++w)
       if (walls[w].distance(p.x[q]) - p.radius[q] < skin_) {
         wc.particle.push_back(static_cast<std::uint32_t>(q));

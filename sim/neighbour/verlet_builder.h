@@ -19,9 +19,14 @@ class VerletBuilder {
   double skin() const { return skin_; }
 
   // Rebuilds both lists. `remap` (old index -> new index or -1), if non-empty, maps the old
-  // lists' particle indices after a change of the particle set.
+  // lists' particle indices after a change of the particle set. `order` (empty: the index) is
+  // each particle's place in the order the pairs follow: a run split across processes
+  // (core/domain.h) orders them by the particles' global keys, so that every particle sums its
+  // pairs in the order the single process does. Pairs of two ghosts are left out, and wall
+  // pairs are the owned particles' only (Particles::ghosts).
   void rebuild(const Particles& p, const std::vector<Wall>& walls, ContactList& contacts,
-               WallContactList& wall_contacts, const std::vector<std::int64_t>& remap = {});
+               WallContactList& wall_contacts, const std::vector<std::int64_t>& remap = {},
+               const std::vector<std::uint32_t>& order = {});
 
   // Contact stiffness and friction of each pair from the particles' current properties
   // (after a grain's stiffness changes, without a rebuild).

@@ -51,6 +51,12 @@ void refuse_large_overlaps(const World& w, const Scene& scene) {
   }
 }
 
+std::string effect_list(const Simulation& sim) {
+  std::string names;
+  for (const Effect* e : sim.effects()) names += (names.empty() ? "" : ", ") + e->name();
+  return names;
+}
+
 }  // namespace
 
 double end_time(const Scene& sc, const BoxGeometry& box) {
@@ -87,7 +93,7 @@ void add_scene_effects(PreparedRun& run, const Scene& scene, bool fresh) {
   }
 }
 
-PreparedRun prepare_run(const Scene& scene) {
+PreparedRun prepare_run(const Scene& scene, std::unique_ptr<Domain> domain) {
   PreparedRun run;
   run.scene = scene;
   MadeSample made = make_scene_sample(scene);
@@ -119,6 +125,16 @@ PreparedRun prepare_run(const Scene& scene) {
   check_against_sample(scene, pk);
   run.sim = std::make_unique<Simulation>(std::move(w), solver_settings(scene, 0.05 * r_min));
   add_scene_effects(run, scene, true);
+  if (domain) {
+    // Stage 2 of docs/MPI-PLAN.md: contacts, damping, walls and the platen; the effects follow.
+    if (!run.sim->effects().empty())
+      throw SceneError(scene.path + ": a run across MPI ranks takes only contacts, damping, walls and the platen so far "
+                       "(docs/MPI-PLAN.md); this scene has " + effect_list(*run.sim) + ": run it in one process");
+    if (!scene.spatial_sort)
+      throw SceneError(scene.path + ": a run across MPI ranks orders its grains by the spatial sort; "
+                       "neighbour.spatial_sort = false cannot be split");
+    run.sim->set_domain(std::move(domain));
+  }
   run.sim->initialise();
 
   refuse_large_overlaps(run.sim->world(), scene);

@@ -113,7 +113,7 @@ RunOutcome resume_run(const std::string& path, const RunOptions& opt_in, ResumeR
     report->threads = opt.threads;
     report->recorded_threads = recorded_threads;
   }
-  return run_steps(run, *writer, opt);
+  return run_steps(run, writer.get(), opt);
 }
 
 }  // namespace dem

@@ -22,7 +22,8 @@ double mean_diameter(const Particles& p);  // [m] over all particles
 SolverSettings solver_settings(const Scene& scene, double sample_skin);
 // The scene's effects, built and added to run.sim in the registry's order (prepare_run.cpp).
 void add_scene_effects(PreparedRun& run, const Scene& scene, bool fresh);
-// Steps the run from where it stands to its end, writing the log (run_steps.cpp).
-RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptions& opt);
+// Steps the run from where it stands to its end, writing the log (run_steps.cpp); writer is
+// null on the MPI ranks that do not write it.
+RunOutcome run_steps(PreparedRun& run, events::LogWriter* writer, const RunOptions& opt);
 
 }  // namespace dem

@@ -52,17 +52,22 @@ double mean_diameter(const Particles& p) {
 
 namespace {
 
-// The run-table keys written when a run starts.
-void write_start_keys(events::LogWriter& writer, const PreparedRun& run) {
+// Across MPI ranks no checkpoint is written yet (stage 6 of docs/MPI-PLAN.md).
+int checkpoint_interval(const PreparedRun& run) {
+  return run.sim->domain() ? 0 : run.scene.output.checkpoint_every_steps;
+}
+
+// The run-table keys written when a run starts; `w` is the whole world (Domain::gather).
+void write_start_keys(events::LogWriter& writer, const PreparedRun& run, const World& w) {
   const Scene& sc = run.scene;
   const Simulation& sim = *run.sim;
-  const World& w = sim.world();
   writer.set_run(run_key::program_version, program_version());
   writer.set_run(run_key::scene, sc.text);
   writer.set_run(run_key::scene_path, sc.path);
   writer.set_run(run_key::seed, std::to_string(sc.seed));
   // What OpenMP will really use (dem-sim sets it from --threads), not what was asked for.
   writer.set_run(run_key::threads, std::to_string(omp_get_max_threads()));
+  if (const Domain* d = sim.domain()) writer.set_run(run_key::ranks, std::to_string(d->processes()));
   writer.set_run(run_key::effects, sc.effect_names());
   writer.set_run(run_key::dt, exact_text(w.dt));
   writer.set_run(run_key::dt_reason, sim.time_step_estimate().explain());
@@ -81,7 +86,7 @@ void write_start_keys(events::LogWriter& writer, const PreparedRun& run) {
   std::sort(id_material.begin(), id_material.end());
   writer.add_particle_materials(id_material);
   writer.set_run(run_key::sample, run.sample_origin);
-  writer.set_run(run_key::checkpoint_every_steps, std::to_string(sc.output.checkpoint_every_steps));
+  writer.set_run(run_key::checkpoint_every_steps, std::to_string(checkpoint_interval(run)));
   for (const auto& [key, value] : run.facts) writer.set_run(key, value);
 }
 
@@ -92,27 +97,37 @@ void write_start_keys(events::LogWriter& writer, const PreparedRun& run) {
 // to its step, so a log cut off anywhere (kill -9) holds a checkpoint and all rows up to it.
 // A failed write (disk full, I/O error) stops the run: the log keeps everything up to its
 // last commit, and says so in run.status if that much can still be written.
-RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptions& opt) {
+RunOutcome run_steps(PreparedRun& run, events::LogWriter* writer, const RunOptions& opt) {
   const Scene& sc = run.scene;
   Simulation& sim = *run.sim;
   World& w = sim.world();
-  const int every_checkpoint = sc.output.checkpoint_every_steps;
+  const int every_checkpoint = checkpoint_interval(run);
+  // Split across MPI ranks, the root writes the log from the whole world gathered in the
+  // single process's order; the others only step (writer is null there). Every stop the ranks
+  // must agree on (the checks, an interrupt) is decided once and shared.
+  Domain* const dom = sim.domain();
+  const auto whole = [&]() -> const World& { return dom ? dom->gather(w) : w; };
+  const auto agreed = [&](std::string reason) { return dom ? dom->from_root(reason) : reason; };
 
   events::SnapshotInfo info;
   std::vector<events::SnapshotParticle> sp;
   std::vector<events::SnapshotContact> scon;
   std::vector<events::SnapshotBond> sb;
   auto snapshot = [&] {
-    measure_snapshot(w, run.box, sim.effects(), sc.output.snapshot_contacts, info, sp, scon, sb);
-    writer.add_snapshot(info, sp, scon, sb);
+    const World& v = whole();
+    if (!writer) return;
+    measure_snapshot(v, run.box, sim.effects(), sc.output.snapshot_contacts, info, sp, scon, sb);
+    writer->add_snapshot(info, sp, scon, sb);
   };
-  auto macro = [&] { writer.add_macro(measure_macro(w, run.box, sim.effects())); };
-  auto checkpoint = [&] { writer.add_checkpoint(w.step, w.time, sim.save_state()); };
+  auto macro = [&](const World& v) {
+    if (writer) writer->add_macro(measure_macro(v, run.box, sim.effects()));
+  };
+  auto checkpoint = [&] { writer->add_checkpoint(w.step, w.time, sim.save_state()); };
   RunOutcome outcome;
   outcome.status = "completed";
   outcome.committed_step = w.step;
   auto commit = [&] {
-    writer.commit();
+    if (writer) writer->commit();
     outcome.committed_step = w.step;
   };
 
@@ -131,11 +146,11 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
     for (const Effect* e : sim.effects()) stored += e->stored_energy(sim.world());
     return b.balance() + stored;
   };
-  const EnergyBudget e0 = energy_budget(w);
+  const EnergyBudget e0 = energy_budget(whole());
   const double books0 = books(e0), held0 = books0 - e0.balance() + e0.kinetic + e0.strain;
   double gravity_scale = 0;  // what body forces (gravity) can supply over the run
   for (const Effect* fx : sim.effects()) gravity_scale += fx->supplied_energy_bound(w, run.box.h0);
-  auto check_energy = [&](const World& wd) {
+  auto check_energy = [&](const World& wd) {  // on the whole world
     const EnergyBudget b = energy_budget(wd);
     const double made = books(b) - books0 - gravity_scale;
     const double supplied = held0 + std::abs(b.boundary) + gravity_scale;
@@ -168,14 +183,33 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
   };
   double progress_share = next_share(w.time);
   const std::int64_t first_step = w.step;
+  // The checks on the whole world: a stop reason, or empty. Decided by the root, for all.
+  auto checks = [&](const World& v) {
+    std::string stop;
+    if (writer) try {
+        check_energy(v);
+        check_state(v, run.box, end_strain, sim.effects());
+      } catch (const InstabilityError& e) {
+        stop = e.what();
+      }
+    if (!(stop = agreed(stop)).empty()) throw InstabilityError(stop);
+  };
+  const std::size_t whole_count = dom ? dom->total_particles() : 0;
   std::string log_failure;
   try {
     while (w.time < t_end) {
-      if (g_interrupted) {
+      bool interrupted = g_interrupted;
+      if (dom) {  // all ranks stop at the same step: the flags are pooled every few steps
+        double flag = interrupted;
+        if (w.step % kEnergyCheckSteps == 0) dom->max_over_processes(&flag, 1);
+        interrupted = w.step % kEnergyCheckSteps == 0 && flag > 0;
+      }
+      if (interrupted) {
         outcome.status = "stopped: interrupted";
         break;
       }
-      outcome.particle_steps += static_cast<double>(w.particles.size());  // the count the step works on
+      // the count the step works on
+      outcome.particle_steps += static_cast<double>(dom ? whole_count : w.particles.size());
       sim.step();
       const double strain = axial_strain(w, run.box);
       for (events::Event& e : sim.take_events()) {
@@ -184,16 +218,16 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
         e.strain = strain;
         crushes += e.kind == events::EventKind::crush;
         bond_breaks += e.kind == events::EventKind::bond_break;
-        writer.add_event(e);
+        if (writer) writer->add_event(e);
       }
       if (opt.on_step) opt.on_step(sim);
       const bool macro_due = w.step % sc.output.macro_every_steps == 0;
       const bool checkpoint_due = every_checkpoint > 0 && w.step % every_checkpoint == 0;
       if (macro_due || w.step % kEnergyCheckSteps == 0) {
-        check_energy(w);
-        check_state(w, run.box, end_strain, sim.effects());
+        const World& v = whole();
+        checks(v);
+        if (macro_due) macro(v);
       }
-      if (macro_due) macro();
       const bool strain_snapshot_due = strain >= next_snapshot_strain;
       if (strain_snapshot_due) next_snapshot_strain = snapshot_strain_after(strain);
       if (strain_snapshot_due ||
@@ -201,11 +235,11 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
         snapshot();
       if (checkpoint_due) checkpoint();
       if (macro_due || checkpoint_due) commit();
-      const bool live = opt.progress == RunOptions::Progress::live;
+      const bool live = writer && opt.progress == RunOptions::Progress::live;
       bool progress_due = false;
       if (live && (w.step & 255) == 0) {
         progress_due = std::chrono::steady_clock::now() - last_progress > std::chrono::milliseconds(500);
-      } else if (opt.progress == RunOptions::Progress::lines && w.time >= progress_share * t_end &&
+      } else if (writer && opt.progress == RunOptions::Progress::lines && w.time >= progress_share * t_end &&
                  w.time < t_end) {  // the end is the run's own report
         progress_due = true;
         progress_share = next_share(w.time);
@@ -223,7 +257,7 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
                      live ? "   " : "\n");
       }
     }
-    check_state(w, run.box, end_strain, sim.effects());  // the last steps, wherever the cadence left off
+    checks(whole());  // the last steps, wherever the cadence left off
   } catch (const InstabilityError& e) {
     outcome.status = std::string("stopped: ") + e.what();
   } catch (const std::bad_alloc&) {
@@ -237,11 +271,17 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
   }
   std::signal(SIGINT, old_handler);
   std::signal(SIGTERM, SIG_DFL);
-  if (opt.progress == RunOptions::Progress::live) std::fprintf(stderr, "\n");
+  if (writer && opt.progress == RunOptions::Progress::live) std::fprintf(stderr, "\n");
   outcome.steps = w.step - first_step;
-  outcome.final_particles = w.particles.size();
+  outcome.final_particles = dom ? dom->total_particles() : w.particles.size();
   outcome.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
+  // Split across ranks, a stop one rank met alone (its log failed, it ran out of memory) leaves
+  // the others waiting in the step: the root records it as usual, then it ends them all.
+  const bool alone = dom && (!log_failure.empty() || outcome.status.rfind("stopped: out of memory", 0) == 0);
+  auto end_alone = [&] {
+    if (alone) dom->abort_all("dem-sim: " + outcome.status);
+  };
   if (log_failure.empty()) {
     try {
       // A run that blew up has no finite state worth a snapshot or a checkpoint: keep the log
@@ -249,31 +289,37 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
       const bool state_unsound = outcome.status.rfind("stopped: unstable", 0) == 0 ||
                                  outcome.status.rfind("stopped: out of memory", 0) == 0;
       if (!state_unsound) {
-        macro();
+        macro(whole());
         snapshot();
         if (every_checkpoint > 0) checkpoint();
       }
-      writer.set_run(run_key::steps, std::to_string(w.step));
-      writer.set_run(run_key::neighbour_builds, std::to_string(sim.neighbour_builds()));
+      const World& v = run.scene.timestep.mass_scaling && !alone ? whole() : w;
+      if (!writer) {
+        end_alone();
+        return outcome;
+      }
+      writer->set_run(run_key::steps, std::to_string(w.step));
+      writer->set_run(run_key::neighbour_builds, std::to_string(sim.neighbour_builds()));
       RunFacts totals;
       for (const Effect* fx : sim.effects()) fx->end_facts(totals);
-      for (const auto& [key, value] : totals) writer.set_run(key, value);
-      if (run.scene.timestep.mass_scaling) {
+      for (const auto& [key, value] : totals) writer->set_run(key, value);
+      if (run.scene.timestep.mass_scaling && !alone) {
         std::int64_t scaled = 0;
         double mass = 0;
-        for (std::size_t q = 0; q < w.particles.size(); ++q) {
-          scaled += 1.0 / w.particles.inv_mass[q] > w.particles.mass[q];
-          mass += w.particles.mass[q];
+        for (std::size_t q = 0; q < v.particles.size(); ++q) {
+          scaled += 1.0 / v.particles.inv_mass[q] > v.particles.mass[q];
+          mass += v.particles.mass[q];
         }
-        writer.set_run(run_key::mass_scaled_particles, std::to_string(scaled));
-        writer.set_run(run_key::mass_scaling_added_fraction, exact_text(added_inertial_mass(w.particles) / mass));
+        writer->set_run(run_key::mass_scaled_particles, std::to_string(scaled));
+        writer->set_run(run_key::mass_scaling_added_fraction, exact_text(added_inertial_mass(v.particles) / mass));
       }
-      writer.set_run(run_key::wall_seconds, exact_text(outcome.wall_seconds));
-      writer.set_run(run_key::ended_at, now_utc());
-      writer.set_run(run_key::status, outcome.status);  // last: the log is marked complete only now
+      writer->set_run(run_key::wall_seconds, exact_text(outcome.wall_seconds));
+      writer->set_run(run_key::ended_at, now_utc());
+      writer->set_run(run_key::status, outcome.status);  // last: the log is marked complete only now
       commit();
-      if (!writer.finish())
-        std::cerr << "dem-sim: note: a reader had " << writer.path()
+      end_alone();
+      if (!writer->finish())
+        std::cerr << "dem-sim: note: a reader had " << writer->path()
                   << " open at the end, so it stays in WAL mode (a read-only copy of it may not open)\n";
       return outcome;
     } catch (const events::LogError& e) {
@@ -285,38 +331,42 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter& writer, const RunOptio
   // if not, run.status stays 'running', which readers also report as incomplete.
   outcome.log_failed = true;
   outcome.status = "stopped: the log could not be written: " + log_failure;
-  writer.discard_pending();
+  writer->discard_pending();
   try {
-    writer.set_run(run_key::status, outcome.status);
-    writer.commit();
+    writer->set_run(run_key::status, outcome.status);
+    writer->commit();
   } catch (const events::LogError&) {
   }
+  if (dom) dom->abort_all("dem-sim: " + outcome.status);
   return outcome;
 }
 
 RunOutcome execute_run(PreparedRun& run, const RunOptions& opt) {
+  Simulation& sim = *run.sim;
+  Domain* const dom = sim.domain();
+  // Split across MPI ranks, the root writes the log; every rank takes part in the gathers.
+  const World& v = dom ? dom->gather(sim.world()) : sim.world();
+  if (dom && !dom->root()) return run_steps(run, nullptr, opt);
   auto writer = events::LogWriter::create(opt.out, opt.overwrite);
   // Until the first commit is in, the log is RUN.db.partial: a failure (or a kill) leaves
   // nothing under the requested name, and an old log replaced with --force is still there.
   try {
     if (opt.log_max_pages > 0) writer->limit_pages(opt.log_max_pages);
-    write_start_keys(*writer, run);
-    Simulation& sim = *run.sim;
-    World& w = sim.world();
+    write_start_keys(*writer, run, v);
     events::SnapshotInfo info;
     std::vector<events::SnapshotParticle> sp;
     std::vector<events::SnapshotContact> scon;
     std::vector<events::SnapshotBond> sb;
-    measure_snapshot(w, run.box, sim.effects(), run.scene.output.snapshot_contacts, info, sp, scon, sb);
+    measure_snapshot(v, run.box, sim.effects(), run.scene.output.snapshot_contacts, info, sp, scon, sb);
     writer->add_snapshot(info, sp, scon, sb);
-    writer->add_macro(measure_macro(w, run.box, sim.effects()));
-    if (run.scene.output.checkpoint_every_steps > 0) writer->add_checkpoint(w.step, w.time, sim.save_state());
+    writer->add_macro(measure_macro(v, run.box, sim.effects()));
+    if (checkpoint_interval(run) > 0) writer->add_checkpoint(v.step, v.time, sim.save_state());
     writer->commit();
   } catch (...) {
     writer.reset();  // removes the .partial file
     throw;
   }
-  return run_steps(run, *writer, opt);
+  return run_steps(run, writer.get(), opt);
 }
 
 }  // namespace dem

@@ -26,8 +26,9 @@ struct PreparedRun {
   RunFacts facts;
 };
 
-// Throws SceneError for a bad sample (file, packing).
-PreparedRun prepare_run(const Scene& scene);
+// Throws SceneError for a bad sample (file, packing). With a domain, the run is split across
+// MPI ranks (core/domain.h): every rank prepares the whole sample, then keeps its share.
+PreparedRun prepare_run(const Scene& scene, std::unique_ptr<Domain> domain = nullptr);
 
 struct RunOptions {
   std::string out;         // the log to write

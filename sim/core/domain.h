@@ -1,0 +1,54 @@
+// A run split across processes (MPI ranks; distributed/slab_domain.h): which particles this
+// process holds and how it trades with the others. The single process has no domain. With
+// one, each process holds its own particles (Particles::owned(), in the order of their global
+// keys) followed by ghosts, copies of the neighbours' particles within reach of the cut, and
+// the simulation calls these at the points of the step where the processes must agree. Every
+// result the log holds comes out as in the single process, bit for bit: a particle sums its
+// pairs in the order of its partners' keys, and a sum over particles is formed in key order.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/world.h"
+#include "integrate/time_step.h"
+
+namespace dem {
+
+class Domain {
+ public:
+  virtual ~Domain() = default;
+  // Once, before the first lists: every process holds every particle, in the global order (the
+  // single process's slots); each keeps its own and its ghosts (within reach of the cut for a
+  // Verlet list of this skin [m]).
+  virtual void distribute(World& w, double skin) = 0;
+  // Before the contact stage: the ghosts' positions, velocities and spins from their owners.
+  virtual void update_ghosts(World& w) = 0;
+  // After the contact stage: the walls' forces summed over every process's wall pairs, in the
+  // order of the single process's list.
+  virtual void sum_wall_forces(World& w) = 0;
+  // At a neighbour rebuild, before the lists are built: particles that crossed a cut go to
+  // their new owner with their contacts' histories, and the ghosts are chosen again. The old
+  // lists are rewritten for the new indices (they carry the histories into the new lists).
+  virtual void migrate(World& w) = 0;
+  // Each particle's place in the global key order among those held here (VerletBuilder's order).
+  virtual const std::vector<std::uint32_t>& key_order() const = 0;
+  // The largest of each value over all processes (NaN if any process has a NaN).
+  virtual void max_over_processes(double* values, int n) = 0;
+  // The time step: the smallest estimate of all processes, ties to the particle of lowest key.
+  virtual TimeStepEstimate smallest(const TimeStepEstimate& here, const Particles& p) = 0;
+  // The particles of every process (the one process's count).
+  virtual std::size_t total_particles() const = 0;
+  // The whole world as the single process holds it, particles in key order with their lists,
+  // on the root process (rank 0); an empty world elsewhere. Every process must call it at the same step.
+  virtual const World& gather(const World& w) = 0;
+  // The root's text on every process (a stop reason that all must act on).
+  virtual std::string from_root(const std::string& text) = 0;
+  // Ends every process at once, with `why` on stderr: for a stop one process met alone (its
+  // log failed, it ran out of memory) while the others wait for it in the step.
+  [[noreturn]] virtual void abort_all(const std::string& why) = 0;
+  virtual bool root() const = 0;
+  virtual int processes() const = 0;
+};
+
+}  // namespace dem

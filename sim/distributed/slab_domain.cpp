@@ -1,0 +1,528 @@
+#include "distributed/slab_domain.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
+#include <numeric>
+#include <sstream>
+#include <stdexcept>
+#include <type_traits>
+
+#include "core/pair_index.h"
+#include "core/simulation.h"
+#include "scene/scene.h"
+
+namespace dem {
+
+namespace {
+
+// Plain values in and out of a byte buffer (what MPI sends).
+struct ByteWriter {
+  std::vector<char>& out;
+  template <class T>
+  void put(const T& v) {
+    if constexpr (std::is_same_v<T, Vec3>) {
+      put(v[0]), put(v[1]), put(v[2]);
+    } else {
+      static_assert(std::is_trivially_copyable_v<T>);
+      const char* b = reinterpret_cast<const char*>(&v);
+      out.insert(out.end(), b, b + sizeof(T));
+    }
+  }
+};
+struct ByteReader {
+  const char* at;
+  template <class T>
+  T get() {
+    if constexpr (std::is_same_v<T, Vec3>) {
+      const double x = get<double>(), y = get<double>(), z = get<double>();
+      return Vec3(x, y, z);
+    } else {
+      T v;
+      std::memcpy(&v, at, sizeof(T));
+      at += sizeof(T);
+      return v;
+    }
+  }
+};
+
+// Particles `which` of p with their keys, every array (Particles' visit_arrays), so a field added
+// there travels too.
+void pack_particles(const Particles& p, const std::vector<std::uint64_t>& key, const std::vector<std::uint32_t>& which,
+                    std::vector<char>& out) {
+  ByteWriter w{out};
+  w.put<std::uint64_t>(which.size());
+  for (std::uint32_t q : which) w.put(key[q]);
+  visit_arrays(p, [&](const auto& vec) {
+    for (std::uint32_t q : which) w.put(vec[q]);
+  });
+}
+// Appends what pack_particles wrote.
+void unpack_particles(ByteReader& r, Particles& p, std::vector<std::uint64_t>& key) {
+  const auto n = r.get<std::uint64_t>();
+  for (std::uint64_t k = 0; k < n; ++k) key.push_back(r.get<std::uint64_t>());
+  visit_arrays(p, [&](auto& vec) {
+    using T = typename std::decay_t<decltype(vec)>::value_type;
+    for (std::uint64_t k = 0; k < n; ++k) vec.push_back(r.get<T>());
+  });
+}
+
+// Sorts particles [from, size) by key (their keys alongside).
+void sort_by_key(Particles& p, std::vector<std::uint64_t>& key, std::size_t from) {
+  std::vector<std::uint32_t> order(p.size());
+  std::iota(order.begin(), order.end(), 0u);
+  std::sort(order.begin() + static_cast<std::ptrdiff_t>(from), order.end(),
+            [&key](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
+  p.permute(order);
+  std::vector<std::uint64_t> sorted(key.size());
+  for (std::size_t k = 0; k < order.size(); ++k) sorted[k] = key[order[k]];
+  key.swap(sorted);
+}
+
+std::vector<std::uint32_t> all_up_to(std::size_t n) {
+  std::vector<std::uint32_t> v(n);
+  std::iota(v.begin(), v.end(), 0u);
+  return v;
+}
+
+// A contact's history as it travels: the two keys (i's lower), the shear force on i, the normal
+// force and the effects' slots.
+struct TravellingPair {
+  std::uint64_t ki, kj;
+  Vec3 fs;
+  double fn;
+  std::vector<Vec3> slots;
+};
+
+void put_pair(ByteWriter& w, std::uint64_t ki, std::uint64_t kj, const Vec3& fs, double fn, const Vec3* slots,
+              std::uint32_t S) {
+  w.put(ki), w.put(kj), w.put(fs), w.put(fn);
+  for (std::uint32_t s = 0; s < S; ++s) w.put(slots[s]);
+}
+TravellingPair get_pair(ByteReader& r, std::uint32_t S) {
+  TravellingPair t{r.get<std::uint64_t>(), r.get<std::uint64_t>(), r.get<Vec3>(), r.get<double>(), {}};
+  for (std::uint32_t s = 0; s < S; ++s) t.slots.push_back(r.get<Vec3>());
+  return t;
+}
+
+bool has_history(double fn, const Vec3& fs) { return fn > 0 || fs.squaredNorm() > 0; }
+
+}  // namespace
+
+SlabDomain::SlabDomain(MPI_Comm comm) : comm_(comm) {
+  MPI_Comm_rank(comm_, &rank_);
+  MPI_Comm_size(comm_, &size_);
+}
+
+int SlabDomain::slab_of(double z) const {
+  return static_cast<int>(std::upper_bound(cuts_.begin(), cuts_.end(), z) - cuts_.begin());
+}
+
+std::int64_t SlabDomain::local_of(std::uint64_t key, std::size_t owned) const {
+  for (auto [b, e] : {std::pair{key_.begin(), key_.begin() + static_cast<std::ptrdiff_t>(owned)},
+                      std::pair{key_.begin() + static_cast<std::ptrdiff_t>(owned), key_.end()}}) {
+    const auto it = std::lower_bound(b, e, key);
+    if (it != e && *it == key) return it - key_.begin();
+  }
+  return -1;
+}
+
+void SlabDomain::exchange(const std::vector<char> (&out)[2], std::vector<char> (&in)[2]) {
+  const int lo = rank_ > 0 ? rank_ - 1 : MPI_PROC_NULL, hi = rank_ + 1 < size_ ? rank_ + 1 : MPI_PROC_NULL;
+  // Down (to lo, from hi), then up (to hi, from lo): the sizes, then the bytes.
+  for (int d = 0; d < 2; ++d) {
+    const int to = d == 0 ? lo : hi, from = d == 0 ? hi : lo;
+    std::vector<char>& got = in[1 - d];
+    std::uint64_t n_out = out[d].size(), n_in = 0;
+    MPI_Sendrecv(&n_out, 1, MPI_UINT64_T, to, 1, &n_in, 1, MPI_UINT64_T, from, 1, comm_, MPI_STATUS_IGNORE);
+    got.assign(n_in, 0);
+    MPI_Sendrecv(out[d].data(), static_cast<int>(n_out), MPI_BYTE, to, 2, got.data(), static_cast<int>(n_in), MPI_BYTE,
+                 from, 2, comm_, MPI_STATUS_IGNORE);
+  }
+}
+
+void SlabDomain::distribute(World& w, double skin) {
+  const Particles& all = w.particles;
+  total_ = all.size();
+  double r_max = 0;
+  for (double r : all.radius) r_max = std::max(r_max, r);
+  ghost_width_ = 2 * r_max + skin;
+  // Cuts at the grain-count quantiles of z: slabs of equal counts.
+  std::vector<double> z(all.size());
+  for (std::size_t q = 0; q < all.size(); ++q) z[q] = all.x[q][2];
+  std::sort(z.begin(), z.end());
+  cuts_.clear();
+  for (int r = 1; r < size_; ++r) cuts_.push_back(z[z.size() * static_cast<std::size_t>(r) / static_cast<std::size_t>(size_)]);
+  for (int r = 1; r + 1 < size_; ++r)
+    if (cuts_[r] - cuts_[r - 1] < ghost_width_) {
+      std::ostringstream m;
+      m << "too many MPI ranks for this sample: with " << size_ << " slabs of " << total_ / size_
+        << " grains, slab " << r << " is " << (cuts_[r] - cuts_[r - 1]) * 1e3
+        << " mm thick, thinner than the reach of a contact across a cut (" << ghost_width_ * 1e3
+        << " mm: twice the largest radius plus the skin); run it on fewer ranks";
+      throw SceneError(m.str());
+    }
+  key_.resize(all.size());
+  std::iota(key_.begin(), key_.end(), std::uint64_t{0});
+  std::vector<std::uint32_t> mine_idx;
+  for (std::size_t q = 0; q < all.size(); ++q)
+    if (slab_of(all.x[q][2]) == rank_) mine_idx.push_back(static_cast<std::uint32_t>(q));
+  std::vector<char> bytes;
+  pack_particles(all, key_, mine_idx, bytes);
+  Particles mine;
+  mine.next_id = all.next_id;
+  std::vector<std::uint64_t> keys;
+  ByteReader r{bytes.data()};
+  unpack_particles(r, mine, keys);
+  choose_ghosts(std::move(mine), std::move(keys), w);
+}
+
+void SlabDomain::choose_ghosts(Particles mine, std::vector<std::uint64_t> keys, World& w) {
+  const std::size_t owned = mine.size();
+  for (auto& s : send_) s.clear();
+  for (std::size_t q = 0; q < owned; ++q) {
+    const double z = mine.x[q][2];
+    if (rank_ > 0 && z < cuts_[rank_ - 1] + ghost_width_) send_[0].push_back(static_cast<std::uint32_t>(q));
+    if (rank_ + 1 < size_ && z >= cuts_[rank_] - ghost_width_) send_[1].push_back(static_cast<std::uint32_t>(q));
+  }
+  std::vector<char> out[2], in[2];
+  for (int d = 0; d < 2; ++d) pack_particles(mine, keys, send_[d], out[d]);
+  exchange(out, in);
+  std::size_t from_lo = 0;
+  for (int d = 0; d < 2; ++d) {
+    if (in[d].empty()) continue;
+    ByteReader r{in[d].data()};
+    unpack_particles(r, mine, keys);
+    if (d == 0) from_lo = mine.size() - owned;
+  }
+  // The ghosts in key order; recv_ keeps where each neighbour's went.
+  std::vector<std::uint32_t> order = all_up_to(mine.size());
+  std::sort(order.begin() + static_cast<std::ptrdiff_t>(owned), order.end(),
+            [&keys](std::uint32_t a, std::uint32_t b) { return keys[a] < keys[b]; });
+  const std::vector<std::int64_t> moved = mine.permute(order);
+  for (auto& r : recv_) r.clear();
+  for (std::size_t g = owned; g < moved.size(); ++g)
+    recv_[g < owned + from_lo ? 0 : 1].push_back(static_cast<std::uint32_t>(moved[g]));
+  key_.assign(keys.size(), 0);
+  for (std::size_t q = 0; q < keys.size(); ++q) key_[static_cast<std::size_t>(moved[q])] = keys[q];
+  mine.ghosts = mine.size() - owned;
+  // Each particle's place among those here: the merge of the two sorted runs.
+  std::vector<std::uint32_t> by_key = all_up_to(key_.size());
+  std::sort(by_key.begin(), by_key.end(), [this](std::uint32_t a, std::uint32_t b) { return key_[a] < key_[b]; });
+  order_.assign(key_.size(), 0);
+  for (std::size_t k = 0; k < by_key.size(); ++k) order_[by_key[k]] = static_cast<std::uint32_t>(k);
+  w.particles = std::move(mine);
+}
+
+void SlabDomain::update_ghosts(World& w) {
+  Particles& p = w.particles;
+  const int lo = rank_ > 0 ? rank_ - 1 : MPI_PROC_NULL, hi = rank_ + 1 < size_ ? rank_ + 1 : MPI_PROC_NULL;
+  std::vector<double> out, in;
+  for (int d = 0; d < 2; ++d) {
+    const int to = d == 0 ? lo : hi, from = d == 0 ? hi : lo;
+    const std::vector<std::uint32_t>& got = recv_[1 - d];
+    out.clear();
+    for (std::uint32_t q : send_[d])
+      for (const Vec3* a : {&p.x[q], &p.v[q], &p.w[q]}) out.insert(out.end(), a->data(), a->data() + 3);
+    in.assign(9 * got.size(), 0.0);
+    MPI_Sendrecv(out.data(), static_cast<int>(out.size()), MPI_DOUBLE, to, 3, in.data(), static_cast<int>(in.size()),
+                 MPI_DOUBLE, from, 3, comm_, MPI_STATUS_IGNORE);
+    for (std::size_t g = 0; g < got.size(); ++g) {
+      const double* s = &in[9 * g];
+      p.x[got[g]] = Vec3(s[0], s[1], s[2]);
+      p.v[got[g]] = Vec3(s[3], s[4], s[5]);
+      p.w[got[g]] = Vec3(s[6], s[7], s[8]);
+    }
+  }
+}
+
+void SlabDomain::sum_wall_forces(World& w) {
+  // Every rank's wall pairs (key, wall, force on the particle), in the single list's order.
+  struct WallPush {
+    std::uint64_t key;
+    std::uint64_t wall;
+    Vec3 f;
+  };
+  const WallContactList& c = w.wall_contacts;
+  std::vector<WallPush> mine(c.size());
+  for (std::size_t k = 0; k < c.size(); ++k) mine[k] = {key_[c.particle[k]], c.wall[k], c.f[k]};
+  const int bytes = static_cast<int>(mine.size() * sizeof(WallPush));
+  std::vector<int> counts(size_), at(size_, 0);
+  MPI_Allgather(&bytes, 1, MPI_INT, counts.data(), 1, MPI_INT, comm_);
+  for (int r = 1; r < size_; ++r) at[r] = at[r - 1] + counts[r - 1];
+  std::vector<WallPush> all((at[size_ - 1] + counts[size_ - 1]) / sizeof(WallPush));
+  MPI_Allgatherv(mine.data(), bytes, MPI_BYTE, all.data(), counts.data(), at.data(), MPI_BYTE, comm_);
+  std::sort(all.begin(), all.end(),
+            [](const WallPush& a, const WallPush& b) { return a.key != b.key ? a.key < b.key : a.wall < b.wall; });
+  std::fill(w.wall_force.begin(), w.wall_force.end(), Vec3::Zero());
+  for (const WallPush& e : all) w.wall_force[e.wall] -= e.f;
+}
+
+void SlabDomain::migrate(World& w) {
+  Particles& p = w.particles;
+  ContactList& c = w.contacts;
+  WallContactList& wc = w.wall_contacts;
+  const std::size_t owned = p.owned();
+  const std::uint32_t S = c.slots_per_pair, SW = wc.slots_per_pair;
+  // Where each owned particle goes: 0 stays, 1 to rank - 1, 2 to rank + 1.
+  std::vector<std::uint8_t> goes(p.size(), 0);
+  std::vector<std::uint32_t> stay, leave[2];
+  std::ostringstream too_far;
+  for (std::size_t q = 0; q < owned; ++q) {
+    const int s = slab_of(p.x[q][2]);
+    if (s == rank_) {
+      stay.push_back(static_cast<std::uint32_t>(q));
+      continue;
+    }
+    if (std::abs(s - rank_) > 1 && too_far.tellp() == 0)
+      too_far << "unstable: particle " << p.id[q] << " crossed a whole slab (rank " << rank_ << " to " << s
+              << ") between two neighbour rebuilds at step " << w.step;
+    const int d = s < rank_ ? 0 : 1;
+    goes[q] = static_cast<std::uint8_t>(d + 1);
+    leave[d].push_back(static_cast<std::uint32_t>(q));
+  }
+  double crossed = too_far.tellp() > 0;  // every rank stops, or none
+  max_over_processes(&crossed, 1);
+  if (crossed > 0)
+    throw InstabilityError(too_far.tellp() > 0 ? too_far.str() : "unstable: a particle crossed a whole slab between two neighbour rebuilds at step " + std::to_string(w.step));
+  // The leavers, then the histories of their contacts and wall contacts.
+  std::vector<char> out[2], in[2], pairs_out[2], walls_out[2];
+  std::uint64_t pair_count[2] = {0, 0}, wall_count[2] = {0, 0};
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    if (!has_history(c.fn[k], c.fs[k])) continue;
+    const std::uint32_t a = c.i[k], b = c.j[k];
+    for (int d = 0; d < 2; ++d)
+      if (goes[a] == d + 1 || goes[b] == d + 1) {
+        ByteWriter bw{pairs_out[d]};
+        put_pair(bw, key_[a], key_[b], c.fs[k], c.fn[k], S ? &c.slots[k * S] : nullptr, S);
+        ++pair_count[d];
+      }
+  }
+  for (std::size_t k = 0; k < wc.size(); ++k) {
+    const std::uint32_t q = wc.particle[k];
+    if (!goes[q] || !has_history(wc.fn[k], wc.fs[k])) continue;
+    const int d = goes[q] - 1;
+    ByteWriter bw{walls_out[d]};
+    put_pair(bw, key_[q], wc.wall[k], wc.fs[k], wc.fn[k], SW ? &wc.slots[k * SW] : nullptr, SW);
+    ++wall_count[d];
+  }
+  for (int d = 0; d < 2; ++d) {
+    pack_particles(p, key_, leave[d], out[d]);
+    ByteWriter bw{out[d]};
+    bw.put(pair_count[d]);
+    out[d].insert(out[d].end(), pairs_out[d].begin(), pairs_out[d].end());
+    bw.put(wall_count[d]);
+    out[d].insert(out[d].end(), walls_out[d].begin(), walls_out[d].end());
+  }
+  // Slip work is counted once, by the rank that owns a pair's i, and retired here, before the
+  // lists are rewritten (the pairs a rank no longer holds take theirs with them).
+  for (std::size_t k = 0; k < c.size(); ++k)
+    if (c.i[k] < owned) c.retired_slip_work += c.slip_work[k];
+  for (double s : wc.slip_work) wc.retired_slip_work += s;
+  exchange(out, in);
+
+  // The new owned particles: those that stay, and the arrivals, in key order.
+  const std::vector<std::uint64_t> old_key = key_;
+  Particles mine;
+  mine.next_id = p.next_id;
+  std::vector<std::uint64_t> keys;
+  {
+    std::vector<char> bytes;
+    pack_particles(p, key_, stay, bytes);
+    ByteReader r{bytes.data()};
+    unpack_particles(r, mine, keys);
+  }
+  std::vector<TravellingPair> arrived_pairs, arrived_walls;
+  for (int d = 0; d < 2; ++d) {
+    if (in[d].empty()) continue;
+    ByteReader r{in[d].data()};
+    unpack_particles(r, mine, keys);
+    for (auto n = r.get<std::uint64_t>(); n > 0; --n) arrived_pairs.push_back(get_pair(r, S));
+    for (auto n = r.get<std::uint64_t>(); n > 0; --n) arrived_walls.push_back(get_pair(r, SW));
+  }
+  sort_by_key(mine, keys, 0);
+
+  // The old lists, kept for their histories (VerletBuilder carries them into the new lists),
+  // rewritten for the new indices, with the arrivals' histories added.
+  ContactList old_c = std::move(c);
+  WallContactList old_wc = std::move(wc);
+  c = ContactList{};
+  wc = WallContactList{};
+  c.slots_per_pair = S, wc.slots_per_pair = SW;
+  c.retired_slip_work = old_c.retired_slip_work, wc.retired_slip_work = old_wc.retired_slip_work;
+  choose_ghosts(std::move(mine), std::move(keys), w);
+  const std::size_t now_owned = w.particles.owned();
+  auto keep_pair = [&](std::uint64_t ki, std::uint64_t kj, const Vec3& fs, double fn, const Vec3* slots) {
+    const std::int64_t a = local_of(ki, now_owned), b = local_of(kj, now_owned);
+    if (a < 0 || b < 0 || (a >= static_cast<std::int64_t>(now_owned) && b >= static_cast<std::int64_t>(now_owned))) return;
+    c.i.push_back(static_cast<std::uint32_t>(a));
+    c.j.push_back(static_cast<std::uint32_t>(b));
+    c.fs.push_back(fs);
+    c.fn.push_back(fn);
+    for (std::uint32_t s = 0; s < S; ++s) c.slots.push_back(slots[s]);
+  };
+  auto keep_wall = [&](std::uint64_t key, std::uint64_t wall, const Vec3& fs, double fn, const Vec3* slots) {
+    const std::int64_t q = local_of(key, now_owned);
+    if (q < 0 || q >= static_cast<std::int64_t>(now_owned)) return;  // wall pairs are the owner's
+    wc.particle.push_back(static_cast<std::uint32_t>(q));
+    wc.wall.push_back(static_cast<std::uint8_t>(wall));
+    wc.fs.push_back(fs);
+    wc.fn.push_back(fn);
+    for (std::uint32_t s = 0; s < SW; ++s) wc.slots.push_back(slots[s]);
+  };
+  for (std::size_t k = 0; k < old_c.size(); ++k)
+    if (has_history(old_c.fn[k], old_c.fs[k]))
+      keep_pair(old_key[old_c.i[k]], old_key[old_c.j[k]], old_c.fs[k], old_c.fn[k], S ? &old_c.slots[k * S] : nullptr);
+  for (const TravellingPair& t : arrived_pairs) keep_pair(t.ki, t.kj, t.fs, t.fn, t.slots.data());
+  for (std::size_t k = 0; k < old_wc.size(); ++k)
+    if (has_history(old_wc.fn[k], old_wc.fs[k]))
+      keep_wall(old_key[old_wc.particle[k]], old_wc.wall[k], old_wc.fs[k], old_wc.fn[k],
+                SW ? &old_wc.slots[k * SW] : nullptr);
+  for (const TravellingPair& t : arrived_walls) keep_wall(t.ki, t.kj, t.fs, t.fn, t.slots.data());
+  c.slip_work.assign(c.size(), 0.0);  // retired above
+  wc.slip_work.assign(wc.size(), 0.0);
+}
+
+void SlabDomain::max_over_processes(double* values, int n) {
+  // MPI_MAX of a NaN is undefined: each NaN travels as a flag beside the value.
+  std::vector<double> both(2 * static_cast<std::size_t>(n));
+  for (int k = 0; k < n; ++k) {
+    const bool nan = std::isnan(values[k]);
+    both[k] = nan ? -std::numeric_limits<double>::infinity() : values[k];
+    both[n + k] = nan ? 1.0 : 0.0;
+  }
+  MPI_Allreduce(MPI_IN_PLACE, both.data(), 2 * n, MPI_DOUBLE, MPI_MAX, comm_);
+  for (int k = 0; k < n; ++k) values[k] = both[n + k] > 0 ? std::nan("") : both[k];
+}
+
+TimeStepEstimate SlabDomain::smallest(const TimeStepEstimate& here, const Particles& p) {
+  struct Candidate {
+    double critical;
+    std::uint64_t key;
+    std::int64_t id;
+    double mass, k_trans, k_rot;
+  };
+  Candidate mine{here.critical, std::numeric_limits<std::uint64_t>::max(), here.limiting_id,
+                 here.limiting_mass, here.limiting_k_trans, here.limiting_k_rot};
+  for (std::size_t q = 0; q < p.owned(); ++q)
+    if (p.id[q] == here.limiting_id) mine.key = key_[q];
+  std::vector<Candidate> all(size_);
+  MPI_Allgather(&mine, sizeof(Candidate), MPI_BYTE, all.data(), sizeof(Candidate), MPI_BYTE, comm_);
+  const Candidate& best = *std::min_element(all.begin(), all.end(), [](const Candidate& a, const Candidate& b) {
+    return a.critical != b.critical ? a.critical < b.critical : a.key < b.key;
+  });
+  TimeStepEstimate e;
+  e.critical = best.critical;
+  e.limiting_id = best.id;
+  e.limiting_mass = best.mass;
+  e.limiting_k_trans = best.k_trans;
+  e.limiting_k_rot = best.k_rot;
+  return e;
+}
+
+const World& SlabDomain::gather(const World& w) {
+  const Particles& p = w.particles;
+  const std::size_t owned = p.owned();
+  const ContactList& c = w.contacts;
+  const WallContactList& wc = w.wall_contacts;
+  // Every owned particle; every pair whose i is owned (so each pair comes once); every wall pair.
+  std::vector<char> bytes;
+  pack_particles(p, key_, all_up_to(owned), bytes);
+  ByteWriter bw{bytes};
+  std::uint64_t pairs = 0;
+  for (std::size_t k = 0; k < c.size(); ++k) pairs += c.i[k] < owned;
+  bw.put(pairs);
+  for (std::size_t k = 0; k < c.size(); ++k)
+    if (c.i[k] < owned) {
+      bw.put(key_[c.i[k]]), bw.put(key_[c.j[k]]), bw.put(c.kn[k]), bw.put(c.ks[k]), bw.put(c.mu[k]);
+      bw.put(c.fs[k]), bw.put(c.slip_work[k]), bw.put(c.fn[k]);
+    }
+  bw.put<std::uint64_t>(wc.size());
+  for (std::size_t k = 0; k < wc.size(); ++k) {
+    bw.put(key_[wc.particle[k]]), bw.put<std::uint64_t>(wc.wall[k]), bw.put(wc.kn[k]), bw.put(wc.ks[k]);
+    bw.put(wc.mu[k]), bw.put(wc.fs[k]), bw.put(wc.slip_work[k]), bw.put(wc.fn[k]);
+  }
+  for (double s : {c.retired_slip_work, wc.retired_slip_work, w.damping_work, w.mass_scaling_loss}) bw.put(s);
+
+  const int n = static_cast<int>(bytes.size());
+  std::vector<int> counts(size_), at(size_, 0);
+  MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm_);
+  std::vector<char> all;
+  if (root()) {
+    for (int r = 1; r < size_; ++r) at[r] = at[r - 1] + counts[r - 1];
+    all.resize(static_cast<std::size_t>(at[size_ - 1]) + counts[size_ - 1]);
+  }
+  MPI_Gatherv(bytes.data(), n, MPI_BYTE, all.data(), counts.data(), at.data(), MPI_BYTE, 0, comm_);
+  gathered_ = World{};
+  if (!root()) return gathered_;
+
+  World& g = gathered_;
+  g.walls = w.walls;
+  g.wall_force = w.wall_force;
+  g.step = w.step, g.time = w.time, g.dt = w.dt, g.boundary_work = w.boundary_work;
+  g.particles.next_id = p.next_id;
+  g.contacts.slots_per_pair = c.slots_per_pair;
+  g.wall_contacts.slots_per_pair = wc.slots_per_pair;
+  struct Pair {
+    std::uint64_t ki, kj;
+    double kn, ks, mu;
+    Vec3 fs;
+    double slip, fn;
+  };
+  std::vector<Pair> gp, gw;
+  std::vector<std::uint64_t> keys;
+  for (int r = 0; r < size_; ++r) {
+    ByteReader rd{all.data() + at[r]};
+    unpack_particles(rd, g.particles, keys);
+    for (std::vector<Pair>* list : {&gp, &gw})
+      for (auto m = rd.get<std::uint64_t>(); m > 0; --m) {
+        Pair e{rd.get<std::uint64_t>(), rd.get<std::uint64_t>(), rd.get<double>(), rd.get<double>(),
+               rd.get<double>(), rd.get<Vec3>(), rd.get<double>(), rd.get<double>()};
+        list->push_back(e);
+      }
+    g.contacts.retired_slip_work += rd.get<double>();
+    g.wall_contacts.retired_slip_work += rd.get<double>();
+    g.damping_work += rd.get<double>();
+    g.mass_scaling_loss += rd.get<double>();
+  }
+  sort_by_key(g.particles, keys, 0);
+  const auto index = [&keys](std::uint64_t k) {
+    return static_cast<std::uint32_t>(std::lower_bound(keys.begin(), keys.end(), k) - keys.begin());
+  };
+  const auto by_keys = [](const Pair& a, const Pair& b) { return a.ki != b.ki ? a.ki < b.ki : a.kj < b.kj; };
+  std::sort(gp.begin(), gp.end(), by_keys);
+  std::sort(gw.begin(), gw.end(), by_keys);
+  ContactList& gc = g.contacts;
+  for (const Pair& e : gp) {
+    gc.i.push_back(index(e.ki)), gc.j.push_back(index(e.kj));
+    gc.kn.push_back(e.kn), gc.ks.push_back(e.ks), gc.mu.push_back(e.mu), gc.fs.push_back(e.fs);
+    gc.slip_work.push_back(e.slip), gc.fn.push_back(e.fn);
+  }
+  index_pairs_by_particle(g.particles.size(), gc.i, gc.j, gc.first, gc.entry);
+  WallContactList& gwc = g.wall_contacts;
+  for (const Pair& e : gw) {
+    gwc.particle.push_back(index(e.ki)), gwc.wall.push_back(static_cast<std::uint8_t>(e.kj));
+    gwc.kn.push_back(e.kn), gwc.ks.push_back(e.ks), gwc.mu.push_back(e.mu), gwc.fs.push_back(e.fs);
+    gwc.slip_work.push_back(e.slip), gwc.fn.push_back(e.fn);
+  }
+  return gathered_;
+}
+
+void SlabDomain::abort_all(const std::string& why) {
+  std::fprintf(stderr, "%s (rank %d ends all %d)\n", why.c_str(), rank_, size_);
+  MPI_Abort(comm_, 1);
+  std::abort();  // MPI_Abort does not return
+}
+
+std::string SlabDomain::from_root(const std::string& text) {
+  std::uint64_t n = text.size();
+  MPI_Bcast(&n, 1, MPI_UINT64_T, 0, comm_);
+  std::string out = root() ? text : std::string(n, '\0');
+  MPI_Bcast(out.data(), static_cast<int>(n), MPI_CHAR, 0, comm_);
+  return out;
+}
+
+}  // namespace dem

@@ -1,0 +1,60 @@
+// The run split across MPI ranks in slabs along z (core/domain.h; the plan is docs/MPI-PLAN.md):
+// the sample is a column loaded along z, so each rank holds a layer of it. The cuts are set
+// once, at the start, so that each slab holds as many grains as the others; a particle belongs
+// to the slab its centre is in at the last neighbour rebuild. Ghosts are the neighbours'
+// particles within reach of the cut (twice the largest radius plus the skin, the longest pair
+// the Verlet list holds); a pair across a cut is computed on both ranks from the same inputs,
+// so both copies of its history stay equal without sending forces back.
+#pragma once
+#include <mpi.h>
+
+#include <cstdint>
+#include <vector>
+
+#include "core/domain.h"
+
+namespace dem {
+
+class SlabDomain final : public Domain {
+ public:
+  explicit SlabDomain(MPI_Comm comm);
+
+  void distribute(World& w, double skin) override;
+  void update_ghosts(World& w) override;
+  void sum_wall_forces(World& w) override;
+  void migrate(World& w) override;
+  const std::vector<std::uint32_t>& key_order() const override { return order_; }
+  void max_over_processes(double* values, int n) override;
+  TimeStepEstimate smallest(const TimeStepEstimate& here, const Particles& p) override;
+  std::size_t total_particles() const override { return total_; }
+  const World& gather(const World& w) override;
+  std::string from_root(const std::string& text) override;
+  [[noreturn]] void abort_all(const std::string& why) override;
+  bool root() const override { return rank_ == 0; }
+  int processes() const override { return size_; }
+
+ private:
+  int slab_of(double z) const;
+  // Makes `mine` (owned particles in key order, with their keys) the particles held here,
+  // ghosts chosen again and appended, and sets the keys' order.
+  void choose_ghosts(Particles mine, std::vector<std::uint64_t> keys, World& w);
+  // Sends out[0] to rank - 1 and out[1] to rank + 1; in[0] receives what rank - 1 sent here,
+  // in[1] what rank + 1 sent.
+  void exchange(const std::vector<char> (&out)[2], std::vector<char> (&in)[2]);
+  // The local index of a key held here, or -1.
+  std::int64_t local_of(std::uint64_t key, std::size_t owned) const;
+
+  MPI_Comm comm_;
+  int rank_ = 0, size_ = 1;
+  std::vector<double> cuts_;  // [m] slab r is [cuts_[r-1], cuts_[r]) along z, the end slabs open
+  double ghost_width_ = 0;    // [m]
+  std::size_t total_ = 0;
+  std::vector<std::uint64_t> key_;    // each local particle's global key (its single-process slot)
+  std::vector<std::uint32_t> order_;  // each local particle's place in key order among those here
+  // [0] towards rank - 1, [1] towards rank + 1: the owned particles that are ghosts there (in key
+  // order), and the local ghosts that came from there (in the order it sends them).
+  std::vector<std::uint32_t> send_[2], recv_[2];
+  World gathered_;
+};
+
+}  // namespace dem

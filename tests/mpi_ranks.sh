@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# One scene in one process and on 1, 2, 3 and 4 MPI ranks (oversubscribed on any machine): every
+# log must hold the same events, macro rows, snapshots and run keys, value for value (docs/MPI-PLAN.md:
+# the log does not depend on the rank count). Registered by CMakeLists.txt when DEM_WITH_MPI is on.
+#   tests/mpi_ranks.sh DEM_SIM SCENE [MPIRUN_ARGS...]
+set -euo pipefail
+dem_sim=$1 scene=$2
+shift 2
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+# mpirun refuses root (CI) and more ranks than cores unless told.
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
+"$dem_sim" run "$scene" --out "$dir/one-process.db" --threads 1 --quiet >/dev/null
+for n in 1 2 3 4; do
+  mpirun -np "$n" "$@" "$dem_sim" run "$scene" --out "$dir/ranks-$n.db" --threads 1 --quiet >/dev/null
+done
+python3 - "$dir" <<'PY'
+import sqlite3, sys
+d = sys.argv[1]
+tables = {
+    'events': 'select * from events order by id',
+    'macro': 'select * from macro order by step',
+    'snapshots': 'select * from snapshots order by step',
+    'snapshot_particles': 'select * from snapshot_particles order by step, id',
+}
+# Wall-clock keys, and the rank count itself, differ by design.
+skip = {'started_at', 'ended_at', 'wall_seconds', 'ranks'}
+def read(name):
+    db = sqlite3.connect(f'file:{d}/{name}?mode=ro', uri=True)
+    out = {t: db.execute(q).fetchall() for t, q in tables.items()}
+    out['run'] = sorted(r for r in db.execute('select key, value from run') if r[0] not in skip)
+    return out
+ref = read('one-process.db')
+assert ref['run'] and dict(ref['run'])['status'] == 'completed', 'the one-process run did not complete'
+assert len(ref['macro']) > 10 and len(ref['snapshot_particles']) > 1000, 'the scene logged too little to compare'
+failed = False
+for n in (1, 2, 3, 4):
+    got = read(f'ranks-{n}.db')
+    for t in ref:
+        if got[t] != ref[t]:
+            first = next((k for k, (a, b) in enumerate(zip(ref[t], got[t])) if a != b), min(len(ref[t]), len(got[t])))
+            print(f'{n} ranks: {t} differs from one process ({len(got[t])} rows against {len(ref[t])}; first at row {first}: '
+                  f'{got[t][first] if first < len(got[t]) else None} against {ref[t][first] if first < len(ref[t]) else None})')
+            failed = True
+    if not failed: print(f'{n} ranks: the same log as one process ({len(got["macro"])} macro rows, {len(got["snapshot_particles"])} snapshot particles)')
+sys.exit(1 if failed else 0)
+PY
