@@ -239,6 +239,16 @@ inline constexpr Index kIndexes[] = {{"events_kind_step", &kEventsTable, "kind, 
     "particles whose inertial mass is above their true mass at the end (`[timestep] mass_scaling`)")            \
   X(mass_scaling_added_fraction, "end (mass scaling)",                                                            \
     "the inertial mass added, over the true mass of all particles, at the end")                                  \
+  X(mpi_bytes_per_step, "end (MPI)",                                                                              \
+    "bytes all ranks sent a step, over the run: ghosts, wall forces, reductions, migrations and the "             \
+    "log's gathers")                                                                                              \
+  X(mpi_messages_per_step, "end (MPI)",                                                                           \
+    "messages (point to point, and each collective once) a rank took part in a step, the busiest "                \
+    "rank's")                                                                                                     \
+  X(mpi_migrations, "end (MPI)", "grains that changed rank at neighbour rebuilds, over the run")                  \
+  X(mpi_grains_per_rank, "end (MPI)",                                                                             \
+    "owned grains of the emptiest and the fullest rank, and ghosts of the rank with most, at the end: "           \
+    "`min-max, ghosts`")                                                                                          \
   X(wall_seconds, "end", "wall-clock seconds the run took (this session's part of it, after a resume)")           \
   X(ended_at, "end", "wall-clock time (ISO 8601)")                                                                \
   X(resumes, "resume", "how often `dem-sim resume` continued it (absent: never)")                                 \

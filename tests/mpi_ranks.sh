@@ -23,12 +23,12 @@ tables = {
     'snapshots': 'select * from snapshots order by step',
     'snapshot_particles': 'select * from snapshot_particles order by step, id',
 }
-# Wall-clock keys, and the rank count itself, differ by design.
+# Wall-clock keys, and the rank count and the ranks' traffic, differ by design.
 skip = {'started_at', 'ended_at', 'wall_seconds', 'ranks'}
 def read(name):
     db = sqlite3.connect(f'file:{d}/{name}?mode=ro', uri=True)
     out = {t: db.execute(q).fetchall() for t, q in tables.items()}
-    out['run'] = sorted(r for r in db.execute('select key, value from run') if r[0] not in skip)
+    out['run'] = sorted(r for r in db.execute('select key, value from run') if r[0] not in skip and not r[0].startswith('mpi_'))
     return out
 ref = read('one-process.db')
 assert ref['run'] and dict(ref['run'])['status'] == 'completed', 'the one-process run did not complete'

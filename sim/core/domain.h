@@ -8,6 +8,7 @@
 #pragma once
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/world.h"
@@ -35,6 +36,12 @@ class Domain {
   virtual const std::vector<std::uint32_t>& key_order() const = 0;
   // The largest of each value over all processes (NaN if any process has a NaN).
   virtual void max_over_processes(double* values, int n) = 0;
+  // The sum of each value over all processes, on every process (in rank order: for counts, and
+  // for figures the log does not hold).
+  virtual void sum_over_processes(double* values, int n) = 0;
+  // `terms`: `columns` values for each owned particle, in its order. On the root, sums[c] is
+  // column c added up over every particle in key order, as the single process adds it.
+  virtual void sum_in_key_order(const std::vector<double>& terms, int columns, double* sums) = 0;
   // The time step: the smallest estimate of all processes, ties to the particle of lowest key.
   virtual TimeStepEstimate smallest(const TimeStepEstimate& here, const Particles& p) = 0;
   // The particles of every process (the one process's count).
@@ -44,6 +51,8 @@ class Domain {
   virtual const World& gather(const World& w) = 0;
   // The root's text on every process (a stop reason that all must act on).
   virtual std::string from_root(const std::string& text) = 0;
+  // Run-table facts on the traffic, at the end (every process calls it; the root's are whole).
+  virtual void end_facts(std::vector<std::pair<std::string, std::string>>& facts) = 0;
   // Ends every process at once, with `why` on stderr: for a stop one process met alone (its
   // log failed, it ran out of memory) while the others wait for it in the step.
   [[noreturn]] virtual void abort_all(const std::string& why) = 0;

@@ -70,7 +70,7 @@ std::vector<std::int64_t> Particles::compact(const std::vector<bool>& keep) {
 
 double Particles::volume() const {
   double v = 0;
-  for (double r : radius) v += sphere_volume(r);
+  for (std::size_t q = 0; q < owned(); ++q) v += sphere_volume(radius[q]);
   return v;
 }
 

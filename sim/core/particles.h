@@ -65,7 +65,7 @@ struct Particles {
   // Reorders the particles: new index k holds old particle order[k] (a permutation). Returns
   // old index -> new index.
   std::vector<std::int64_t> permute(const std::vector<std::uint32_t>& order);
-  double volume() const;  // [m^3] sum of sphere volumes
+  double volume() const;  // [m^3] sum of the owned particles' sphere volumes, in index order
 };
 
 // Every per-particle array: a field added above goes here too (checkpoints, compact, permute).

@@ -13,6 +13,7 @@
 
 #include "core/pair_index.h"
 #include "core/simulation.h"
+#include "log_manifest.h"
 #include "scene/scene.h"
 
 namespace dem {
@@ -137,6 +138,7 @@ void SlabDomain::exchange(const std::vector<char> (&out)[2], std::vector<char> (
     const int to = d == 0 ? lo : hi, from = d == 0 ? hi : lo;
     std::vector<char>& got = in[1 - d];
     std::uint64_t n_out = out[d].size(), n_in = 0;
+    if (to != MPI_PROC_NULL) count(static_cast<double>(n_out + sizeof n_out), 2);
     MPI_Sendrecv(&n_out, 1, MPI_UINT64_T, to, 1, &n_in, 1, MPI_UINT64_T, from, 1, comm_, MPI_STATUS_IGNORE);
     got.assign(n_in, 0);
     MPI_Sendrecv(out[d].data(), static_cast<int>(n_out), MPI_BYTE, to, 2, got.data(), static_cast<int>(n_in), MPI_BYTE,
@@ -208,7 +210,7 @@ void SlabDomain::choose_ghosts(Particles mine, std::vector<std::uint64_t> keys, 
     recv_[g < owned + from_lo ? 0 : 1].push_back(static_cast<std::uint32_t>(moved[g]));
   key_.assign(keys.size(), 0);
   for (std::size_t q = 0; q < keys.size(); ++q) key_[static_cast<std::size_t>(moved[q])] = keys[q];
-  mine.ghosts = mine.size() - owned;
+  mine.ghosts = ghosts_ = mine.size() - owned;
   // Each particle's place among those here: the merge of the two sorted runs.
   std::vector<std::uint32_t> by_key = all_up_to(key_.size());
   std::sort(by_key.begin(), by_key.end(), [this](std::uint32_t a, std::uint32_t b) { return key_[a] < key_[b]; });
@@ -220,6 +222,7 @@ void SlabDomain::choose_ghosts(Particles mine, std::vector<std::uint64_t> keys, 
 void SlabDomain::update_ghosts(World& w) {
   Particles& p = w.particles;
   const int lo = rank_ > 0 ? rank_ - 1 : MPI_PROC_NULL, hi = rank_ + 1 < size_ ? rank_ + 1 : MPI_PROC_NULL;
+  ++steps_;
   std::vector<double> out, in;
   for (int d = 0; d < 2; ++d) {
     const int to = d == 0 ? lo : hi, from = d == 0 ? hi : lo;
@@ -228,6 +231,7 @@ void SlabDomain::update_ghosts(World& w) {
     for (std::uint32_t q : send_[d])
       for (const Vec3* a : {&p.x[q], &p.v[q], &p.w[q]}) out.insert(out.end(), a->data(), a->data() + 3);
     in.assign(9 * got.size(), 0.0);
+    if (to != MPI_PROC_NULL) count(static_cast<double>(out.size() * sizeof(double)));
     MPI_Sendrecv(out.data(), static_cast<int>(out.size()), MPI_DOUBLE, to, 3, in.data(), static_cast<int>(in.size()),
                  MPI_DOUBLE, from, 3, comm_, MPI_STATUS_IGNORE);
     for (std::size_t g = 0; g < got.size(); ++g) {
@@ -250,13 +254,17 @@ void SlabDomain::sum_wall_forces(World& w) {
   std::vector<WallPush> mine(c.size());
   for (std::size_t k = 0; k < c.size(); ++k) mine[k] = {key_[c.particle[k]], c.wall[k], c.f[k]};
   const int bytes = static_cast<int>(mine.size() * sizeof(WallPush));
+  count(bytes + sizeof bytes, 2);
   std::vector<int> counts(size_), at(size_, 0);
   MPI_Allgather(&bytes, 1, MPI_INT, counts.data(), 1, MPI_INT, comm_);
   for (int r = 1; r < size_; ++r) at[r] = at[r - 1] + counts[r - 1];
   std::vector<WallPush> all((at[size_ - 1] + counts[size_ - 1]) / sizeof(WallPush));
   MPI_Allgatherv(mine.data(), bytes, MPI_BYTE, all.data(), counts.data(), at.data(), MPI_BYTE, comm_);
-  std::sort(all.begin(), all.end(),
-            [](const WallPush& a, const WallPush& b) { return a.key != b.key ? a.key < b.key : a.wall < b.wall; });
+  // Each rank's block is in its list's order already: merged, not sorted.
+  const auto before = [](const WallPush& a, const WallPush& b) { return a.key != b.key ? a.key < b.key : a.wall < b.wall; };
+  for (int r = 1; r < size_; ++r)
+    std::inplace_merge(all.begin(), all.begin() + at[r] / static_cast<int>(sizeof(WallPush)),
+                       all.begin() + (at[r] + counts[r]) / static_cast<int>(sizeof(WallPush)), before);
   std::fill(w.wall_force.begin(), w.wall_force.end(), Vec3::Zero());
   for (const WallPush& e : all) w.wall_force[e.wall] -= e.f;
 }
@@ -282,6 +290,7 @@ void SlabDomain::migrate(World& w) {
               << ") between two neighbour rebuilds at step " << w.step;
     const int d = s < rank_ ? 0 : 1;
     goes[q] = static_cast<std::uint8_t>(d + 1);
+    ++migrated_;
     leave[d].push_back(static_cast<std::uint32_t>(q));
   }
   double crossed = too_far.tellp() > 0;  // every rank stops, or none
@@ -395,7 +404,49 @@ void SlabDomain::max_over_processes(double* values, int n) {
     both[n + k] = nan ? 1.0 : 0.0;
   }
   MPI_Allreduce(MPI_IN_PLACE, both.data(), 2 * n, MPI_DOUBLE, MPI_MAX, comm_);
+  count(static_cast<double>(both.size() * sizeof(double)));
   for (int k = 0; k < n; ++k) values[k] = both[n + k] > 0 ? std::nan("") : both[k];
+}
+
+void SlabDomain::sum_over_processes(double* values, int n) {
+  MPI_Allreduce(MPI_IN_PLACE, values, n, MPI_DOUBLE, MPI_SUM, comm_);
+  count(static_cast<double>(n * sizeof(double)));
+}
+
+void SlabDomain::sum_in_key_order(const std::vector<double>& terms, int columns, double* sums) {
+  // Each owned particle's key and terms to the root, which adds them up in key order.
+  const std::size_t owned = terms.size() / static_cast<std::size_t>(columns);
+  const std::size_t row = 1 + static_cast<std::size_t>(columns);
+  std::vector<double>& mine = scratch_send_;
+  mine.resize(owned * row);
+  for (std::size_t q = 0; q < owned; ++q) {
+    std::memcpy(&mine[q * row], &key_[q], sizeof(double));  // the key's bits travel as a double
+    std::copy_n(&terms[q * columns], columns, &mine[q * row + 1]);
+  }
+  const int n = static_cast<int>(mine.size());
+  std::vector<int> counts(size_), at(size_, 0);
+  MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm_);
+  std::vector<double>& all = scratch_recv_;
+  if (root()) {
+    for (int r = 1; r < size_; ++r) at[r] = at[r - 1] + counts[r - 1];
+    all.resize(static_cast<std::size_t>(at[size_ - 1] + counts[size_ - 1]));
+  }
+  MPI_Gatherv(mine.data(), n, MPI_DOUBLE, all.data(), counts.data(), at.data(), MPI_DOUBLE, 0, comm_);
+  count(static_cast<double>(n * sizeof(double) + sizeof n), 2);
+  if (!root()) return;
+  const std::size_t rows = all.size() / row;
+  std::vector<std::pair<std::uint64_t, std::size_t>> by_key(rows);
+  for (std::size_t k = 0; k < rows; ++k) {
+    std::uint64_t key;
+    std::memcpy(&key, &all[k * row], sizeof key);
+    by_key[k] = {key, k};
+  }
+  std::sort(by_key.begin(), by_key.end());
+  for (int c = 0; c < columns; ++c) {
+    double s = 0;
+    for (const auto& [key, k] : by_key) s += all[k * row + 1 + static_cast<std::size_t>(c)];
+    sums[c] = s;
+  }
 }
 
 TimeStepEstimate SlabDomain::smallest(const TimeStepEstimate& here, const Particles& p) {
@@ -411,6 +462,7 @@ TimeStepEstimate SlabDomain::smallest(const TimeStepEstimate& here, const Partic
     if (p.id[q] == here.limiting_id) mine.key = key_[q];
   std::vector<Candidate> all(size_);
   MPI_Allgather(&mine, sizeof(Candidate), MPI_BYTE, all.data(), sizeof(Candidate), MPI_BYTE, comm_);
+  count(sizeof(Candidate));
   const Candidate& best = *std::min_element(all.begin(), all.end(), [](const Candidate& a, const Candidate& b) {
     return a.critical != b.critical ? a.critical < b.critical : a.key < b.key;
   });
@@ -456,6 +508,7 @@ const World& SlabDomain::gather(const World& w) {
     all.resize(static_cast<std::size_t>(at[size_ - 1]) + counts[size_ - 1]);
   }
   MPI_Gatherv(bytes.data(), n, MPI_BYTE, all.data(), counts.data(), at.data(), MPI_BYTE, 0, comm_);
+  count(n + sizeof n, 2);
   gathered_ = World{};
   if (!root()) return gathered_;
 
@@ -509,6 +562,23 @@ const World& SlabDomain::gather(const World& w) {
     gwc.slip_work.push_back(e.slip), gwc.fn.push_back(e.fn);
   }
   return gathered_;
+}
+
+void SlabDomain::end_facts(std::vector<std::pair<std::string, std::string>>& facts) {
+  const double owned = static_cast<double>(order_.size() - ghosts_), ghosts = static_cast<double>(ghosts_);
+  double sums[] = {sent_bytes_, migrated_};
+  double most[] = {messages_, owned, -owned, ghosts};
+  MPI_Allreduce(MPI_IN_PLACE, sums, 2, MPI_DOUBLE, MPI_SUM, comm_);
+  MPI_Allreduce(MPI_IN_PLACE, most, 4, MPI_DOUBLE, MPI_MAX, comm_);
+  const double steps = std::max(steps_, 1.0);
+  std::ostringstream b, m, g;
+  b << std::llround(sums[0] / steps);
+  m << std::round(10 * most[0] / steps) / 10;
+  g << std::llround(-most[2]) << "-" << std::llround(most[1]) << ", " << std::llround(most[3]);
+  facts.emplace_back(events::run_key::mpi_bytes_per_step, b.str());
+  facts.emplace_back(events::run_key::mpi_messages_per_step, m.str());
+  facts.emplace_back(events::run_key::mpi_migrations, std::to_string(std::llround(sums[1])));
+  facts.emplace_back(events::run_key::mpi_grains_per_rank, g.str());
 }
 
 void SlabDomain::abort_all(const std::string& why) {

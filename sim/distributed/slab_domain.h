@@ -25,10 +25,13 @@ class SlabDomain final : public Domain {
   void migrate(World& w) override;
   const std::vector<std::uint32_t>& key_order() const override { return order_; }
   void max_over_processes(double* values, int n) override;
+  void sum_over_processes(double* values, int n) override;
+  void sum_in_key_order(const std::vector<double>& terms, int columns, double* sums) override;
   TimeStepEstimate smallest(const TimeStepEstimate& here, const Particles& p) override;
   std::size_t total_particles() const override { return total_; }
   const World& gather(const World& w) override;
   std::string from_root(const std::string& text) override;
+  void end_facts(std::vector<std::pair<std::string, std::string>>& facts) override;
   [[noreturn]] void abort_all(const std::string& why) override;
   bool root() const override { return rank_ == 0; }
   int processes() const override { return size_; }
@@ -49,12 +52,18 @@ class SlabDomain final : public Domain {
   std::vector<double> cuts_;  // [m] slab r is [cuts_[r-1], cuts_[r]) along z, the end slabs open
   double ghost_width_ = 0;    // [m]
   std::size_t total_ = 0;
+  std::size_t ghosts_ = 0;  // held here now
   std::vector<std::uint64_t> key_;    // each local particle's global key (its single-process slot)
   std::vector<std::uint32_t> order_;  // each local particle's place in key order among those here
   // [0] towards rank - 1, [1] towards rank + 1: the owned particles that are ghosts there (in key
   // order), and the local ghosts that came from there (in the order it sends them).
   std::vector<std::uint32_t> send_[2], recv_[2];
   World gathered_;
+  std::vector<double> scratch_send_, scratch_recv_;  // kept between calls: no fresh pages each time
+  // Traffic since the start: bytes this rank sent, messages it took part in (a collective once),
+  // grains that left it, steps (ghost updates).
+  double sent_bytes_ = 0, messages_ = 0, migrated_ = 0, steps_ = 0;
+  void count(double bytes, double messages = 1) { sent_bytes_ += bytes, messages_ += messages; }
 };
 
 }  // namespace dem

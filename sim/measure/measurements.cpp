@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "core/parallel.h"
+#include "core/sphere.h"
 #include "walls/walls.h"
 
 namespace dem {
@@ -18,8 +19,7 @@ double axial_strain(const World& w, const BoxGeometry& box) {
 
 double kinetic_energy(const Particles& p) {
   double e = 0;
-  for (std::size_t q = 0; q < p.size(); ++q)
-    e += 0.5 * (p.v[q].squaredNorm() / p.inv_mass[q] + p.w[q].squaredNorm() / p.inv_inertia[q]);  // inertial mass
+  for (std::size_t q = 0; q < p.owned(); ++q) e += kinetic_energy_of(p, q);
   return e;
 }
 
@@ -27,7 +27,9 @@ EnergyBudget energy_budget(const World& w) {
   EnergyBudget e;
   e.kinetic = kinetic_energy(w.particles);
   const ContactList& c = w.contacts;
+  const std::size_t owned = w.particles.owned();
   for (std::size_t k = 0; k < c.size(); ++k) {
+    if (c.i[k] >= owned) continue;  // a ghost's: its owner counts it
     if (c.fn[k] > 0) e.strain += 0.5 * c.fn[k] * c.fn[k] / c.kn[k] + 0.5 * c.fs[k].squaredNorm() / c.ks[k];
     e.friction += c.slip_work[k];
   }
@@ -71,8 +73,37 @@ void max_normal_force(const World& w, std::vector<double>& fmax) {
     fmax[wc.particle[k]] = std::max(fmax[wc.particle[k]], wc.fn[k]);
 }
 
-events::MacroRow measure_macro(const World& w, const BoxGeometry& box,
-                               const std::vector<Effect*>& effects) {
+MacroSums macro_sums(const World& w, Domain* domain) {
+  MacroSums s;
+  const Particles& p = w.particles;
+  if (!domain) {
+    s.particles = static_cast<std::int64_t>(p.size());
+    for (double fn : w.contacts.fn) s.contacts += fn > 0;
+    s.volume = p.volume();
+    s.kinetic = kinetic_energy(p);
+    return s;
+  }
+  // Each owned particle's terms, added up on the root in key order; each pair counted by the
+  // rank that owns its i.
+  std::vector<double> terms(2 * p.owned());
+  for (std::size_t q = 0; q < p.owned(); ++q) {
+    terms[2 * q] = sphere_volume(p.radius[q]);
+    terms[2 * q + 1] = kinetic_energy_of(p, q);
+  }
+  double sums[2] = {0, 0};
+  domain->sum_in_key_order(terms, 2, sums);
+  double touching = 0;
+  for (std::size_t k = 0; k < w.contacts.size(); ++k) touching += w.contacts.i[k] < p.owned() && w.contacts.fn[k] > 0;
+  domain->sum_over_processes(&touching, 1);
+  s.particles = static_cast<std::int64_t>(domain->total_particles());
+  s.contacts = static_cast<std::int64_t>(touching);
+  s.volume = sums[0];
+  s.kinetic = sums[1];
+  return s;
+}
+
+events::MacroRow measure_macro(const World& w, const BoxGeometry& box, const std::vector<Effect*>& effects,
+                               const MacroSums& sums) {
   events::MacroRow m;
   m.step = w.step;
   m.time = w.time;
@@ -86,14 +117,11 @@ events::MacroRow measure_macro(const World& w, const BoxGeometry& box,
   m.stress_zz_bottom = -w.wall_force[BoxWalls::bottom][2] / area_z;
   m.stress_xx = 0.5 * (w.wall_force[BoxWalls::x_high][0] - w.wall_force[BoxWalls::x_low][0]) / (box.ly * h);
   m.stress_yy = 0.5 * (w.wall_force[BoxWalls::y_high][1] - w.wall_force[BoxWalls::y_low][1]) / (box.lx * h);
-  const Particles& p = w.particles;
-  m.particles = static_cast<std::int64_t>(p.size());
-  m.porosity = 1.0 - p.volume() / (box.lx * box.ly * h);
-  std::int64_t touching = 0;
-  for (double fn : w.contacts.fn) touching += fn > 0;
-  m.contacts = touching;
-  m.coordination = p.size() ? 2.0 * static_cast<double>(touching) / static_cast<double>(p.size()) : 0;
-  m.kinetic_energy = kinetic_energy(p);
+  m.particles = sums.particles;
+  m.porosity = 1.0 - sums.volume / (box.lx * box.ly * h);
+  m.contacts = sums.contacts;
+  m.coordination = sums.particles ? 2.0 * static_cast<double>(sums.contacts) / static_cast<double>(sums.particles) : 0;
+  m.kinetic_energy = sums.kinetic;
   for (const Effect* e : effects) e->fill_macro(w, m);
   return m;
 }

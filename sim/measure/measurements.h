@@ -2,6 +2,7 @@
 #pragma once
 #include <vector>
 
+#include "core/domain.h"
 #include "core/effect.h"
 #include "core/world.h"
 #include "log_records.h"
@@ -16,7 +17,11 @@ struct BoxGeometry {
 
 double platen_height(const World& w);  // [m] top - bottom wall position
 double axial_strain(const World& w, const BoxGeometry& box);
-double kinetic_energy(const Particles& p);  // [J] translational + rotational
+// [J] particle q's translational + rotational energy (at its inertial mass, mass scaling's)
+inline double kinetic_energy_of(const Particles& p, std::size_t q) {
+  return 0.5 * (p.v[q].squaredNorm() / p.inv_mass[q] + p.w[q].squaredNorm() / p.inv_inertia[q]);
+}
+double kinetic_energy(const Particles& p);  // [J] of the owned particles, summed in index order
 
 // The energy budget [J]: kinetic + strain + friction + damping - boundary stays constant in a
 // run without body forces or removed particles (energy_balance() is that sum).
@@ -29,14 +34,31 @@ struct EnergyBudget {
   double mass_scaling = 0;   // kinetic energy taken by mass scaling (momentum kept, speed cut)
   double balance() const { return kinetic + strain + friction + damping + mass_scaling - boundary; }
 };
+// Of the particles this process owns and the pairs whose i it owns (all of them in one process;
+// split across MPI ranks, the ranks' budgets add up to the whole one, the walls' work apart).
 EnergyBudget energy_budget(const World& w);
 // Largest normal contact force on each particle, walls included [N].
 std::vector<double> max_normal_force(const World& w);
 // The same into `fmax` (resized), for callers that measure it every step without allocating.
 void max_normal_force(const World& w, std::vector<double>& fmax);
 
-events::MacroRow measure_macro(const World& w, const BoxGeometry& box,
-                               const std::vector<Effect*>& effects);
+// The sums over particles and pairs a macro row holds, each formed in the particles' order.
+struct MacroSums {
+  std::int64_t particles = 0;
+  std::int64_t contacts = 0;  // touching grain pairs
+  double volume = 0;          // [m^3] the grains'
+  double kinetic = 0;         // [J]
+};
+// Split across MPI ranks (a domain), every rank calls it and the root gets the whole world's
+// sums, formed in the particles' global order, as the single process forms them.
+MacroSums macro_sums(const World& w, Domain* domain = nullptr);
+// `sums`: w's own (macro_sums) or, split across MPI ranks, the whole world's (Domain::macro_sums);
+// the rest comes from w.
+events::MacroRow measure_macro(const World& w, const BoxGeometry& box, const std::vector<Effect*>& effects,
+                               const MacroSums& sums);
+inline events::MacroRow measure_macro(const World& w, const BoxGeometry& box, const std::vector<Effect*>& effects) {
+  return measure_macro(w, box, effects, macro_sums(w));
+}
 void measure_snapshot(const World& w, const BoxGeometry& box, const std::vector<Effect*>& effects,
                       bool with_contacts, events::SnapshotInfo& info,
                       std::vector<events::SnapshotParticle>& particles,

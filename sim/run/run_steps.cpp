@@ -102,9 +102,10 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter* writer, const RunOptio
   Simulation& sim = *run.sim;
   World& w = sim.world();
   const int every_checkpoint = checkpoint_interval(run);
-  // Split across MPI ranks, the root writes the log from the whole world gathered in the
-  // single process's order; the others only step (writer is null there). Every stop the ranks
-  // must agree on (the checks, an interrupt) is decided once and shared.
+  // Split across MPI ranks, the root writes the log (the others only step: writer is null
+  // there): macro rows from sums formed in the single process's order, snapshots from the whole
+  // world gathered in that order. Every stop the ranks must agree on (the checks, an interrupt)
+  // is decided once and shared.
   Domain* const dom = sim.domain();
   const auto whole = [&]() -> const World& { return dom ? dom->gather(w) : w; };
   const auto agreed = [&](std::string reason) { return dom ? dom->from_root(reason) : reason; };
@@ -119,8 +120,9 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter* writer, const RunOptio
     measure_snapshot(v, run.box, sim.effects(), sc.output.snapshot_contacts, info, sp, scon, sb);
     writer->add_snapshot(info, sp, scon, sb);
   };
-  auto macro = [&](const World& v) {
-    if (writer) writer->add_macro(measure_macro(v, run.box, sim.effects()));
+  auto macro = [&] {
+    const MacroSums sums = macro_sums(w, dom);
+    if (writer) writer->add_macro(measure_macro(w, run.box, sim.effects(), sums));
   };
   auto checkpoint = [&] { writer->add_checkpoint(w.step, w.time, sim.save_state()); };
   RunOutcome outcome;
@@ -146,19 +148,35 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter* writer, const RunOptio
     for (const Effect* e : sim.effects()) stored += e->stored_energy(sim.world());
     return b.balance() + stored;
   };
-  const EnergyBudget e0 = energy_budget(whole());
+  // The budget of every rank's share added up, and the grains' volume (the state check's).
+  struct Shared {
+    EnergyBudget budget;
+    double volume = 0;
+  };
+  const auto shared = [&] {
+    Shared s{energy_budget(w), w.particles.volume()};
+    if (dom) {
+      EnergyBudget& b = s.budget;
+      double v[] = {b.kinetic, b.strain, b.friction, b.damping, b.mass_scaling, s.volume};
+      dom->sum_over_processes(v, 6);
+      b.kinetic = v[0], b.strain = v[1], b.friction = v[2], b.damping = v[3], b.mass_scaling = v[4];
+      s.volume = v[5];
+    }
+    return s;
+  };
+  const EnergyBudget e0 = shared().budget;
   const double books0 = books(e0), held0 = books0 - e0.balance() + e0.kinetic + e0.strain;
   double gravity_scale = 0;  // what body forces (gravity) can supply over the run
   for (const Effect* fx : sim.effects()) gravity_scale += fx->supplied_energy_bound(w, run.box.h0);
-  auto check_energy = [&](const World& wd) {  // on the whole world
-    const EnergyBudget b = energy_budget(wd);
+  // `share` below 1: a stricter limit, for a budget summed in another order than the log's.
+  auto check_energy = [&](const EnergyBudget& b, double share = 1) {
     const double made = books(b) - books0 - gravity_scale;
     const double supplied = held0 + std::abs(b.boundary) + gravity_scale;
-    if (!(made <= kMadeEnergyLimit * supplied + 1e-12)) {
+    if (!(made <= share * kMadeEnergyLimit * supplied + 1e-12)) {
       std::ostringstream m;
-      m << "unstable: the energy balance gained " << made << " J by step " << wd.step << ", more than "
+      m << "unstable: the energy balance gained " << made << " J by step " << w.step << ", more than "
         << kMadeEnergyLimit << " of what the start, the walls and gravity supplied (" << supplied
-        << " J); the time step " << wd.dt << " s is too large for this scene";
+        << " J); the time step " << w.dt << " s is too large for this scene";
       throw InstabilityError(m.str());
     }
   };
@@ -183,11 +201,27 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter* writer, const RunOptio
   };
   double progress_share = next_share(w.time);
   const std::int64_t first_step = w.step;
-  // The checks on the whole world: a stop reason, or empty. Decided by the root, for all.
-  auto checks = [&](const World& v) {
+  // The checks, with one verdict for every rank. Split across ranks, each first checks its own
+  // share (its particles and pairs are real ones; the energy and the volume are every rank's
+  // added up, the energy limit a hair stricter): only when a rank finds something is the whole
+  // world gathered, for the root to decide and word the stop as the single process does.
+  auto checks = [&] {
+    if (dom) {
+      double suspect = 0;
+      try {
+        const Shared s = shared();
+        check_energy(s.budget, 1 - 1e-6);
+        check_state(w, run.box, end_strain, sim.effects(), s.volume);
+      } catch (const InstabilityError&) {
+        suspect = 1;
+      }
+      dom->max_over_processes(&suspect, 1);
+      if (suspect == 0) return;
+    }
+    const World& v = whole();
     std::string stop;
     if (writer) try {
-        check_energy(v);
+        check_energy(energy_budget(v));
         check_state(v, run.box, end_strain, sim.effects());
       } catch (const InstabilityError& e) {
         stop = e.what();
@@ -223,11 +257,8 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter* writer, const RunOptio
       if (opt.on_step) opt.on_step(sim);
       const bool macro_due = w.step % sc.output.macro_every_steps == 0;
       const bool checkpoint_due = every_checkpoint > 0 && w.step % every_checkpoint == 0;
-      if (macro_due || w.step % kEnergyCheckSteps == 0) {
-        const World& v = whole();
-        checks(v);
-        if (macro_due) macro(v);
-      }
+      if (macro_due || w.step % kEnergyCheckSteps == 0) checks();
+      if (macro_due) macro();
       const bool strain_snapshot_due = strain >= next_snapshot_strain;
       if (strain_snapshot_due) next_snapshot_strain = snapshot_strain_after(strain);
       if (strain_snapshot_due ||
@@ -257,7 +288,7 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter* writer, const RunOptio
                      live ? "   " : "\n");
       }
     }
-    checks(whole());  // the last steps, wherever the cadence left off
+    checks();  // the last steps, wherever the cadence left off
   } catch (const InstabilityError& e) {
     outcome.status = std::string("stopped: ") + e.what();
   } catch (const std::bad_alloc&) {
@@ -289,18 +320,19 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter* writer, const RunOptio
       const bool state_unsound = outcome.status.rfind("stopped: unstable", 0) == 0 ||
                                  outcome.status.rfind("stopped: out of memory", 0) == 0;
       if (!state_unsound) {
-        macro(whole());
+        macro();
         snapshot();
         if (every_checkpoint > 0) checkpoint();
       }
       const World& v = run.scene.timestep.mass_scaling && !alone ? whole() : w;
+      RunFacts totals;
+      if (dom && !alone) dom->end_facts(totals);
       if (!writer) {
         end_alone();
         return outcome;
       }
       writer->set_run(run_key::steps, std::to_string(w.step));
       writer->set_run(run_key::neighbour_builds, std::to_string(sim.neighbour_builds()));
-      RunFacts totals;
       for (const Effect* fx : sim.effects()) fx->end_facts(totals);
       for (const auto& [key, value] : totals) writer->set_run(key, value);
       if (run.scene.timestep.mass_scaling && !alone) {

@@ -30,7 +30,7 @@ double wall_overlap_limit(const UncappedBodies& uncapped, std::size_t q) {
 }
 
 void check_state(const World& w, const BoxGeometry& box, std::optional<double> end_strain,
-                 const std::vector<Effect*>& effects) {
+                 const std::vector<Effect*>& effects, std::optional<double> grains_volume) {
   std::ostringstream m;
   m << "unstable: at step " << w.step << " ";
   auto fail = [&](const std::string& hint) {
@@ -64,7 +64,7 @@ void check_state(const World& w, const BoxGeometry& box, std::optional<double> e
         fail(too_far);
       }
     }
-  const double porosity = 1 - p.volume() / (box.lx * box.ly * h);
+  const double porosity = 1 - grains_volume.value_or(p.volume()) / (box.lx * box.ly * h);
   if (!(porosity > 0 && porosity < 1)) {
     m << "the porosity is " << porosity << " (the grains' volume against the box's)";
     fail(too_far);

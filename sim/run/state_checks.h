@@ -50,8 +50,10 @@ double wall_overlap_limit(const UncappedBodies& uncapped, std::size_t q);
 inline constexpr double kEndStrainOvershoot = 0.1;
 
 // Throws InstabilityError ("unstable: ...", with the step and the numbers) for the first
-// impossible finding. `end_strain`: the loading's, if there is one; `effects`: the simulation's.
+// impossible finding. `end_strain`: the loading's, if there is one; `effects`: the simulation's;
+// `grains_volume` [m^3]: the volume of every grain, when w holds only a share of them (one MPI
+// rank's), else w's own.
 void check_state(const World& w, const BoxGeometry& box, std::optional<double> end_strain,
-                 const std::vector<Effect*>& effects);
+                 const std::vector<Effect*>& effects, std::optional<double> grains_volume = {});
 
 }  // namespace dem
