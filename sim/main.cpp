@@ -112,7 +112,13 @@ struct Ranks {
   std::unique_ptr<dem::Domain> domain() const {
     return size > 1 ? std::make_unique<dem::SlabDomain>(MPI_COMM_WORLD) : nullptr;
   }
+  // A rank that stops with an error alone would leave the others waiting for it: all end.
+  int failed(int status) const {
+    if (size > 1) MPI_Abort(MPI_COMM_WORLD, status);
+    return status;
+  }
 #else
+  int failed(int status) const { return status; }
   Ranks(int&, char**&) {}
   std::unique_ptr<dem::Domain> domain() const { return nullptr; }
 #endif
@@ -278,7 +284,9 @@ int main(int argc, char** argv) {
       }
       force = true;  // no log, or one with no checkpoint to continue from
     }
-    if (run->parsed()) dem::events::LogWriter::check_target(out, force);  // before the sample is built
+    // Before the sample is built; across MPI ranks by the root only, which writes the log (another
+    // rank would find the root's log being written).
+    if (run->parsed() && ranks.rank == 0) dem::events::LogWriter::check_target(out, force);
     dem::PreparedRun prepared = dem::prepare_run(scene, ranks.domain());
     if (check->parsed()) {
       dem::describe_run(prepared, std::cout);
@@ -293,16 +301,16 @@ int main(int argc, char** argv) {
     return report(out, r);
   } catch (const dem::SceneError& e) {
     std::cerr << "dem-sim: " << e.what() << "\n";
-    return 2;
+    return ranks.failed(2);
   } catch (const dem::events::LogError& e) {
     std::cerr << "dem-sim: " << e.what() << "\n";
-    return 2;
+    return ranks.failed(2);
   } catch (const std::bad_alloc&) {
     std::cerr << "dem-sim: out of memory before the run could start (the scene needs more than this machine or "
                  "ulimit -v allows)\n";
-    return 2;
+    return ranks.failed(2);
   } catch (const std::exception& e) {  // never a bare abort: say what went wrong
     std::cerr << "dem-sim: error: " << e.what() << "\n";
-    return 2;
+    return ranks.failed(2);
   }
 }

@@ -11,9 +11,21 @@ trap 'rm -rf "$dir"' EXIT
 # mpirun refuses root (CI) and more ranks than cores unless told.
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
 "$dem_sim" run "$scene" --out "$dir/one-process.db" --threads 1 --quiet >/dev/null
+# Each over an old log, with --force: only the root looks at the target (another rank once found
+# the root's new log being written, stopped alone, and left the rest waiting).
 for n in 1 2 3 4; do
-  mpirun -np "$n" "$@" "$dem_sim" run "$scene" --out "$dir/ranks-$n.db" --threads 1 --quiet >/dev/null
+  cp "$dir/one-process.db" "$dir/ranks-$n.db"
+  timeout 120 mpirun -np "$n" "$@" "$dem_sim" run "$scene" --out "$dir/ranks-$n.db" --force --threads 1 --quiet >/dev/null
 done
+# A scene the ranks cannot take yet (bonds, crushing) is refused with exit 2 and a message
+# naming it, by every rank at once: none is left waiting for the others.
+status=0
+timeout 120 mpirun -np 2 "$@" "$dem_sim" run "$(dirname "$0")/../scenes/demo.toml" --out "$dir/refused.db" --threads 1 \
+  --quiet 2>"$dir/refused.err" || status=$?
+if [ "$status" -ne 2 ] || ! grep -q "only contacts, damping, walls and the platen" "$dir/refused.err"; then
+  echo "a bonded scene on 2 ranks: exit $status (wanted 2, with the refusal); stderr:"; cat "$dir/refused.err"; exit 1
+fi
+echo "a bonded scene on 2 ranks: refused (exit 2)"
 python3 - "$dir" <<'PY'
 import sqlite3, sys
 d = sys.argv[1]
