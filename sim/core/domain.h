@@ -25,9 +25,14 @@ class Domain {
   virtual void distribute(World& w, double skin) = 0;
   // Before the contact stage: the ghosts' positions, velocities and spins from their owners.
   virtual void update_ghosts(World& w) = 0;
-  // After the contact stage: the walls' forces summed over every process's wall pairs, in the
-  // order of the single process's list.
-  virtual void sum_wall_forces(World& w) = 0;
+  // After the contact stage: keeps this step's wall-pair forces (a rebuild at the end of the step
+  // clears the list's) for whole_wall_forces().
+  virtual void keep_wall_forces(const World& w) = 0;
+  // The walls' forces of the last contact stage, summed over every process's wall pairs in the
+  // order of the single process's list, on the root (for the log's stresses). Each process's
+  // World::wall_force is its own pairs' share: the platens move at a set speed, so only the
+  // energy check's boundary work (a share, summed over processes where it is read) needs it.
+  virtual std::vector<Vec3> whole_wall_forces(const World& w) = 0;
   // At a neighbour rebuild, before the lists are built: particles that crossed a cut go to
   // their new owner with their contacts' histories, and the ghosts are chosen again. The old
   // lists are rewritten for the new indices (they carry the histories into the new lists).

@@ -282,9 +282,9 @@ void Simulation::contact_and_wall_forces(double dt) {
   for (std::size_t k = 0; k < c.size(); ++k) {
     w.particles.f[c.particle[k]] += c.f[k];
     w.particles.torque[c.particle[k]] += c.t[k];
-    w.wall_force[c.wall[k]] -= c.f[k];
+    w.wall_force[c.wall[k]] -= c.f[k];  // this process's share, split across processes (core/domain.h)
   }
-  if (domain_) domain_->sum_wall_forces(w);
+  if (domain_) domain_->keep_wall_forces(w);
 }
 
 void Simulation::step() {

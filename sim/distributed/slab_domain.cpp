@@ -243,30 +243,34 @@ void SlabDomain::update_ghosts(World& w) {
   }
 }
 
-void SlabDomain::sum_wall_forces(World& w) {
-  // Every rank's wall pairs (key, wall, force on the particle), in the single list's order.
-  struct WallPush {
-    std::uint64_t key;
-    std::uint64_t wall;
-    Vec3 f;
-  };
+void SlabDomain::keep_wall_forces(const World& w) {
   const WallContactList& c = w.wall_contacts;
-  std::vector<WallPush> mine(c.size());
-  for (std::size_t k = 0; k < c.size(); ++k) mine[k] = {key_[c.particle[k]], c.wall[k], c.f[k]};
+  wall_pushes_.resize(c.size());
+  for (std::size_t k = 0; k < c.size(); ++k) wall_pushes_[k] = {key_[c.particle[k]], c.wall[k], c.f[k]};
+}
+
+std::vector<Vec3> SlabDomain::whole_wall_forces(const World& w) {
+  // Every rank's wall pairs to the root, merged into the single list's order there.
+  const std::vector<WallPush>& mine = wall_pushes_;
   const int bytes = static_cast<int>(mine.size() * sizeof(WallPush));
   count(bytes + sizeof bytes, 2);
   std::vector<int> counts(size_), at(size_, 0);
-  MPI_Allgather(&bytes, 1, MPI_INT, counts.data(), 1, MPI_INT, comm_);
-  for (int r = 1; r < size_; ++r) at[r] = at[r - 1] + counts[r - 1];
-  std::vector<WallPush> all((at[size_ - 1] + counts[size_ - 1]) / sizeof(WallPush));
-  MPI_Allgatherv(mine.data(), bytes, MPI_BYTE, all.data(), counts.data(), at.data(), MPI_BYTE, comm_);
+  MPI_Gather(&bytes, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm_);
+  std::vector<WallPush> all;
+  if (root()) {
+    for (int r = 1; r < size_; ++r) at[r] = at[r - 1] + counts[r - 1];
+    all.resize(static_cast<std::size_t>(at[size_ - 1] + counts[size_ - 1]) / sizeof(WallPush));
+  }
+  MPI_Gatherv(mine.data(), bytes, MPI_BYTE, all.data(), counts.data(), at.data(), MPI_BYTE, 0, comm_);
+  std::vector<Vec3> force(w.walls.size(), Vec3::Zero());
+  if (!root()) return force;
   // Each rank's block is in its list's order already: merged, not sorted.
   const auto before = [](const WallPush& a, const WallPush& b) { return a.key != b.key ? a.key < b.key : a.wall < b.wall; };
   for (int r = 1; r < size_; ++r)
     std::inplace_merge(all.begin(), all.begin() + at[r] / static_cast<int>(sizeof(WallPush)),
                        all.begin() + (at[r] + counts[r]) / static_cast<int>(sizeof(WallPush)), before);
-  std::fill(w.wall_force.begin(), w.wall_force.end(), Vec3::Zero());
-  for (const WallPush& e : all) w.wall_force[e.wall] -= e.f;
+  for (const WallPush& e : all) force[e.wall] -= e.f;
+  return force;
 }
 
 void SlabDomain::migrate(World& w) {
@@ -476,6 +480,7 @@ TimeStepEstimate SlabDomain::smallest(const TimeStepEstimate& here, const Partic
 }
 
 const World& SlabDomain::gather(const World& w) {
+  std::vector<Vec3> wall_force = whole_wall_forces(w);
   const Particles& p = w.particles;
   const std::size_t owned = p.owned();
   const ContactList& c = w.contacts;
@@ -497,7 +502,8 @@ const World& SlabDomain::gather(const World& w) {
     bw.put(key_[wc.particle[k]]), bw.put<std::uint64_t>(wc.wall[k]), bw.put(wc.kn[k]), bw.put(wc.ks[k]);
     bw.put(wc.mu[k]), bw.put(wc.fs[k]), bw.put(wc.slip_work[k]), bw.put(wc.fn[k]);
   }
-  for (double s : {c.retired_slip_work, wc.retired_slip_work, w.damping_work, w.mass_scaling_loss}) bw.put(s);
+  for (double s : {c.retired_slip_work, wc.retired_slip_work, w.damping_work, w.mass_scaling_loss, w.boundary_work})
+    bw.put(s);
 
   const int n = static_cast<int>(bytes.size());
   std::vector<int> counts(size_), at(size_, 0);
@@ -514,8 +520,8 @@ const World& SlabDomain::gather(const World& w) {
 
   World& g = gathered_;
   g.walls = w.walls;
-  g.wall_force = w.wall_force;
-  g.step = w.step, g.time = w.time, g.dt = w.dt, g.boundary_work = w.boundary_work;
+  g.wall_force = std::move(wall_force);
+  g.step = w.step, g.time = w.time, g.dt = w.dt;
   g.particles.next_id = p.next_id;
   g.contacts.slots_per_pair = c.slots_per_pair;
   g.wall_contacts.slots_per_pair = wc.slots_per_pair;
@@ -540,6 +546,7 @@ const World& SlabDomain::gather(const World& w) {
     g.wall_contacts.retired_slip_work += rd.get<double>();
     g.damping_work += rd.get<double>();
     g.mass_scaling_loss += rd.get<double>();
+    g.boundary_work += rd.get<double>();
   }
   sort_by_key(g.particles, keys, 0);
   const auto index = [&keys](std::uint64_t k) {

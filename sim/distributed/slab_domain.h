@@ -21,7 +21,8 @@ class SlabDomain final : public Domain {
 
   void distribute(World& w, double skin) override;
   void update_ghosts(World& w) override;
-  void sum_wall_forces(World& w) override;
+  void keep_wall_forces(const World& w) override;
+  std::vector<Vec3> whole_wall_forces(const World& w) override;
   void migrate(World& w) override;
   const std::vector<std::uint32_t>& key_order() const override { return order_; }
   void max_over_processes(double* values, int n) override;
@@ -59,6 +60,13 @@ class SlabDomain final : public Domain {
   // order), and the local ghosts that came from there (in the order it sends them).
   std::vector<std::uint32_t> send_[2], recv_[2];
   World gathered_;
+  // The last contact stage's wall pairs: (key, wall, force on the particle), in list order.
+  struct WallPush {
+    std::uint64_t key;
+    std::uint64_t wall;
+    Vec3 f;
+  };
+  std::vector<WallPush> wall_pushes_;
   std::vector<double> scratch_send_, scratch_recv_;  // kept between calls: no fresh pages each time
   // Traffic since the start: bytes this rank sent, messages it took part in (a collective once),
   // grains that left it, steps (ghost updates).

@@ -81,6 +81,7 @@ MacroSums macro_sums(const World& w, Domain* domain) {
     for (double fn : w.contacts.fn) s.contacts += fn > 0;
     s.volume = p.volume();
     s.kinetic = kinetic_energy(p);
+    s.wall_force = w.wall_force;
     return s;
   }
   // Each owned particle's terms, added up on the root in key order; each pair counted by the
@@ -99,6 +100,7 @@ MacroSums macro_sums(const World& w, Domain* domain) {
   s.contacts = static_cast<std::int64_t>(touching);
   s.volume = sums[0];
   s.kinetic = sums[1];
+  s.wall_force = domain->whole_wall_forces(w);
   return s;
 }
 
@@ -113,10 +115,11 @@ events::MacroRow measure_macro(const World& w, const BoxGeometry& box, const std
   m.strain = axial_strain(w, box);
   // Compression positive: the force the grains push each wall outwards with, over its area.
   const double area_z = box.lx * box.ly;
-  m.stress_zz = w.wall_force[BoxWalls::top][2] / area_z;
-  m.stress_zz_bottom = -w.wall_force[BoxWalls::bottom][2] / area_z;
-  m.stress_xx = 0.5 * (w.wall_force[BoxWalls::x_high][0] - w.wall_force[BoxWalls::x_low][0]) / (box.ly * h);
-  m.stress_yy = 0.5 * (w.wall_force[BoxWalls::y_high][1] - w.wall_force[BoxWalls::y_low][1]) / (box.lx * h);
+  const std::vector<Vec3>& f = sums.wall_force;
+  m.stress_zz = f[BoxWalls::top][2] / area_z;
+  m.stress_zz_bottom = -f[BoxWalls::bottom][2] / area_z;
+  m.stress_xx = 0.5 * (f[BoxWalls::x_high][0] - f[BoxWalls::x_low][0]) / (box.ly * h);
+  m.stress_yy = 0.5 * (f[BoxWalls::y_high][1] - f[BoxWalls::y_low][1]) / (box.lx * h);
   m.particles = sums.particles;
   m.porosity = 1.0 - sums.volume / (box.lx * box.ly * h);
   m.contacts = sums.contacts;

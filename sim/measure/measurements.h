@@ -48,11 +48,12 @@ struct MacroSums {
   std::int64_t contacts = 0;  // touching grain pairs
   double volume = 0;          // [m^3] the grains'
   double kinetic = 0;         // [J]
+  std::vector<Vec3> wall_force;  // [N] on each wall, summed over the wall pairs in list order
 };
 // Split across MPI ranks (a domain), every rank calls it and the root gets the whole world's
 // sums, formed in the particles' global order, as the single process forms them.
 MacroSums macro_sums(const World& w, Domain* domain = nullptr);
-// `sums`: w's own (macro_sums) or, split across MPI ranks, the whole world's (Domain::macro_sums);
+// `sums`: w's own, or, split across MPI ranks, the whole world's (macro_sums with the domain);
 // the rest comes from w.
 events::MacroRow measure_macro(const World& w, const BoxGeometry& box, const std::vector<Effect*>& effects,
                                const MacroSums& sums);

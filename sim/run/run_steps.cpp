@@ -120,9 +120,13 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter* writer, const RunOptio
     measure_snapshot(v, run.box, sim.effects(), sc.output.snapshot_contacts, info, sp, scon, sb);
     writer->add_snapshot(info, sp, scon, sb);
   };
+  double shown_stress = 0;  // [Pa] the progress line's: the last macro row's
   auto macro = [&] {
     const MacroSums sums = macro_sums(w, dom);
-    if (writer) writer->add_macro(measure_macro(w, run.box, sim.effects(), sums));
+    if (!writer) return;
+    const events::MacroRow row = measure_macro(w, run.box, sim.effects(), sums);
+    shown_stress = row.stress_zz;
+    writer->add_macro(row);
   };
   auto checkpoint = [&] { writer->add_checkpoint(w.step, w.time, sim.save_state()); };
   RunOutcome outcome;
@@ -157,10 +161,10 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter* writer, const RunOptio
     Shared s{energy_budget(w), w.particles.volume()};
     if (dom) {
       EnergyBudget& b = s.budget;
-      double v[] = {b.kinetic, b.strain, b.friction, b.damping, b.mass_scaling, s.volume};
-      dom->sum_over_processes(v, 6);
+      double v[] = {b.kinetic, b.strain, b.friction, b.damping, b.mass_scaling, b.boundary, s.volume};
+      dom->sum_over_processes(v, 7);
       b.kinetic = v[0], b.strain = v[1], b.friction = v[2], b.damping = v[3], b.mass_scaling = v[4];
-      s.volume = v[5];
+      b.boundary = v[5], s.volume = v[6];
     }
     return s;
   };
@@ -281,7 +285,7 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter* writer, const RunOptio
         const double secs = std::chrono::duration<double>(now - t0).count();
         const double rate = static_cast<double>(w.step - first_step) / secs;
         const double eta = (t_end - w.time) / w.dt / rate;
-        const double szz = w.wall_force[BoxWalls::top][2] / (run.box.lx * run.box.ly);
+        const double szz = shown_stress;
         std::fprintf(stderr, "%s%3.0f %%  step %lld  strain %.5f  stress %.3f MPa  crushes %lld  bond breaks %lld  %.0f steps/s  ETA %.0f s%s",
                      live ? "\r" : "dem-sim: ", 100 * w.time / t_end, static_cast<long long>(w.step), strain,
                      szz / 1e6, static_cast<long long>(crushes), static_cast<long long>(bond_breaks), rate, eta,
