@@ -210,9 +210,9 @@ int main(int argc, char** argv) {
 
   if (const int status = dem::cli::parse(app, argc, argv); status >= 0) return status;
   if (export_cmd->parsed()) return dem::log_export::run_export_command(export_options);
-  if (ranks.size > 1 && !(run->parsed() && !keep_going)) {
+  if (ranks.size > 1 && !run->parsed() && !resume->parsed()) {
     if (ranks.rank == 0)
-      std::cerr << "dem-sim: only `dem-sim run` (without --continue) runs across MPI ranks; run the others in one process\n";
+      std::cerr << "dem-sim: only `dem-sim run` and `dem-sim resume` run across MPI ranks; run the others in one process\n";
     return 2;
   }
   omp_set_num_threads(threads);
@@ -252,9 +252,11 @@ int main(int argc, char** argv) {
       options.threads = resume_threads;
       set_progress(options);
       dem::ResumeReport rep;
-      const dem::RunOutcome r = dem::resume_run(resume_path, options, &rep);
+      const dem::RunOutcome r = dem::resume_run(resume_path, options, &rep, ranks.domain());
+      if (ranks.rank > 0) return report(resume_path, r);
       std::cerr << "dem-sim: resumed from the checkpoint at step " << rep.from_step << " on " << rep.threads
                 << " thread(s)";
+      if (ranks.size > 1) std::cerr << " a rank, " << ranks.size << " ranks";
       if (rep.threads != rep.recorded_threads)
         std::cerr << " (the run used " << rep.recorded_threads
                   << ": the same motion and events; only the summed damping work, an energy-check figure, "

@@ -26,6 +26,22 @@ if [ "$status" -ne 2 ] || ! grep -q "only contacts, damping, walls and the plate
   echo "a bonded scene on 2 ranks: exit $status (wanted 2, with the refusal); stderr:"; cat "$dir/refused.err"; exit 1
 fi
 echo "a bonded scene on 2 ranks: refused (exit 2)"
+# A log cut at its checkpoint of step 2000, as a kill leaves it (rows after it gone, status still
+# running), resumed on another rank count: the one-process log cut and resumed on 3 ranks, the
+# 4-rank log cut and resumed in one process and on 2 ranks.
+cut() {
+  cp "$1" "$2"
+  sqlite3 "$2" "delete from macro where step > 2000; delete from checkpoints where step > 2000;
+    delete from snapshot_particles where step > 2000; delete from snapshots where step > 2000;
+    delete from events where step > 2000; update run set value = 'running' where key = 'status';
+    delete from run where key in ('steps', 'neighbour_builds', 'ended_at', 'wall_seconds') or key like 'mpi_%';"
+}
+cut "$dir/one-process.db" "$dir/resumed-1-on-3.db"
+timeout 120 mpirun -np 3 "$@" "$dem_sim" resume "$dir/resumed-1-on-3.db" --quiet >/dev/null 2>&1
+cut "$dir/ranks-4.db" "$dir/resumed-4-on-1.db"
+"$dem_sim" resume "$dir/resumed-4-on-1.db" --quiet >/dev/null 2>&1
+cut "$dir/ranks-4.db" "$dir/resumed-4-on-2.db"
+timeout 120 mpirun -np 2 "$@" "$dem_sim" resume "$dir/resumed-4-on-2.db" --quiet >/dev/null 2>&1
 python3 - "$dir" <<'PY'
 import sqlite3, sys
 d = sys.argv[1]
@@ -35,8 +51,8 @@ tables = {
     'snapshots': 'select * from snapshots order by step',
     'snapshot_particles': 'select * from snapshot_particles order by step, id',
 }
-# Wall-clock keys, and the rank count and the ranks' traffic, differ by design.
-skip = {'started_at', 'ended_at', 'wall_seconds', 'ranks'}
+# Wall-clock keys, the rank count and the ranks' traffic, and a resume's own keys differ by design.
+skip = {'started_at', 'ended_at', 'wall_seconds', 'ranks', 'resumes', 'resumed_from_step', 'resumed_at'}
 def read(name):
     db = sqlite3.connect(f'file:{d}/{name}?mode=ro', uri=True)
     out = {t: db.execute(q).fetchall() for t, q in tables.items()}
@@ -46,14 +62,18 @@ ref = read('one-process.db')
 assert ref['run'] and dict(ref['run'])['status'] == 'completed', 'the one-process run did not complete'
 assert len(ref['macro']) > 10 and len(ref['snapshot_particles']) > 1000, 'the scene logged too little to compare'
 failed = False
-for n in (1, 2, 3, 4):
-    got = read(f'ranks-{n}.db')
+runs = {f'{n} ranks': f'ranks-{n}.db' for n in (1, 2, 3, 4)}
+runs.update({'resumed from one process on 3 ranks': 'resumed-1-on-3.db',
+             'resumed from 4 ranks in one process': 'resumed-4-on-1.db',
+             'resumed from 4 ranks on 2 ranks': 'resumed-4-on-2.db'})
+for n, name in runs.items():
+    got = read(name)
     for t in ref:
         if got[t] != ref[t]:
             first = next((k for k, (a, b) in enumerate(zip(ref[t], got[t])) if a != b), min(len(ref[t]), len(got[t])))
-            print(f'{n} ranks: {t} differs from one process ({len(got[t])} rows against {len(ref[t])}; first at row {first}: '
+            print(f'{n}: {t} differs from one process ({len(got[t])} rows against {len(ref[t])}; first at row {first}: '
                   f'{got[t][first] if first < len(got[t]) else None} against {ref[t][first] if first < len(ref[t]) else None})')
             failed = True
-    if not failed: print(f'{n} ranks: the same log as one process ({len(got["macro"])} macro rows, {len(got["snapshot_particles"])} snapshot particles)')
+    if not failed: print(f'{n}: the same log as one process ({len(got["macro"])} macro rows, {len(got["snapshot_particles"])} snapshot particles)')
 sys.exit(1 if failed else 0)
 PY

@@ -54,6 +54,12 @@ class Domain {
   // The whole world as the single process holds it, particles in key order with their lists,
   // on the root process (rank 0); an empty world elsewhere. Every process must call it at the same step.
   virtual const World& gather(const World& w) = 0;
+  // A checkpoint's whole state on the root: the world as gather() gives it but with every field
+  // of both lists, and the Verlet list's reference positions in key order (elsewhere: empty).
+  virtual std::pair<World, std::vector<Vec3>> gather_state(const World& w, const std::vector<Vec3>& x_ref) = 0;
+  // Resuming: every process holds the whole state of a checkpoint (the single process's, its
+  // reference positions x_ref); each keeps its share of it, lists and histories as saved.
+  virtual void distribute_loaded(World& w, std::vector<Vec3>& x_ref, double skin) = 0;
   // The root's text on every process (a stop reason that all must act on).
   virtual std::string from_root(const std::string& text) = 0;
   // Run-table facts on the traffic, at the end (every process calls it; the root's are whole).

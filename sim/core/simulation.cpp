@@ -160,6 +160,12 @@ void Simulation::set_domain(std::unique_ptr<Domain> d) {
   domain_ = std::move(d);
 }
 
+void Simulation::split_loaded(std::unique_ptr<Domain> d) {
+  set_domain(std::move(d));
+  domain_->distribute_loaded(world_, builder_.reference_positions(), settings_.skin);
+  take_min_radius();
+}
+
 void Simulation::initialise() {
   world_.wall_force.assign(world_.walls.size(), Vec3::Zero());
   world_.contacts.slots_per_pair = world_.wall_contacts.slots_per_pair = contact_slots_;

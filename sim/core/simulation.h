@@ -76,6 +76,9 @@ class Simulation {
   // Splits the run across processes (core/domain.h); before initialise(). Without one, this
   // process holds every particle.
   void set_domain(std::unique_ptr<Domain> d);
+  // A simulation restored from a checkpoint (load_state) goes on split across processes: each
+  // keeps its share of the state as saved (Domain::distribute_loaded).
+  void split_loaded(std::unique_ptr<Domain> d);
   Domain* domain() const { return domain_.get(); }
   // Builds the neighbour lists and the time step; call once before stepping.
   void initialise();
@@ -113,6 +116,8 @@ class Simulation {
   // so that a simulation restored from it takes exactly the steps the saved one would have.
   // Call between steps (after take_events()).
   std::string save_state() const;
+  // Split across processes, every process calls it and the root gets the whole state, the same
+  // bytes the single process saves (but for the energy sums' rounding); the others get "".
   // Restores a state from save_state() into a simulation with the same settings and the same
   // effects in the same order (built from the same scene). Throws CheckpointError for a blob
   // that does not fit: corrupt, from another build, or from a scene with other effects (if an
@@ -132,6 +137,7 @@ class Simulation {
   // and per wall.
   void contact_and_wall_forces(double dt);
   void take_min_radius();
+  std::string state_bytes(const World& w, const VerletBuilder& b) const;
 
   World world_;
   SolverSettings settings_;

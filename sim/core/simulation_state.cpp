@@ -126,13 +126,22 @@ std::string differing_setting(const SolverSettings& saved, const SolverSettings&
 
 std::string Simulation::save_state() const {
   if (!events_.empty()) throw std::logic_error("Simulation::save_state: events not yet taken");
+  if (!domain_) return state_bytes(world_, builder_);
+  auto [whole, x_ref] = domain_->gather_state(world_, builder_.reference_positions());
+  if (!domain_->root()) return {};
+  VerletBuilder b = builder_;
+  b.reference_positions() = std::move(x_ref);
+  return state_bytes(whole, b);
+}
+
+std::string Simulation::state_bytes(const World& w, const VerletBuilder& b) const {
   StateWriter out;
   out(kMagic);
   out(kStateFormat);
   out(std::string(DEM_VERSION));
   visit_state(out, settings_);
-  visit_state(out, world_);
-  visit_state(out, builder_);
+  visit_state(out, w);
+  visit_state(out, b);
   visit_state(out, estimate_);
   out(step_floor_);
   out(max_disp2_);

@@ -146,15 +146,14 @@ void SlabDomain::exchange(const std::vector<char> (&out)[2], std::vector<char> (
   }
 }
 
-void SlabDomain::distribute(World& w, double skin) {
-  const Particles& all = w.particles;
+void SlabDomain::set_cuts(const Particles& all, const std::vector<Vec3>& at, double skin) {
   total_ = all.size();
   double r_max = 0;
   for (double r : all.radius) r_max = std::max(r_max, r);
   ghost_width_ = 2 * r_max + skin;
   // Cuts at the grain-count quantiles of z: slabs of equal counts.
   std::vector<double> z(all.size());
-  for (std::size_t q = 0; q < all.size(); ++q) z[q] = all.x[q][2];
+  for (std::size_t q = 0; q < all.size(); ++q) z[q] = at[q][2];
   std::sort(z.begin(), z.end());
   cuts_.clear();
   for (int r = 1; r < size_; ++r) cuts_.push_back(z[z.size() * static_cast<std::size_t>(r) / static_cast<std::size_t>(size_)]);
@@ -167,19 +166,109 @@ void SlabDomain::distribute(World& w, double skin) {
         << " mm: twice the largest radius plus the skin); run it on fewer ranks";
       throw SceneError(m.str());
     }
-  key_.resize(all.size());
-  std::iota(key_.begin(), key_.end(), std::uint64_t{0});
-  std::vector<std::uint32_t> mine_idx;
-  for (std::size_t q = 0; q < all.size(); ++q)
-    if (slab_of(all.x[q][2]) == rank_) mine_idx.push_back(static_cast<std::uint32_t>(q));
+}
+
+void SlabDomain::distribute(World& w, double skin) {
+  set_cuts(w.particles, w.particles.x, skin);
+  const std::vector<Vec3> at = w.particles.x;
+  keep_share(w, at, nullptr);
+}
+
+void SlabDomain::distribute_loaded(World& w, std::vector<Vec3>& x_ref, double skin) {
+  // The Verlet list was built from the reference positions: slabs and ghosts by them, as at
+  // that rebuild, so every pair the list holds has both its grains here.
+  set_cuts(w.particles, x_ref, skin);
+  const std::vector<Vec3> at = x_ref;
+  keep_share(w, at, &x_ref);
+}
+
+void SlabDomain::keep_share(World& w, const std::vector<Vec3>& at, std::vector<Vec3>* x_ref) {
+  const Particles& all = w.particles;
+  const std::size_t n = all.size();
+  key_.resize(n);
+  std::iota(key_.begin(), key_.end(), std::uint64_t{0});  // the whole world is in key order
+  // This slab's grains, then the ghosts: the neighbours' grains within reach of a cut, in key order.
+  std::vector<std::uint32_t> which;
+  for (std::size_t q = 0; q < n; ++q)
+    if (slab_of(at[q][2]) == rank_) which.push_back(static_cast<std::uint32_t>(q));
+  const std::size_t owned = which.size();
+  const double lo = rank_ > 0 ? cuts_[rank_ - 1] : 0, hi = rank_ + 1 < size_ ? cuts_[rank_] : 0;
+  for (auto& v : send_) v.clear();
+  for (auto& v : recv_) v.clear();
+  for (std::size_t q = 0; q < n; ++q) {
+    const int s = slab_of(at[q][2]);
+    const double z = at[q][2];
+    if (s == rank_ - 1 && z >= lo - ghost_width_) recv_[0].push_back(static_cast<std::uint32_t>(which.size()));
+    else if (s == rank_ + 1 && z < hi + ghost_width_) recv_[1].push_back(static_cast<std::uint32_t>(which.size()));
+    else continue;
+    which.push_back(static_cast<std::uint32_t>(q));
+  }
+  for (std::size_t k = 0; k < owned; ++k) {
+    const double z = at[which[k]][2];
+    if (rank_ > 0 && z < lo + ghost_width_) send_[0].push_back(static_cast<std::uint32_t>(k));
+    if (rank_ + 1 < size_ && z >= hi - ghost_width_) send_[1].push_back(static_cast<std::uint32_t>(k));
+  }
   std::vector<char> bytes;
-  pack_particles(all, key_, mine_idx, bytes);
+  pack_particles(all, key_, which, bytes);
   Particles mine;
   mine.next_id = all.next_id;
   std::vector<std::uint64_t> keys;
   ByteReader r{bytes.data()};
   unpack_particles(r, mine, keys);
-  choose_ghosts(std::move(mine), std::move(keys), w);
+  mine.ghosts = ghosts_ = which.size() - owned;
+  std::vector<std::int64_t> local(n, -1);  // whole index (= key) -> index here
+  for (std::size_t k = 0; k < which.size(); ++k) local[which[k]] = static_cast<std::int64_t>(k);
+  if (x_ref) {
+    std::vector<Vec3> mine_ref(which.size());
+    for (std::size_t k = 0; k < which.size(); ++k) mine_ref[k] = (*x_ref)[which[k]];
+    x_ref->swap(mine_ref);
+  }
+  key_ = std::move(keys);
+  std::vector<std::uint32_t> by_key = all_up_to(key_.size());
+  std::sort(by_key.begin(), by_key.end(), [this](std::uint32_t a, std::uint32_t b) { return key_[a] < key_[b]; });
+  order_.assign(key_.size(), 0);
+  for (std::size_t k = 0; k < by_key.size(); ++k) order_[by_key[k]] = static_cast<std::uint32_t>(k);
+  w.particles = std::move(mine);
+
+  // The lists as saved (a checkpoint's; empty at a fresh start): the pairs with a grain of this
+  // slab, every field kept; each pair's slip counted here only if its i is this slab's.
+  const auto is_owned = [owned](std::int64_t q) { return q >= 0 && static_cast<std::size_t>(q) < owned; };
+  ContactList& c = w.contacts;
+  ContactList kept;
+  kept.slots_per_pair = c.slots_per_pair;
+  const std::uint32_t S = c.slots_per_pair;
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const std::int64_t a = local[c.i[k]], b = local[c.j[k]];
+    if (a < 0 || b < 0 || !(is_owned(a) || is_owned(b))) continue;
+    kept.i.push_back(static_cast<std::uint32_t>(a)), kept.j.push_back(static_cast<std::uint32_t>(b));
+    kept.kn.push_back(c.kn[k]), kept.ks.push_back(c.ks[k]), kept.mu.push_back(c.mu[k]), kept.fs.push_back(c.fs[k]);
+    kept.slip_work.push_back(is_owned(a) ? c.slip_work[k] : 0.0);
+    for (std::uint32_t q = 0; q < S; ++q) kept.slots.push_back(c.slots[k * S + q]);
+    kept.fn.push_back(c.fn[k]), kept.f.push_back(c.f[k]), kept.nxfs.push_back(c.nxfs[k]);
+    kept.half_overlap.push_back(c.half_overlap[k]);
+  }
+  index_pairs_by_particle(w.particles.size(), kept.i, kept.j, kept.first, kept.entry);
+  WallContactList& wc = w.wall_contacts;
+  WallContactList kept_w;
+  kept_w.slots_per_pair = wc.slots_per_pair;
+  const std::uint32_t SW = wc.slots_per_pair;
+  for (std::size_t k = 0; k < wc.size(); ++k) {
+    const std::int64_t q = local[wc.particle[k]];
+    if (!is_owned(q)) continue;
+    kept_w.particle.push_back(static_cast<std::uint32_t>(q)), kept_w.wall.push_back(wc.wall[k]);
+    kept_w.kn.push_back(wc.kn[k]), kept_w.ks.push_back(wc.ks[k]), kept_w.mu.push_back(wc.mu[k]);
+    kept_w.fs.push_back(wc.fs[k]), kept_w.slip_work.push_back(wc.slip_work[k]);
+    for (std::uint32_t m = 0; m < SW; ++m) kept_w.slots.push_back(wc.slots[k * SW + m]);
+    kept_w.fn.push_back(wc.fn[k]), kept_w.f.push_back(wc.f[k]), kept_w.t.push_back(wc.t[k]);
+  }
+  // The run's energy sums stay with the root, so that the ranks' shares add up to them.
+  const bool keeps_sums = root();
+  kept.retired_slip_work = keeps_sums ? c.retired_slip_work : 0;
+  kept_w.retired_slip_work = keeps_sums ? wc.retired_slip_work : 0;
+  if (!keeps_sums) w.damping_work = w.boundary_work = w.mass_scaling_loss = 0;
+  c = std::move(kept);
+  wc = std::move(kept_w);
+  keep_wall_forces(w);
 }
 
 void SlabDomain::choose_ghosts(Particles mine, std::vector<std::uint64_t> keys, World& w) {
@@ -480,15 +569,30 @@ TimeStepEstimate SlabDomain::smallest(const TimeStepEstimate& here, const Partic
 }
 
 const World& SlabDomain::gather(const World& w) {
+  collect(w, nullptr, nullptr);
+  return gathered_;
+}
+
+std::pair<World, std::vector<Vec3>> SlabDomain::gather_state(const World& w, const std::vector<Vec3>& x_ref) {
+  std::vector<Vec3> whole_ref;
+  collect(w, &x_ref, &whole_ref);
+  return {std::move(gathered_), std::move(whole_ref)};
+}
+
+void SlabDomain::collect(const World& w, const std::vector<Vec3>* x_ref, std::vector<Vec3>* whole_ref) {
   std::vector<Vec3> wall_force = whole_wall_forces(w);
   const Particles& p = w.particles;
   const std::size_t owned = p.owned();
   const ContactList& c = w.contacts;
   const WallContactList& wc = w.wall_contacts;
+  const std::uint32_t S = c.slots_per_pair, SW = wc.slots_per_pair;
+  const bool whole_state = x_ref != nullptr;  // a checkpoint's: every field, and the reference positions
   // Every owned particle; every pair whose i is owned (so each pair comes once); every wall pair.
   std::vector<char> bytes;
   pack_particles(p, key_, all_up_to(owned), bytes);
   ByteWriter bw{bytes};
+  if (whole_state)
+    for (std::size_t q = 0; q < owned; ++q) bw.put((*x_ref)[q]);
   std::uint64_t pairs = 0;
   for (std::size_t k = 0; k < c.size(); ++k) pairs += c.i[k] < owned;
   bw.put(pairs);
@@ -496,11 +600,17 @@ const World& SlabDomain::gather(const World& w) {
     if (c.i[k] < owned) {
       bw.put(key_[c.i[k]]), bw.put(key_[c.j[k]]), bw.put(c.kn[k]), bw.put(c.ks[k]), bw.put(c.mu[k]);
       bw.put(c.fs[k]), bw.put(c.slip_work[k]), bw.put(c.fn[k]);
+      if (!whole_state) continue;
+      bw.put(c.f[k]), bw.put(c.nxfs[k]), bw.put(c.half_overlap[k]);
+      for (std::uint32_t m = 0; m < S; ++m) bw.put(c.slots[k * S + m]);
     }
   bw.put<std::uint64_t>(wc.size());
   for (std::size_t k = 0; k < wc.size(); ++k) {
     bw.put(key_[wc.particle[k]]), bw.put<std::uint64_t>(wc.wall[k]), bw.put(wc.kn[k]), bw.put(wc.ks[k]);
     bw.put(wc.mu[k]), bw.put(wc.fs[k]), bw.put(wc.slip_work[k]), bw.put(wc.fn[k]);
+    if (!whole_state) continue;
+    bw.put(wc.f[k]), bw.put(wc.t[k]), bw.put(0.0);
+    for (std::uint32_t m = 0; m < SW; ++m) bw.put(wc.slots[k * SW + m]);
   }
   for (double s : {c.retired_slip_work, wc.retired_slip_work, w.damping_work, w.mass_scaling_loss, w.boundary_work})
     bw.put(s);
@@ -515,32 +625,46 @@ const World& SlabDomain::gather(const World& w) {
   }
   MPI_Gatherv(bytes.data(), n, MPI_BYTE, all.data(), counts.data(), at.data(), MPI_BYTE, 0, comm_);
   count(n + sizeof n, 2);
+  std::vector<char>().swap(bytes);
   gathered_ = World{};
-  if (!root()) return gathered_;
+  if (!root()) return;
 
   World& g = gathered_;
   g.walls = w.walls;
   g.wall_force = std::move(wall_force);
   g.step = w.step, g.time = w.time, g.dt = w.dt;
   g.particles.next_id = p.next_id;
-  g.contacts.slots_per_pair = c.slots_per_pair;
-  g.wall_contacts.slots_per_pair = wc.slots_per_pair;
+  g.contacts.slots_per_pair = S;
+  g.wall_contacts.slots_per_pair = SW;
+  // One record for a pair and for a wall pair (kj: the wall); f2 and h are a pair's n x fs and
+  // half overlap, a wall pair's moment (and no h).
   struct Pair {
     std::uint64_t ki, kj;
     double kn, ks, mu;
     Vec3 fs;
     double slip, fn;
+    Vec3 f, f2;
+    double h;
+    std::vector<Vec3> slots;
   };
   std::vector<Pair> gp, gw;
   std::vector<std::uint64_t> keys;
+  std::vector<Vec3> refs;
   for (int r = 0; r < size_; ++r) {
     ByteReader rd{all.data() + at[r]};
+    const std::size_t before = keys.size();
     unpack_particles(rd, g.particles, keys);
-    for (std::vector<Pair>* list : {&gp, &gw})
+    if (whole_state)
+      for (std::size_t q = before; q < keys.size(); ++q) refs.push_back(rd.get<Vec3>());
+    for (auto [list, slots] : {std::pair{&gp, S}, std::pair{&gw, SW}})
       for (auto m = rd.get<std::uint64_t>(); m > 0; --m) {
         Pair e{rd.get<std::uint64_t>(), rd.get<std::uint64_t>(), rd.get<double>(), rd.get<double>(),
-               rd.get<double>(), rd.get<Vec3>(), rd.get<double>(), rd.get<double>()};
-        list->push_back(e);
+               rd.get<double>(), rd.get<Vec3>(), rd.get<double>(), rd.get<double>(), Vec3::Zero(), Vec3::Zero(), 0, {}};
+        if (whole_state) {
+          e.f = rd.get<Vec3>(), e.f2 = rd.get<Vec3>(), e.h = rd.get<double>();
+          for (std::uint32_t k = 0; k < slots; ++k) e.slots.push_back(rd.get<Vec3>());
+        }
+        list->push_back(std::move(e));
       }
     g.contacts.retired_slip_work += rd.get<double>();
     g.wall_contacts.retired_slip_work += rd.get<double>();
@@ -548,7 +672,18 @@ const World& SlabDomain::gather(const World& w) {
     g.mass_scaling_loss += rd.get<double>();
     g.boundary_work += rd.get<double>();
   }
-  sort_by_key(g.particles, keys, 0);
+  std::vector<char>().swap(all);
+  // In key order: the particles (with their reference positions), then both lists.
+  std::vector<std::uint32_t> order = all_up_to(keys.size());
+  std::sort(order.begin(), order.end(), [&keys](std::uint32_t a, std::uint32_t b) { return keys[a] < keys[b]; });
+  g.particles.permute(order);
+  std::vector<std::uint64_t> sorted(keys.size());
+  for (std::size_t k = 0; k < order.size(); ++k) sorted[k] = keys[order[k]];
+  keys.swap(sorted);
+  if (whole_ref) {
+    whole_ref->resize(refs.size());
+    for (std::size_t k = 0; k < order.size(); ++k) (*whole_ref)[k] = refs[order[k]];
+  }
   const auto index = [&keys](std::uint64_t k) {
     return static_cast<std::uint32_t>(std::lower_bound(keys.begin(), keys.end(), k) - keys.begin());
   };
@@ -560,6 +695,9 @@ const World& SlabDomain::gather(const World& w) {
     gc.i.push_back(index(e.ki)), gc.j.push_back(index(e.kj));
     gc.kn.push_back(e.kn), gc.ks.push_back(e.ks), gc.mu.push_back(e.mu), gc.fs.push_back(e.fs);
     gc.slip_work.push_back(e.slip), gc.fn.push_back(e.fn);
+    if (!whole_state) continue;
+    gc.f.push_back(e.f), gc.nxfs.push_back(e.f2), gc.half_overlap.push_back(e.h);
+    gc.slots.insert(gc.slots.end(), e.slots.begin(), e.slots.end());
   }
   index_pairs_by_particle(g.particles.size(), gc.i, gc.j, gc.first, gc.entry);
   WallContactList& gwc = g.wall_contacts;
@@ -567,8 +705,10 @@ const World& SlabDomain::gather(const World& w) {
     gwc.particle.push_back(index(e.ki)), gwc.wall.push_back(static_cast<std::uint8_t>(e.kj));
     gwc.kn.push_back(e.kn), gwc.ks.push_back(e.ks), gwc.mu.push_back(e.mu), gwc.fs.push_back(e.fs);
     gwc.slip_work.push_back(e.slip), gwc.fn.push_back(e.fn);
+    if (!whole_state) continue;
+    gwc.f.push_back(e.f), gwc.t.push_back(e.f2);
+    gwc.slots.insert(gwc.slots.end(), e.slots.begin(), e.slots.end());
   }
-  return gathered_;
 }
 
 void SlabDomain::end_facts(std::vector<std::pair<std::string, std::string>>& facts) {

@@ -31,6 +31,8 @@ class SlabDomain final : public Domain {
   TimeStepEstimate smallest(const TimeStepEstimate& here, const Particles& p) override;
   std::size_t total_particles() const override { return total_; }
   const World& gather(const World& w) override;
+  std::pair<World, std::vector<Vec3>> gather_state(const World& w, const std::vector<Vec3>& x_ref) override;
+  void distribute_loaded(World& w, std::vector<Vec3>& x_ref, double skin) override;
   std::string from_root(const std::string& text) override;
   void end_facts(std::vector<std::pair<std::string, std::string>>& facts) override;
   [[noreturn]] void abort_all(const std::string& why) override;
@@ -39,6 +41,14 @@ class SlabDomain final : public Domain {
 
  private:
   int slab_of(double z) const;
+  // The cuts for grains at `at` (the whole world's positions): slabs of equal counts.
+  void set_cuts(const Particles& all, const std::vector<Vec3>& at, double skin);
+  // From the whole world, in key order, keeps this slab's grains and its ghosts, by the slab
+  // positions `at`, with their pairs in the lists; x_ref (if given) the same way.
+  void keep_share(World& w, const std::vector<Vec3>& at, std::vector<Vec3>* x_ref);
+  // The whole world to the root in key order (gathered_), with every field of the lists and
+  // the reference positions (into whole_ref) when x_ref is given.
+  void collect(const World& w, const std::vector<Vec3>* x_ref, std::vector<Vec3>* whole_ref);
   // Makes `mine` (owned particles in key order, with their keys) the particles held here,
   // ghosts chosen again and appended, and sets the keys' order.
   void choose_ghosts(Particles mine, std::vector<std::uint64_t> keys, World& w);

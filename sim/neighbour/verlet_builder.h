@@ -38,6 +38,9 @@ class VerletBuilder {
   bool rebuild_due(double max_disp2, const std::vector<Wall>& walls) const;
 
   const std::vector<Vec3>& reference_positions() const { return x_ref_; }
+  // A run split across processes swaps in the reference positions of the particles it holds
+  // (resuming a checkpoint) or of the whole world (saving one).
+  std::vector<Vec3>& reference_positions() { return x_ref_; }
   // For checkpoints (core/state_io.h): the reference positions decide when the next rebuild
   // (and so the next time-step change) happens. The skin comes from the settings.
   template <class V, class B>

@@ -2,7 +2,10 @@
 // checkpoint, the log and the scene it records agree.
 #include <omp.h>
 
+#include <map>
 #include <memory>
+#include <optional>
+#include <tuple>
 
 #include "core/number_text.h"
 #include "core/state_io.h"
@@ -28,14 +31,38 @@ bool resumable(const std::string& status, std::string& why) {
 
 }  // namespace
 
-RunOutcome resume_run(const std::string& path, const RunOptions& opt_in, ResumeReport* report) {
-  // The writer first: it takes the log's lock, so no other dem-sim writes it meanwhile.
-  auto writer = events::LogWriter::open_existing(path);
-  // Closed before the run goes on (log.reset() below): an open reader would keep the finished
-  // log in WAL mode.
-  auto log = std::make_unique<const events::LogReader>(path);
-  log->check_integrity();  // a damaged page is not continued on
-  const auto keys = log->run();
+RunOutcome resume_run(const std::string& path, const RunOptions& opt_in, ResumeReport* report,
+                      std::unique_ptr<Domain> domain) {
+  // Across MPI ranks the root reads and checks the log, and hands the others what they need to
+  // build the same simulation: the run table's keys and the checkpoint.
+  const bool root = !domain || domain->root();
+  std::unique_ptr<events::LogWriter> writer;
+  std::unique_ptr<const events::LogReader> log;
+  std::map<std::string, std::string> keys;
+  std::int64_t from = 0;
+  double from_time = 0;
+  std::optional<std::string> state;
+  if (root) {
+    // The writer first: it takes the log's lock, so no other dem-sim writes it meanwhile.
+    writer = events::LogWriter::open_existing(path);
+    // Closed before the run goes on (log.reset() below): an open reader would keep the finished
+    // log in WAL mode.
+    log = std::make_unique<const events::LogReader>(path);
+    log->check_integrity();  // a damaged page is not continued on
+    for (const auto& [k, v] : log->run()) keys[k] = v;
+  }
+  if (domain) {
+    std::string all;
+    for (const auto& [k, v] : keys) all += k + '\n' + std::to_string(v.size()) + '\n' + v;
+    all = domain->from_root(all);
+    keys.clear();
+    for (std::size_t at = 0; at < all.size();) {
+      const std::size_t a = all.find('\n', at), b = all.find('\n', a + 1);
+      const std::size_t n = std::stoull(all.substr(a + 1, b - a - 1));
+      keys[all.substr(at, a - at)] = all.substr(b + 1, n);
+      at = b + 1 + n;
+    }
+  }
   auto key = [&](const std::string& k) -> std::string {
     auto it = keys.find(k);
     if (it == keys.end()) throw events::LogError(path + ": run." + k + " missing; cannot resume");
@@ -43,13 +70,20 @@ RunOutcome resume_run(const std::string& path, const RunOptions& opt_in, ResumeR
   };
   std::string why;
   if (!resumable(key(run_key::status), why)) throw events::LogError(path + ": " + why);
-  const auto checkpoints = log->checkpoints();
-  if (checkpoints.empty())
-    throw events::LogError(path + ": no checkpoint to resume from (the run stopped before its first one, or ran "
-                           "with output.checkpoint_every_steps = 0); run the scene again with --force");
-  const auto [from, from_time] = checkpoints.back();
-  const std::optional<std::string> state = log->checkpoint_state(from);
-  if (!state) throw events::LogError(path + ": checkpoint at step " + std::to_string(from) + " has vanished");
+  if (root) {
+    const auto checkpoints = log->checkpoints();
+    if (checkpoints.empty())
+      throw events::LogError(path + ": no checkpoint to resume from (the run stopped before its first one, or ran "
+                             "with output.checkpoint_every_steps = 0); run the scene again with --force");
+    std::tie(from, from_time) = checkpoints.back();
+    state = log->checkpoint_state(from);
+    if (!state) throw events::LogError(path + ": checkpoint at step " + std::to_string(from) + " has vanished");
+  }
+  if (domain) {
+    state = domain->from_root(root ? *state : std::string());
+    from = std::stoll(domain->from_root(std::to_string(from)));
+    from_time = std::stod(domain->from_root(exact_text(from_time)));
+  }
   const std::string at = path + ": the checkpoint at step " + std::to_string(from);
 
   Scene scene = parse_scene(key(run_key::scene), key(run_key::scene_path));
@@ -79,12 +113,13 @@ RunOutcome resume_run(const std::string& path, const RunOptions& opt_in, ResumeR
     if (world.step != from || world.time != from_time)
       throw events::LogError(at + " holds the state of step " + std::to_string(world.step) + " (t = " +
                              exact_text(world.time) + " s); refusing to resume from it");
-    for (const events::MacroRow& m : log->macro())
-      if (m.step == from && (m.particles != static_cast<std::int64_t>(world.particles.size()) ||
-                             m.time != world.time || m.height != platen_height(world)))
-        throw events::LogError(at + " disagrees with the macro row of its step (particles " +
-                               std::to_string(world.particles.size()) + " against " + std::to_string(m.particles) +
-                               "); refusing to resume from it");
+    if (log)
+      for (const events::MacroRow& m : log->macro())
+        if (m.step == from && (m.particles != static_cast<std::int64_t>(world.particles.size()) ||
+                               m.time != world.time || m.height != platen_height(world)))
+          throw events::LogError(at + " disagrees with the macro row of its step (particles " +
+                                 std::to_string(world.particles.size()) + " against " + std::to_string(m.particles) +
+                                 "); refusing to resume from it");
     // The checkpoint must be of this scene's solver settings.
     if (const std::string other = differing_setting(settings, solver_settings(scene, settings.skin)); !other.empty())
       throw CheckpointError("checkpoint at step " + std::to_string(from) + " was saved with other solver settings than "
@@ -96,6 +131,13 @@ RunOutcome resume_run(const std::string& path, const RunOptions& opt_in, ResumeR
     throw events::LogError(path + ": " + e.what());
   }
   log.reset();
+  if (domain) {
+    if (!run.sim->effects().empty())
+      throw events::LogError(path + ": a run across MPI ranks takes only contacts, damping, walls and the platen so "
+                             "far (docs/MPI-PLAN.md); resume it in one process");
+    run.sim->split_loaded(std::move(domain));
+  }
+  if (!root) return run_steps(run, nullptr, opt);
 
   const int resumes = keys.count(run_key::resumes) ? std::atoi(keys.at(run_key::resumes).c_str()) + 1 : 1;
   writer->set_run(run_key::status, "running");

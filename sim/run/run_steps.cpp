@@ -52,11 +52,6 @@ double mean_diameter(const Particles& p) {
 
 namespace {
 
-// Across MPI ranks no checkpoint is written yet (stage 6 of docs/MPI-PLAN.md).
-int checkpoint_interval(const PreparedRun& run) {
-  return run.sim->domain() ? 0 : run.scene.output.checkpoint_every_steps;
-}
-
 // The run-table keys written when a run starts; `w` is the whole world (Domain::gather).
 void write_start_keys(events::LogWriter& writer, const PreparedRun& run, const World& w) {
   const Scene& sc = run.scene;
@@ -86,7 +81,7 @@ void write_start_keys(events::LogWriter& writer, const PreparedRun& run, const W
   std::sort(id_material.begin(), id_material.end());
   writer.add_particle_materials(id_material);
   writer.set_run(run_key::sample, run.sample_origin);
-  writer.set_run(run_key::checkpoint_every_steps, std::to_string(checkpoint_interval(run)));
+  writer.set_run(run_key::checkpoint_every_steps, std::to_string(sc.output.checkpoint_every_steps));
   for (const auto& [key, value] : run.facts) writer.set_run(key, value);
 }
 
@@ -101,7 +96,7 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter* writer, const RunOptio
   const Scene& sc = run.scene;
   Simulation& sim = *run.sim;
   World& w = sim.world();
-  const int every_checkpoint = checkpoint_interval(run);
+  const int every_checkpoint = sc.output.checkpoint_every_steps;
   // Split across MPI ranks, the root writes the log (the others only step: writer is null
   // there): macro rows from sums formed in the single process's order, snapshots from the whole
   // world gathered in that order. Every stop the ranks must agree on (the checks, an interrupt)
@@ -128,7 +123,10 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter* writer, const RunOptio
     shown_stress = row.stress_zz;
     writer->add_macro(row);
   };
-  auto checkpoint = [&] { writer->add_checkpoint(w.step, w.time, sim.save_state()); };
+  auto checkpoint = [&] {
+    const std::string state = sim.save_state();  // across ranks: every rank takes part
+    if (writer) writer->add_checkpoint(w.step, w.time, state);
+  };
   RunOutcome outcome;
   outcome.status = "completed";
   outcome.committed_step = w.step;
@@ -380,7 +378,9 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter* writer, const RunOptio
 RunOutcome execute_run(PreparedRun& run, const RunOptions& opt) {
   Simulation& sim = *run.sim;
   Domain* const dom = sim.domain();
-  // Split across MPI ranks, the root writes the log; every rank takes part in the gathers.
+  // Split across MPI ranks, the root writes the log; every rank takes part in the gathers (the
+  // checkpoint's first: it reuses the gathered world's room).
+  const std::string first_state = run.scene.output.checkpoint_every_steps > 0 ? sim.save_state() : "";
   const World& v = dom ? dom->gather(sim.world()) : sim.world();
   if (dom && !dom->root()) return run_steps(run, nullptr, opt);
   auto writer = events::LogWriter::create(opt.out, opt.overwrite);
@@ -396,7 +396,7 @@ RunOutcome execute_run(PreparedRun& run, const RunOptions& opt) {
     measure_snapshot(v, run.box, sim.effects(), run.scene.output.snapshot_contacts, info, sp, scon, sb);
     writer->add_snapshot(info, sp, scon, sb);
     writer->add_macro(measure_macro(v, run.box, sim.effects()));
-    if (checkpoint_interval(run) > 0) writer->add_checkpoint(v.step, v.time, sim.save_state());
+    if (!first_state.empty()) writer->add_checkpoint(v.step, v.time, first_state);
     writer->commit();
   } catch (...) {
     writer.reset();  // removes the .partial file

@@ -70,7 +70,10 @@ struct ResumeReport {
 // results as a run never interrupted). Rows after the checkpoint are deleted first, in one
 // transaction. Throws LogError (not resumable: completed, unstable, no checkpoint, a corrupt
 // checkpoint, another dem-sim writing it) or SceneError (run.scene no longer valid).
-RunOutcome resume_run(const std::string& path, const RunOptions& options, ResumeReport* report = nullptr);
+// With a domain (MPI ranks), every rank calls it: the root reads the log, and each rank keeps
+// its share of the checkpoint (any rank count resumes any checkpoint, one process's too).
+RunOutcome resume_run(const std::string& path, const RunOptions& options, ResumeReport* report = nullptr,
+                      std::unique_ptr<Domain> domain = nullptr);
 void describe_run(const PreparedRun& run, std::ostream& out);
 
 }  // namespace dem
