@@ -254,7 +254,8 @@ inline constexpr Index kIndexes[] = {{"events_kind_step", &kEventsTable, "kind, 
   X(resumes, "resume", "how often `dem-sim resume` continued it (absent: never)")                                 \
   X(resumed_from_step, "resume", "the checkpoint the last resume started from")                                   \
   X(resumed_at, "resume", "wall-clock time of the last resume")                                                   \
-  X(resumed_threads, "resume", "threads of the last resume, when not the run's own `threads`")
+  X(resumed_threads, "resume", "threads of the last resume, when not the run's own `threads`")                    \
+  X(resumed_ranks, "resume", "MPI ranks of the last resume, when not the run's own `ranks` (absent: one process)")
 
 struct RunKey {
   std::string_view name;

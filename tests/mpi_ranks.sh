@@ -52,7 +52,7 @@ tables = {
     'snapshot_particles': 'select * from snapshot_particles order by step, id',
 }
 # Wall-clock keys, the rank count and the ranks' traffic, and a resume's own keys differ by design.
-skip = {'started_at', 'ended_at', 'wall_seconds', 'ranks', 'resumes', 'resumed_from_step', 'resumed_at'}
+skip = {'started_at', 'ended_at', 'wall_seconds', 'ranks', 'resumes', 'resumed_from_step', 'resumed_at', 'resumed_ranks'}
 def read(name):
     db = sqlite3.connect(f'file:{d}/{name}?mode=ro', uri=True)
     out = {t: db.execute(q).fetchall() for t, q in tables.items()}

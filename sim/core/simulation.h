@@ -114,10 +114,10 @@ class Simulation {
   // Checkpoints (core/simulation_state.cpp): the complete dynamic state as bytes - world,
   // Verlet list with its reference positions, time-step estimate and every effect's state -
   // so that a simulation restored from it takes exactly the steps the saved one would have.
-  // Call between steps (after take_events()).
+  // Call between steps (after take_events()). Split across processes, every process calls it
+  // and the root gets the whole state, the bytes the single process saves (but for the rounding
+  // of the energy sums); the others get "".
   std::string save_state() const;
-  // Split across processes, every process calls it and the root gets the whole state, the same
-  // bytes the single process saves (but for the energy sums' rounding); the others get "".
   // Restores a state from save_state() into a simulation with the same settings and the same
   // effects in the same order (built from the same scene). Throws CheckpointError for a blob
   // that does not fit: corrupt, from another build, or from a scene with other effects (if an
