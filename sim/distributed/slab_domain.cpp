@@ -71,22 +71,27 @@ void unpack_particles(ByteReader& r, Particles& p, std::vector<std::uint64_t>& k
   });
 }
 
-// Sorts particles [from, size) by key (their keys alongside).
-void sort_by_key(Particles& p, std::vector<std::uint64_t>& key, std::size_t from) {
-  std::vector<std::uint32_t> order(p.size());
-  std::iota(order.begin(), order.end(), 0u);
-  std::sort(order.begin() + static_cast<std::ptrdiff_t>(from), order.end(),
-            [&key](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
-  p.permute(order);
-  std::vector<std::uint64_t> sorted(key.size());
-  for (std::size_t k = 0; k < order.size(); ++k) sorted[k] = key[order[k]];
-  key.swap(sorted);
-}
-
 std::vector<std::uint32_t> all_up_to(std::size_t n) {
   std::vector<std::uint32_t> v(n);
   std::iota(v.begin(), v.end(), 0u);
   return v;
+}
+
+// The indices 0..n-1 in the order of their keys.
+std::vector<std::uint32_t> by_key(const std::vector<std::uint64_t>& key) {
+  std::vector<std::uint32_t> order = all_up_to(key.size());
+  std::sort(order.begin(), order.end(), [&key](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
+  return order;
+}
+
+// Sorts the particles by key (their keys alongside); returns the order (new k held old order[k]).
+std::vector<std::uint32_t> sort_by_key(Particles& p, std::vector<std::uint64_t>& key) {
+  const std::vector<std::uint32_t> order = by_key(key);
+  p.permute(order);
+  std::vector<std::uint64_t> sorted(key.size());
+  for (std::size_t k = 0; k < order.size(); ++k) sorted[k] = key[order[k]];
+  key.swap(sorted);
+  return order;
 }
 
 // A contact's history as it travels: the two keys (i's lower), the shear force on i, the normal
@@ -224,10 +229,7 @@ void SlabDomain::keep_share(World& w, const std::vector<Vec3>& at, std::vector<V
     x_ref->swap(mine_ref);
   }
   key_ = std::move(keys);
-  std::vector<std::uint32_t> by_key = all_up_to(key_.size());
-  std::sort(by_key.begin(), by_key.end(), [this](std::uint32_t a, std::uint32_t b) { return key_[a] < key_[b]; });
-  order_.assign(key_.size(), 0);
-  for (std::size_t k = 0; k < by_key.size(); ++k) order_[by_key[k]] = static_cast<std::uint32_t>(k);
+  set_places();
   w.particles = std::move(mine);
 
   // The lists as saved (a checkpoint's; empty at a fresh start): the pairs with a grain of this
@@ -300,12 +302,14 @@ void SlabDomain::choose_ghosts(Particles mine, std::vector<std::uint64_t> keys, 
   key_.assign(keys.size(), 0);
   for (std::size_t q = 0; q < keys.size(); ++q) key_[static_cast<std::size_t>(moved[q])] = keys[q];
   mine.ghosts = ghosts_ = mine.size() - owned;
-  // Each particle's place among those here: the merge of the two sorted runs.
-  std::vector<std::uint32_t> by_key = all_up_to(key_.size());
-  std::sort(by_key.begin(), by_key.end(), [this](std::uint32_t a, std::uint32_t b) { return key_[a] < key_[b]; });
-  order_.assign(key_.size(), 0);
-  for (std::size_t k = 0; k < by_key.size(); ++k) order_[by_key[k]] = static_cast<std::uint32_t>(k);
+  set_places();
   w.particles = std::move(mine);
+}
+
+void SlabDomain::set_places() {
+  const std::vector<std::uint32_t> sorted = by_key(key_);
+  order_.assign(key_.size(), 0);
+  for (std::size_t k = 0; k < sorted.size(); ++k) order_[sorted[k]] = static_cast<std::uint32_t>(k);
 }
 
 void SlabDomain::update_ghosts(World& w) {
@@ -445,7 +449,7 @@ void SlabDomain::migrate(World& w) {
     for (auto n = r.get<std::uint64_t>(); n > 0; --n) arrived_pairs.push_back(get_pair(r, S));
     for (auto n = r.get<std::uint64_t>(); n > 0; --n) arrived_walls.push_back(get_pair(r, SW));
   }
-  sort_by_key(mine, keys, 0);
+  sort_by_key(mine, keys);
 
   // The old lists, kept for their histories (VerletBuilder carries them into the new lists),
   // rewritten for the new indices, with the arrivals' histories added.
@@ -528,16 +532,12 @@ void SlabDomain::sum_in_key_order(const std::vector<double>& terms, int columns,
   count(static_cast<double>(n * sizeof(double) + sizeof n), 2);
   if (!root()) return;
   const std::size_t rows = all.size() / row;
-  std::vector<std::pair<std::uint64_t, std::size_t>> by_key(rows);
-  for (std::size_t k = 0; k < rows; ++k) {
-    std::uint64_t key;
-    std::memcpy(&key, &all[k * row], sizeof key);
-    by_key[k] = {key, k};
-  }
-  std::sort(by_key.begin(), by_key.end());
+  std::vector<std::uint64_t> keys(rows);
+  for (std::size_t k = 0; k < rows; ++k) std::memcpy(&keys[k], &all[k * row], sizeof(std::uint64_t));
+  const std::vector<std::uint32_t> order = by_key(keys);
   for (int c = 0; c < columns; ++c) {
     double s = 0;
-    for (const auto& [key, k] : by_key) s += all[k * row + 1 + static_cast<std::size_t>(c)];
+    for (std::uint32_t k : order) s += all[k * row + 1 + static_cast<std::size_t>(c)];
     sums[c] = s;
   }
 }
@@ -674,12 +674,7 @@ void SlabDomain::collect(const World& w, const std::vector<Vec3>* x_ref, std::ve
   }
   std::vector<char>().swap(all);
   // In key order: the particles (with their reference positions), then both lists.
-  std::vector<std::uint32_t> order = all_up_to(keys.size());
-  std::sort(order.begin(), order.end(), [&keys](std::uint32_t a, std::uint32_t b) { return keys[a] < keys[b]; });
-  g.particles.permute(order);
-  std::vector<std::uint64_t> sorted(keys.size());
-  for (std::size_t k = 0; k < order.size(); ++k) sorted[k] = keys[order[k]];
-  keys.swap(sorted);
+  const std::vector<std::uint32_t> order = sort_by_key(g.particles, keys);
   if (whole_ref) {
     whole_ref->resize(refs.size());
     for (std::size_t k = 0; k < order.size(); ++k) (*whole_ref)[k] = refs[order[k]];

@@ -55,6 +55,8 @@ class SlabDomain final : public Domain {
   // Sends out[0] to rank - 1 and out[1] to rank + 1; in[0] receives what rank - 1 sent here,
   // in[1] what rank + 1 sent.
   void exchange(const std::vector<char> (&out)[2], std::vector<char> (&in)[2]);
+  // order_ from key_: each particle's place in key order among those held here.
+  void set_places();
   // The local index of a key held here, or -1.
   std::int64_t local_of(std::uint64_t key, std::size_t owned) const;
 
