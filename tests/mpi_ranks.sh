@@ -42,6 +42,12 @@ cut "$dir/ranks-4.db" "$dir/resumed-4-on-1.db"
 "$dem_sim" resume "$dir/resumed-4-on-1.db" --quiet >/dev/null 2>&1
 cut "$dir/ranks-4.db" "$dir/resumed-4-on-2.db"
 timeout 120 mpirun -np 2 "$@" "$dem_sim" resume "$dir/resumed-4-on-2.db" --quiet >/dev/null 2>&1
+# A run that blows up (time step 2.5x the estimate) stops at the same step with the same reason,
+# decided on the whole world gathered to rank 0, as in one process.
+unstable="--set timestep.safety_factor=2.5"
+"$dem_sim" run "$scene" --out "$dir/unstable-one-process.db" $unstable --threads 1 --quiet >/dev/null 2>&1 || true
+timeout 120 mpirun -np 3 "$@" "$dem_sim" run "$scene" --out "$dir/unstable-ranks-3.db" $unstable --threads 1 --quiet \
+  >/dev/null 2>&1 || true
 python3 - "$dir" <<'PY'
 import sqlite3, sys
 d = sys.argv[1]
@@ -61,12 +67,16 @@ def read(name):
 ref = read('one-process.db')
 assert ref['run'] and dict(ref['run'])['status'] == 'completed', 'the one-process run did not complete'
 assert len(ref['macro']) > 10 and len(ref['snapshot_particles']) > 1000, 'the scene logged too little to compare'
+unstable = read('unstable-one-process.db')
+assert dict(unstable['run'])['status'].startswith('stopped: unstable'), 'the unstable run did not stop as unstable'
 failed = False
 runs = {f'{n} ranks': f'ranks-{n}.db' for n in (1, 2, 3, 4)}
 runs.update({'resumed from one process on 3 ranks': 'resumed-1-on-3.db',
              'resumed from 4 ranks in one process': 'resumed-4-on-1.db',
              'resumed from 4 ranks on 2 ranks': 'resumed-4-on-2.db'})
-for n, name in runs.items():
+runs = {n: (name, ref) for n, name in runs.items()}
+runs['an unstable run on 3 ranks'] = ('unstable-ranks-3.db', unstable)
+for n, (name, ref) in runs.items():
     got = read(name)
     for t in ref:
         if got[t] != ref[t]:
