@@ -197,21 +197,20 @@ void SlabDomain::keep_share(World& w, const std::vector<Vec3>& at, std::vector<V
   for (std::size_t q = 0; q < n; ++q)
     if (slab_of(at[q][2]) == rank_) which.push_back(static_cast<std::uint32_t>(q));
   const std::size_t owned = which.size();
-  const double lo = rank_ > 0 ? cuts_[rank_ - 1] : 0, hi = rank_ + 1 < size_ ? cuts_[rank_] : 0;
   for (auto& v : send_) v.clear();
   for (auto& v : recv_) v.clear();
   for (std::size_t q = 0; q < n; ++q) {
     const int s = slab_of(at[q][2]);
     const double z = at[q][2];
-    if (s == rank_ - 1 && z >= lo - ghost_width_) recv_[0].push_back(static_cast<std::uint32_t>(which.size()));
-    else if (s == rank_ + 1 && z < hi + ghost_width_) recv_[1].push_back(static_cast<std::uint32_t>(which.size()));
+    if (s == rank_ - 1 && ghost_above(s, z)) recv_[0].push_back(static_cast<std::uint32_t>(which.size()));
+    else if (s == rank_ + 1 && ghost_below(s, z)) recv_[1].push_back(static_cast<std::uint32_t>(which.size()));
     else continue;
     which.push_back(static_cast<std::uint32_t>(q));
   }
   for (std::size_t k = 0; k < owned; ++k) {
     const double z = at[which[k]][2];
-    if (rank_ > 0 && z < lo + ghost_width_) send_[0].push_back(static_cast<std::uint32_t>(k));
-    if (rank_ + 1 < size_ && z >= hi - ghost_width_) send_[1].push_back(static_cast<std::uint32_t>(k));
+    if (ghost_below(rank_, z)) send_[0].push_back(static_cast<std::uint32_t>(k));
+    if (ghost_above(rank_, z)) send_[1].push_back(static_cast<std::uint32_t>(k));
   }
   std::vector<char> bytes;
   pack_particles(all, key_, which, bytes);
@@ -278,8 +277,8 @@ void SlabDomain::choose_ghosts(Particles mine, std::vector<std::uint64_t> keys, 
   for (auto& s : send_) s.clear();
   for (std::size_t q = 0; q < owned; ++q) {
     const double z = mine.x[q][2];
-    if (rank_ > 0 && z < cuts_[rank_ - 1] + ghost_width_) send_[0].push_back(static_cast<std::uint32_t>(q));
-    if (rank_ + 1 < size_ && z >= cuts_[rank_] - ghost_width_) send_[1].push_back(static_cast<std::uint32_t>(q));
+    if (ghost_below(rank_, z)) send_[0].push_back(static_cast<std::uint32_t>(q));
+    if (ghost_above(rank_, z)) send_[1].push_back(static_cast<std::uint32_t>(q));
   }
   std::vector<char> out[2], in[2];
   for (int d = 0; d < 2; ++d) pack_particles(mine, keys, send_[d], out[d]);

@@ -41,6 +41,10 @@ class SlabDomain final : public Domain {
 
  private:
   int slab_of(double z) const;
+  // A grain of slab s at height z is a ghost of slab s - 1 / s + 1: within reach of that cut.
+  // The one rule both the sender and the receiver of a ghost apply.
+  bool ghost_below(int s, double z) const { return s > 0 && z < cuts_[s - 1] + ghost_width_; }
+  bool ghost_above(int s, double z) const { return s + 1 < size_ && z >= cuts_[s] - ghost_width_; }
   // The cuts for grains at `at` (the whole world's positions): slabs of equal counts.
   void set_cuts(const Particles& all, const std::vector<Vec3>& at, double skin);
   // From the whole world, in key order, keeps this slab's grains and its ghosts, by the slab
