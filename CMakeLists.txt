@@ -69,5 +69,7 @@ if(DEM_WITH_MPI)
   enable_testing()
   add_test(NAME mpi_ranks COMMAND bash ${PROJECT_SOURCE_DIR}/tests/mpi_ranks.sh $<TARGET_FILE:dem-sim>
            ${PROJECT_SOURCE_DIR}/tests/mpi/column.toml)
-  set_tests_properties(mpi_ranks PROPERTIES LABELS mpi TIMEOUT 300)
+  add_test(NAME mpi_ranks_bonded COMMAND bash ${PROJECT_SOURCE_DIR}/tests/mpi_ranks.sh $<TARGET_FILE:dem-sim>
+           ${PROJECT_SOURCE_DIR}/tests/mpi/bonded-column.toml)
+  set_tests_properties(mpi_ranks mpi_ranks_bonded PROPERTIES LABELS mpi TIMEOUT 300)
 endif()

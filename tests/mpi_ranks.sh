@@ -17,15 +17,15 @@ for n in 1 2 3 4; do
   cp "$dir/one-process.db" "$dir/ranks-$n.db"
   timeout 120 mpirun -np "$n" "$@" "$dem_sim" run "$scene" --out "$dir/ranks-$n.db" --force --threads 1 --quiet >/dev/null
 done
-# A scene the ranks cannot take yet (bonds, crushing) is refused with exit 2 and a message
-# naming it, by every rank at once: none is left waiting for the others.
+# A scene the ranks cannot take yet (crushing) is refused with exit 2 and a message naming it, by
+# every rank at once: none is left waiting for the others.
 status=0
 timeout 120 mpirun -np 2 "$@" "$dem_sim" run "$(dirname "$0")/../scenes/demo.toml" --out "$dir/refused.db" --threads 1 \
   --quiet 2>"$dir/refused.err" || status=$?
-if [ "$status" -ne 2 ] || ! grep -q "only contacts, damping, walls and the platen" "$dir/refused.err"; then
-  echo "a bonded scene on 2 ranks: exit $status (wanted 2, with the refusal); stderr:"; cat "$dir/refused.err"; exit 1
+if [ "$status" -ne 2 ] || ! grep -q "only contacts, damping, walls, the platen and bonds so far.*has crushing" "$dir/refused.err"; then
+  echo "a crushing scene on 2 ranks: exit $status (wanted 2, with the refusal); stderr:"; cat "$dir/refused.err"; exit 1
 fi
-echo "a bonded scene on 2 ranks: refused (exit 2)"
+echo "a crushing scene on 2 ranks: refused (exit 2)"
 # A log cut at its checkpoint of step 2000, as a kill leaves it (rows after it gone, status still
 # running), resumed on another rank count: the one-process log cut and resumed on 3 ranks, the
 # 4-rank log cut and resumed in one process and on 2 ranks.
@@ -56,6 +56,7 @@ tables = {
     'macro': 'select * from macro order by step',
     'snapshots': 'select * from snapshots order by step',
     'snapshot_particles': 'select * from snapshot_particles order by step, id',
+    'snapshot_bonds': 'select * from snapshot_bonds order by step, a, b',
 }
 # Wall-clock keys, the rank count and the ranks' traffic, and a resume's own keys differ by design.
 skip = {'started_at', 'ended_at', 'wall_seconds', 'ranks', 'resumes', 'resumed_from_step', 'resumed_at', 'resumed_ranks'}
@@ -67,6 +68,9 @@ def read(name):
 ref = read('one-process.db')
 assert ref['run'] and dict(ref['run'])['status'] == 'completed', 'the one-process run did not complete'
 assert len(ref['macro']) > 10 and len(ref['snapshot_particles']) > 1000, 'the scene logged too little to compare'
+if 'bonds_installed' in dict(ref['run']):  # a bonded scene: bonds break, on both sides of the cuts
+    breaks = sum(1 for e in ref['events'] if 'bond_break' in e)
+    assert breaks > 100 and len(ref['snapshot_bonds']) > 1000, f'the bonded scene broke {breaks} bonds: too few to compare'
 unstable = read('unstable-one-process.db')
 assert dict(unstable['run'])['status'].startswith('stopped: unstable'), 'the unstable run did not stop as unstable'
 failed = False

@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/effect.h"
 #include "core/world.h"
 #include "integrate/time_step.h"
 
@@ -20,9 +21,10 @@ class Domain {
  public:
   virtual ~Domain() = default;
   // Once, before the first lists: every process holds every particle, in the global order (the
-  // single process's slots); each keeps its own and its ghosts (within reach of the cut for a
-  // Verlet list of this skin [m]).
-  virtual void distribute(World& w, double skin) = 0;
+  // single process's slots), and the effects' links; each keeps its own particles and its ghosts
+  // (within reach of the cut for a Verlet list of this skin [m], and of the longest link), and the
+  // links of its own particles (Effect::import_links).
+  virtual void distribute(World& w, double skin, const std::vector<Effect*>& effects) = 0;
   // Before the contact stage: the ghosts' positions, velocities and spins from their owners.
   virtual void update_ghosts(World& w) = 0;
   // After the contact stage: keeps this step's wall-pair forces (a rebuild at the end of the step
@@ -34,9 +36,10 @@ class Domain {
   // energy check's boundary work (a share, summed over processes where it is read) needs it.
   virtual std::vector<Vec3> whole_wall_forces(const World& w) = 0;
   // At a neighbour rebuild, before the lists are built: particles that crossed a cut go to
-  // their new owner with their contacts' histories, and the ghosts are chosen again. The old
-  // lists are rewritten for the new indices (they carry the histories into the new lists).
-  virtual void migrate(World& w) = 0;
+  // their new owner with their contacts' histories and the effects' links, and the ghosts are
+  // chosen again. The old lists are rewritten for the new indices (they carry the histories into
+  // the new lists); each effect gets the links of the particles now its own.
+  virtual void migrate(World& w, const std::vector<Effect*>& effects) = 0;
   // Each particle's place in the global key order among those held here (VerletBuilder's order).
   virtual const std::vector<std::uint32_t>& key_order() const = 0;
   // The largest of each value over all processes (NaN if any process has a NaN).
@@ -58,8 +61,19 @@ class Domain {
   // of both lists, and the Verlet list's reference positions in key order (elsewhere: empty).
   virtual std::pair<World, std::vector<Vec3>> gather_state(const World& w, const std::vector<Vec3>& x_ref) = 0;
   // Resuming: every process holds the whole state of a checkpoint (the single process's, its
-  // reference positions x_ref); each keeps its share of it, lists and histories as saved.
-  virtual void distribute_loaded(World& w, std::vector<Vec3>& x_ref, double skin) = 0;
+  // reference positions x_ref, the effects' links); each keeps its share of it, lists, histories
+  // and links as saved.
+  virtual void distribute_loaded(World& w, std::vector<Vec3>& x_ref, double skin,
+                                 const std::vector<Effect*>& effects) = 0;
+  // Each link-holding effect's links (Effect::export_links) of every process, on the root, in
+  // the indices of the whole world gather() gives and in its order; elsewhere empty records.
+  // Every process must call it at the same step.
+  virtual std::vector<LinkRecords> gather_links(const World& w, const std::vector<Effect*>& effects) = 0;
+  // This step's events of every process, on the root, in the single process's order: by the
+  // effect that made each (effect_of[k], the effects' order) and within one effect by the keys of
+  // its particles (the bonds' list order); elsewhere emptied. Every process calls it every step.
+  virtual void gather_events(const Particles& p, std::vector<events::Event>& events,
+                             const std::vector<std::uint32_t>& effect_of) = 0;
   // The root's text on every process (a stop reason that all must act on).
   virtual std::string from_root(const std::string& text) = 0;
   // Run-table facts on the traffic, at the end (every process calls it; the root's are whole).

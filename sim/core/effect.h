@@ -40,6 +40,22 @@ struct StepChanges {
   bool empty() const { return removed.empty() && added.empty() && released.empty() && !springs; }
 };
 
+// Links an effect holds between two particles (bonds), named by the particles' keys instead of
+// their indices: how they travel in a run split across processes (core/domain.h), with the
+// particles they join, and how the root gathers them into the whole world. `a` is the lower key;
+// each link's state is `words` doubles.
+struct LinkRecords {
+  std::uint32_t words = 0;
+  std::vector<std::uint64_t> a, b;
+  std::vector<double> state;
+
+  std::size_t size() const { return a.size(); }
+  void add(std::uint64_t ka, std::uint64_t kb, const double* s) {
+    a.push_back(ka), b.push_back(kb);
+    state.insert(state.end(), s, s + words);
+  }
+};
+
 // Run-table facts as key/value text, in the order they are recorded.
 using RunFacts = std::vector<std::pair<std::string, std::string>>;
 
@@ -83,6 +99,15 @@ class Effect {
   // ends (totals). A resumed run writes the end facts again, never the start ones.
   virtual void start_facts(RunFacts&) const {}
   virtual void end_facts(RunFacts&) const {}
+  // A run split across processes (core/domain.h). An effect that holds links (link_words() > 0)
+  // gives them up with `key` (index here -> key) in place of indices, and takes a set back whose
+  // a and b are indices here, a the lower key, in the order of (key a, key b): the order its own
+  // list keeps, so that every particle sums its links in the single process's order. A link
+  // between an owned particle and a ghost is held on both processes, and a count or a sum of the
+  // links counts it where its a is owned (Particles::owned()).
+  virtual std::uint32_t link_words() const { return 0; }
+  virtual void export_links(const std::vector<std::uint64_t>& /*key*/, LinkRecords& /*out*/) const {}
+  virtual void import_links(const LinkRecords& /*in*/) {}
   // Checkpoints (core/state_io.h): everything this effect holds that changes during a run
   // (histories, per-particle data, random streams), so that a restart continues exactly.
   // Settings that come from the scene are not saved: the resumed run builds the effect from

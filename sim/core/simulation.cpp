@@ -162,7 +162,7 @@ void Simulation::set_domain(std::unique_ptr<Domain> d) {
 
 void Simulation::split_loaded(std::unique_ptr<Domain> d) {
   set_domain(std::move(d));
-  domain_->distribute_loaded(world_, builder_.reference_positions(), settings_.skin);
+  domain_->distribute_loaded(world_, builder_.reference_positions(), settings_.skin, effect_ptrs_);
   take_min_radius();
 }
 
@@ -170,7 +170,7 @@ void Simulation::initialise() {
   world_.wall_force.assign(world_.walls.size(), Vec3::Zero());
   world_.contacts.slots_per_pair = world_.wall_contacts.slots_per_pair = contact_slots_;
   const std::vector<std::int64_t> sorted = sort_particles({});
-  if (domain_) domain_->distribute(world_, settings_.skin);  // the keys are the slots just sorted
+  if (domain_) domain_->distribute(world_, settings_.skin, effect_ptrs_);  // the keys are the slots just sorted
   rebuild(domain_ ? std::vector<std::int64_t>{} : sorted);
   // What step 0 measures: the forces of the overlaps as they are, the contact stage run over no
   // time (no shear spring loaded, nothing slid, the lists' fresh histories unchanged).
@@ -179,7 +179,7 @@ void Simulation::initialise() {
 
 void Simulation::rebuild(const std::vector<std::int64_t>& remap) {
   if (domain_) {
-    domain_->migrate(world_);  // rewrites the old lists for the new indices
+    domain_->migrate(world_, effect_ptrs_);  // rewrites the old lists for the new indices
     builder_.rebuild(world_.particles, world_.walls, world_.contacts, world_.wall_contacts, {}, domain_->key_order());
   } else {
     builder_.rebuild(world_.particles, world_.walls, world_.contacts, world_.wall_contacts, remap);
@@ -266,6 +266,43 @@ void Simulation::springs_changed() {
   update_time_step();
 }
 
+Simulation::WholeView Simulation::whole() {
+  if (!domain_) return WholeView(nullptr, world_);
+  const World& w = domain_->gather(world_);
+  std::vector<LinkRecords> links = domain_->gather_links(world_, effect_ptrs_);
+  if (!domain_->root()) return WholeView(nullptr, w);
+  std::vector<LinkRecords> own;
+  lend_whole_links(std::move(links), own);
+  return WholeView(this, w, std::move(own));
+}
+
+Simulation::WholeView::~WholeView() {
+  if (sim_) sim_->give_back_links(own_);
+}
+
+void Simulation::lend_whole_links(std::vector<LinkRecords> whole, std::vector<LinkRecords>& own) const {
+  const std::vector<std::uint32_t>& place = domain_->key_order();
+  const std::vector<std::uint64_t> by_place(place.begin(), place.end());
+  own.assign(effect_ptrs_.size(), {});
+  for (std::size_t e = 0; e < effect_ptrs_.size(); ++e) {
+    if (effect_ptrs_[e]->link_words() == 0) continue;
+    effect_ptrs_[e]->export_links(by_place, own[e]);
+    effect_ptrs_[e]->import_links(whole[e]);
+  }
+}
+
+void Simulation::give_back_links(const std::vector<LinkRecords>& own) const {
+  const std::vector<std::uint32_t>& place = domain_->key_order();
+  std::vector<std::uint64_t> at_place(place.size());
+  for (std::size_t q = 0; q < place.size(); ++q) at_place[place[q]] = q;
+  for (std::size_t e = 0; e < effect_ptrs_.size(); ++e) {
+    if (effect_ptrs_[e]->link_words() == 0) continue;
+    LinkRecords l = own[e];
+    for (std::size_t k = 0; k < l.size(); ++k) l.a[k] = at_place[l.a[k]], l.b[k] = at_place[l.b[k]];
+    effect_ptrs_[e]->import_links(l);
+  }
+}
+
 std::vector<events::Event> Simulation::take_events() {
   std::vector<events::Event> out;
   out.swap(events_);
@@ -341,9 +378,19 @@ void Simulation::step() {
   max_disp2_ = r.max_disp2;
 
   StepChanges changes;
-  for (Effect* e : effect_ptrs_) e->after_step(w, changes, events_);
+  std::vector<events::Event> made;  // this step's; split across processes, each event's effect beside it
+  std::vector<std::uint32_t> made_by;
+  for (std::size_t k = 0; k < effect_ptrs_.size(); ++k) {
+    effect_ptrs_[k]->after_step(w, changes, made);
+    if (domain_) made_by.resize(made.size(), static_cast<std::uint32_t>(k));
+  }
   clock.lap(StepPhase::checks);
-  apply(changes, events_);
+  apply(changes, made);
+  if (domain_ && !effect_ptrs_.empty()) {  // to the root, in order; apply()'s come after the effects'
+    made_by.resize(made.size(), static_cast<std::uint32_t>(effect_ptrs_.size()));
+    domain_->gather_events(w.particles, made, made_by);
+  }
+  events_.insert(events_.end(), std::make_move_iterator(made.begin()), std::make_move_iterator(made.end()));
   clock.lap(StepPhase::changes);
   if (builder_.rebuild_due(max_disp2_, w.walls)) rebuild({});
   clock.lap(StepPhase::rebuild);

@@ -80,6 +80,26 @@ class Simulation {
   // keeps its share of the state as saved (Domain::distribute_loaded).
   void split_loaded(std::unique_ptr<Domain> d);
   Domain* domain() const { return domain_.get(); }
+  // The whole run as the single process holds it, for measurements and checks of the whole
+  // (snapshots, the decisive state check): without a domain, this process's world; split across
+  // processes, on the root, the world gathered in key order (Domain::gather) with every effect
+  // holding its links of the whole world until the view ends; elsewhere an empty world. Every
+  // process takes it at the same step.
+  class WholeView {
+   public:
+    const World& world;
+    WholeView(const WholeView&) = delete;
+    WholeView& operator=(const WholeView&) = delete;
+    ~WholeView();
+
+   private:
+    friend class Simulation;
+    WholeView(const Simulation* s, const World& w, std::vector<LinkRecords> own = {})
+        : world(w), sim_(s), own_(std::move(own)) {}
+    const Simulation* sim_;  // the root's, to give the effects their own links back; else null
+    std::vector<LinkRecords> own_;  // the effects' links here, by their place in key order
+  };
+  WholeView whole();
   // Builds the neighbour lists and the time step; call once before stepping.
   void initialise();
   // One step. Throws InstabilityError when a particle's position or velocity is not finite or
@@ -137,6 +157,12 @@ class Simulation {
   // and per wall.
   void contact_and_wall_forces(double dt);
   void take_min_radius();
+  // Split across processes, on the root: each effect takes `whole` (Domain::gather_links), and
+  // `own` gets its links here by their place in key order (Domain::key_order); give_back()
+  // returns those.
+  // (Const: they change the effects, not the simulation, and end as they began.)
+  void lend_whole_links(std::vector<LinkRecords> whole, std::vector<LinkRecords>& own) const;
+  void give_back_links(const std::vector<LinkRecords>& own) const;
   std::string state_bytes(const World& w, const VerletBuilder& b) const;
 
   World world_;

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <type_traits>
+#include <unordered_map>
 
 #include "core/pair_index.h"
 #include "core/simulation.h"
@@ -77,6 +78,13 @@ std::vector<std::uint32_t> all_up_to(std::size_t n) {
   return v;
 }
 
+// The keys of the whole world, which is held in key order: its indices.
+std::vector<std::uint64_t> key_of_whole(std::size_t n) {
+  std::vector<std::uint64_t> v(n);
+  std::iota(v.begin(), v.end(), std::uint64_t{0});
+  return v;
+}
+
 // The indices 0..n-1 in the order of their keys.
 std::vector<std::uint32_t> by_key(const std::vector<std::uint64_t>& key) {
   std::vector<std::uint32_t> order = all_up_to(key.size());
@@ -116,6 +124,65 @@ TravellingPair get_pair(ByteReader& r, std::uint32_t S) {
 
 bool has_history(double fn, const Vec3& fs) { return fn > 0 || fs.squaredNorm() > 0; }
 
+// Links (Effect::export_links) as they travel: the count, then each link's two keys and state.
+void put_links(ByteWriter& w, const LinkRecords& l, const std::vector<std::uint32_t>& which) {
+  w.put<std::uint64_t>(which.size());
+  for (std::uint32_t k : which) {
+    w.put(l.a[k]), w.put(l.b[k]);
+    for (std::uint32_t m = 0; m < l.words; ++m) w.put(l.state[k * l.words + m]);
+  }
+}
+// Appends what put_links wrote.
+void get_links(ByteReader& r, LinkRecords& l) {
+  std::vector<double> state(l.words);
+  for (auto n = r.get<std::uint64_t>(); n > 0; --n) {
+    const auto a = r.get<std::uint64_t>(), b = r.get<std::uint64_t>();
+    for (double& v : state) v = r.get<double>();
+    l.add(a, b, state.data());
+  }
+}
+
+// The links' indices in the order of their keys (a, then b).
+std::vector<std::uint32_t> in_key_order(const LinkRecords& l) {
+  std::vector<std::uint32_t> order = all_up_to(l.size());
+  std::sort(order.begin(), order.end(),
+            [&l](std::uint32_t x, std::uint32_t y) { return l.a[x] != l.a[y] ? l.a[x] < l.a[y] : l.b[x] < l.b[y]; });
+  return order;
+}
+
+// Each link-holding effect's links with the keys `key`; records of no words for the others.
+std::vector<LinkRecords> export_all(const std::vector<Effect*>& effects, const std::vector<std::uint64_t>& key) {
+  std::vector<LinkRecords> out(effects.size());
+  for (std::size_t e = 0; e < effects.size(); ++e)
+    if (effects[e]->link_words() > 0) effects[e]->export_links(key, out[e]);
+  return out;
+}
+
+// An event as it travels to the root, with its place in the step's order.
+void put_event(ByteWriter& w, const events::Event& e, std::uint32_t effect, std::uint64_t k1, std::uint64_t k2) {
+  w.put(effect), w.put(k1), w.put(k2);
+  w.put(e.kind), w.put(e.particle), w.put(e.other), w.put(e.x), w.put(e.y), w.put(e.z), w.put(e.radius);
+  w.put(e.value), w.put(e.force), w.put(e.mass), w.put<std::uint64_t>(e.mode.size());
+  w.out.insert(w.out.end(), e.mode.begin(), e.mode.end());
+}
+struct PlacedEvent {
+  std::uint32_t effect;
+  std::uint64_t k1, k2;
+  events::Event e;
+};
+PlacedEvent get_event(ByteReader& r) {
+  PlacedEvent p{r.get<std::uint32_t>(), r.get<std::uint64_t>(), r.get<std::uint64_t>(), {}};
+  events::Event& e = p.e;
+  e.kind = r.get<events::EventKind>();
+  e.particle = r.get<std::int64_t>(), e.other = r.get<std::int64_t>();
+  e.x = r.get<double>(), e.y = r.get<double>(), e.z = r.get<double>(), e.radius = r.get<double>();
+  e.value = r.get<double>(), e.force = r.get<double>(), e.mass = r.get<double>();
+  const auto n = r.get<std::uint64_t>();
+  e.mode.assign(r.at, n);
+  r.at += n;
+  return p;
+}
+
 }  // namespace
 
 SlabDomain::SlabDomain(MPI_Comm comm) : comm_(comm) {
@@ -151,11 +218,17 @@ void SlabDomain::exchange(const std::vector<char> (&out)[2], std::vector<char> (
   }
 }
 
-void SlabDomain::set_cuts(const Particles& all, const std::vector<Vec3>& at, double skin) {
+void SlabDomain::set_cuts(const Particles& all, const std::vector<Vec3>& at, double skin,
+                          const std::vector<Effect*>& effects) {
   total_ = all.size();
   double r_max = 0;
   for (double r : all.radius) r_max = std::max(r_max, r);
-  ghost_width_ = 2 * r_max + skin;
+  // The longest link: its other grain must be a ghost wherever one of its grains is owned (the
+  // whole world is in key order, so the keys are the indices).
+  double longest = 0;
+  for (const LinkRecords& l : export_all(effects, key_of_whole(all.size())))
+    for (std::size_t k = 0; k < l.size(); ++k) longest = std::max(longest, (at[l.b[k]] - at[l.a[k]]).norm());
+  ghost_width_ = std::max(2 * r_max, longest) + skin;
   // Cuts at the grain-count quantiles of z: slabs of equal counts.
   std::vector<double> z(all.size());
   for (std::size_t q = 0; q < all.size(); ++q) z[q] = at[q][2];
@@ -167,29 +240,31 @@ void SlabDomain::set_cuts(const Particles& all, const std::vector<Vec3>& at, dou
       std::ostringstream m;
       m << "too many MPI ranks for this sample: with " << size_ << " slabs of " << total_ / size_
         << " grains, slab " << r << " is " << (cuts_[r] - cuts_[r - 1]) * 1e3
-        << " mm thick, thinner than the reach of a contact across a cut (" << ghost_width_ * 1e3
-        << " mm: twice the largest radius plus the skin); run it on fewer ranks";
+        << " mm thick, thinner than the reach of a contact or bond across a cut (" << ghost_width_ * 1e3
+        << " mm: twice the largest radius, or the longest bond, plus the skin); run it on fewer ranks";
       throw SceneError(m.str());
     }
 }
 
-void SlabDomain::distribute(World& w, double skin) {
-  set_cuts(w.particles, w.particles.x, skin);
+void SlabDomain::distribute(World& w, double skin, const std::vector<Effect*>& effects) {
+  set_cuts(w.particles, w.particles.x, skin, effects);
   const std::vector<Vec3> at = w.particles.x;
-  keep_share(w, at, nullptr);
+  keep_share(w, at, nullptr, effects);
 }
 
-void SlabDomain::distribute_loaded(World& w, std::vector<Vec3>& x_ref, double skin) {
+void SlabDomain::distribute_loaded(World& w, std::vector<Vec3>& x_ref, double skin, const std::vector<Effect*>& effects) {
   // The Verlet list was built from the reference positions: slabs and ghosts by them, as at
   // that rebuild, so every pair the list holds has both its grains here.
-  set_cuts(w.particles, x_ref, skin);
+  set_cuts(w.particles, x_ref, skin, effects);
   const std::vector<Vec3> at = x_ref;
-  keep_share(w, at, &x_ref);
+  keep_share(w, at, &x_ref, effects);
 }
 
-void SlabDomain::keep_share(World& w, const std::vector<Vec3>& at, std::vector<Vec3>* x_ref) {
+void SlabDomain::keep_share(World& w, const std::vector<Vec3>& at, std::vector<Vec3>* x_ref,
+                            const std::vector<Effect*>& effects) {
   const Particles& all = w.particles;
   const std::size_t n = all.size();
+  const std::vector<LinkRecords> links = export_all(effects, key_of_whole(n));
   key_.resize(n);
   std::iota(key_.begin(), key_.end(), std::uint64_t{0});  // the whole world is in key order
   // This slab's grains, then the ghosts: the neighbours' grains within reach of a cut, in key order.
@@ -270,6 +345,117 @@ void SlabDomain::keep_share(World& w, const std::vector<Vec3>& at, std::vector<V
   c = std::move(kept);
   wc = std::move(kept_w);
   keep_wall_forces(w);
+  for (std::size_t e = 0; e < effects.size(); ++e) {
+    if (links[e].words == 0) continue;
+    LinkRecords mine;
+    if (const std::string missing = keep_links(links[e], owned, mine); !missing.empty())
+      throw std::logic_error("SlabDomain::keep_share: " + missing);  // the ghost width covers the longest link
+    effects[e]->import_links(mine);
+  }
+}
+
+std::string SlabDomain::keep_links(const LinkRecords& links, std::size_t owned, LinkRecords& out) const {
+  out = LinkRecords{};
+  out.words = links.words;
+  const std::vector<std::uint32_t> order = in_key_order(links);
+  const auto is_owned = [owned](std::int64_t q) { return q >= 0 && static_cast<std::size_t>(q) < owned; };
+  std::string missing;
+  for (std::size_t m = 0; m < order.size(); ++m) {
+    const std::uint32_t k = order[m];
+    if (m > 0 && links.a[order[m - 1]] == links.a[k] && links.b[order[m - 1]] == links.b[k]) continue;  // sent twice
+    const std::int64_t a = local_of(links.a[k], owned), b = local_of(links.b[k], owned);
+    if (!is_owned(a) && !is_owned(b)) continue;
+    if (a < 0 || b < 0) {
+      if (missing.empty())
+        missing = "the link between the grains of keys " + std::to_string(links.a[k]) + " and " +
+                  std::to_string(links.b[k]) + " reaches beyond the ghost layer of rank " + std::to_string(rank_) +
+                  " (" + std::to_string(ghost_width_ * 1e3) + " mm)";
+      continue;
+    }
+    out.add(static_cast<std::uint64_t>(a), static_cast<std::uint64_t>(b), &links.state[k * links.words]);
+  }
+  return missing;
+}
+
+std::vector<char> SlabDomain::gather_bytes(const std::vector<char>& mine, std::vector<int>& at) {
+  const int n = static_cast<int>(mine.size());
+  std::vector<int> counts(size_);
+  at.assign(size_, 0);
+  MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm_);
+  std::vector<char> all;
+  if (root()) {
+    for (int r = 1; r < size_; ++r) at[r] = at[r - 1] + counts[r - 1];
+    all.resize(static_cast<std::size_t>(at[size_ - 1]) + counts[size_ - 1]);
+  }
+  MPI_Gatherv(mine.data(), n, MPI_BYTE, all.data(), counts.data(), at.data(), MPI_BYTE, 0, comm_);
+  count(n + sizeof n, 2);
+  return all;
+}
+
+std::vector<LinkRecords> SlabDomain::gather_links(const World& w, const std::vector<Effect*>& effects) {
+  // Each link once: from the rank that owns its a (the lower key).
+  const std::size_t owned = w.particles.owned();
+  std::vector<LinkRecords> links = export_all(effects, key_);
+  std::vector<char> bytes;
+  ByteWriter bw{bytes};
+  for (const LinkRecords& l : links) {
+    std::vector<std::uint32_t> mine;
+    for (std::size_t k = 0; k < l.size(); ++k)
+      if (const std::int64_t a = local_of(l.a[k], owned); a >= 0 && a < static_cast<std::int64_t>(owned))
+        mine.push_back(static_cast<std::uint32_t>(k));
+    put_links(bw, l, mine);
+  }
+  std::vector<int> at;
+  const std::vector<char> all = gather_bytes(bytes, at);
+  std::vector<LinkRecords> whole(effects.size());
+  if (!root()) return whole;
+  for (std::size_t e = 0; e < effects.size(); ++e) whole[e].words = links[e].words;
+  for (int r = 0; r < size_; ++r) {
+    ByteReader rd{all.data() + at[r]};
+    for (LinkRecords& l : whole) get_links(rd, l);
+  }
+  // In key order; the gathered world's indices are the keys.
+  for (LinkRecords& l : whole) {
+    LinkRecords sorted;
+    sorted.words = l.words;
+    for (std::uint32_t k : in_key_order(l)) sorted.add(l.a[k], l.b[k], &l.state[k * l.words]);
+    l = std::move(sorted);
+  }
+  return whole;
+}
+
+void SlabDomain::gather_events(const Particles& p, std::vector<events::Event>& events,
+                               const std::vector<std::uint32_t>& effect_of) {
+  double any = static_cast<double>(events.size());
+  max_over_processes(&any, 1);
+  if (any == 0) return;
+  // Within one effect, by the keys of the event's particles (the lower first): the bonds' order.
+  std::unordered_map<std::int64_t, std::uint64_t> key_of_id;
+  for (const events::Event& e : events) key_of_id.emplace(e.particle, 0), key_of_id.emplace(e.other, 0);
+  for (std::size_t q = 0; q < p.size(); ++q)
+    if (auto it = key_of_id.find(p.id[q]); it != key_of_id.end()) it->second = key_[q];
+  constexpr std::uint64_t none = std::numeric_limits<std::uint64_t>::max();
+  std::vector<char> bytes;
+  ByteWriter bw{bytes};
+  bw.put<std::uint64_t>(events.size());
+  for (std::size_t k = 0; k < events.size(); ++k) {
+    const events::Event& e = events[k];
+    const std::uint64_t kp = key_of_id.at(e.particle), ko = e.other < 0 ? none : key_of_id.at(e.other);
+    put_event(bw, e, effect_of[k], std::min(kp, ko), std::max(kp, ko));
+  }
+  events.clear();
+  std::vector<int> at;
+  const std::vector<char> all = gather_bytes(bytes, at);
+  if (!root()) return;
+  std::vector<PlacedEvent> placed;
+  for (int r = 0; r < size_; ++r) {
+    ByteReader rd{all.data() + at[r]};
+    for (auto n = rd.get<std::uint64_t>(); n > 0; --n) placed.push_back(get_event(rd));
+  }
+  std::stable_sort(placed.begin(), placed.end(), [](const PlacedEvent& x, const PlacedEvent& y) {
+    return x.effect != y.effect ? x.effect < y.effect : x.k1 != y.k1 ? x.k1 < y.k1 : x.k2 < y.k2;
+  });
+  for (PlacedEvent& e : placed) events.push_back(std::move(e.e));
 }
 
 void SlabDomain::choose_ghosts(Particles mine, std::vector<std::uint64_t> keys, World& w) {
@@ -365,7 +551,7 @@ std::vector<Vec3> SlabDomain::whole_wall_forces(const World& w) {
   return force;
 }
 
-void SlabDomain::migrate(World& w) {
+void SlabDomain::migrate(World& w, const std::vector<Effect*>& effects) {
   Particles& p = w.particles;
   ContactList& c = w.contacts;
   WallContactList& wc = w.wall_contacts;
@@ -414,6 +600,10 @@ void SlabDomain::migrate(World& w) {
     put_pair(bw, key_[q], wc.wall[k], wc.fs[k], wc.fn[k], SW ? &wc.slots[k * SW] : nullptr, SW);
     ++wall_count[d];
   }
+  // The effects' links of the leavers (a link to a grain that stays goes too: the new owner
+  // needs it, and the old keeps it if the other grain is still its own).
+  std::vector<LinkRecords> links = export_all(effects, key_);
+  std::vector<std::uint32_t> links_out[2];
   for (int d = 0; d < 2; ++d) {
     pack_particles(p, key_, leave[d], out[d]);
     ByteWriter bw{out[d]};
@@ -421,6 +611,15 @@ void SlabDomain::migrate(World& w) {
     out[d].insert(out[d].end(), pairs_out[d].begin(), pairs_out[d].end());
     bw.put(wall_count[d]);
     out[d].insert(out[d].end(), walls_out[d].begin(), walls_out[d].end());
+    for (const LinkRecords& l : links) {
+      links_out[d].clear();
+      for (std::size_t k = 0; k < l.size(); ++k) {
+        const std::int64_t a = local_of(l.a[k], owned), b = local_of(l.b[k], owned);
+        const auto leaves = [&](std::int64_t q) { return q >= 0 && goes[static_cast<std::size_t>(q)] == d + 1; };
+        if (leaves(a) || leaves(b)) links_out[d].push_back(static_cast<std::uint32_t>(k));
+      }
+      put_links(bw, l, links_out[d]);
+    }
   }
   // Slip work is counted once, by the rank that owns a pair's i, and retired here, before the
   // lists are rewritten (the pairs a rank no longer holds take theirs with them).
@@ -447,6 +646,7 @@ void SlabDomain::migrate(World& w) {
     unpack_particles(r, mine, keys);
     for (auto n = r.get<std::uint64_t>(); n > 0; --n) arrived_pairs.push_back(get_pair(r, S));
     for (auto n = r.get<std::uint64_t>(); n > 0; --n) arrived_walls.push_back(get_pair(r, SW));
+    for (LinkRecords& l : links) get_links(r, l);  // with the links held here, by key
   }
   sort_by_key(mine, keys);
 
@@ -489,6 +689,19 @@ void SlabDomain::migrate(World& w) {
   for (const TravellingPair& t : arrived_walls) keep_wall(t.ki, t.kj, t.fs, t.fn, t.slots.data());
   c.slip_work.assign(c.size(), 0.0);  // retired above
   wc.slip_work.assign(wc.size(), 0.0);
+
+  std::string missing;
+  std::vector<LinkRecords> kept_links(effects.size());
+  for (std::size_t e = 0; e < effects.size(); ++e)
+    if (links[e].words > 0)
+      if (std::string m = keep_links(links[e], now_owned, kept_links[e]); missing.empty()) missing = std::move(m);
+  double stretched = !missing.empty();  // every rank stops, or none
+  max_over_processes(&stretched, 1);
+  if (stretched > 0)
+    throw InstabilityError("unstable: " + (missing.empty() ? std::string("a bond") : missing) + " at step " +
+                           std::to_string(w.step) + ": a bond stretched that far without breaking");
+  for (std::size_t e = 0; e < effects.size(); ++e)
+    if (links[e].words > 0) effects[e]->import_links(kept_links[e]);
 }
 
 void SlabDomain::max_over_processes(double* values, int n) {
@@ -614,16 +827,8 @@ void SlabDomain::collect(const World& w, const std::vector<Vec3>* x_ref, std::ve
   for (double s : {c.retired_slip_work, wc.retired_slip_work, w.damping_work, w.mass_scaling_loss, w.boundary_work})
     bw.put(s);
 
-  const int n = static_cast<int>(bytes.size());
-  std::vector<int> counts(size_), at(size_, 0);
-  MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm_);
-  std::vector<char> all;
-  if (root()) {
-    for (int r = 1; r < size_; ++r) at[r] = at[r - 1] + counts[r - 1];
-    all.resize(static_cast<std::size_t>(at[size_ - 1]) + counts[size_ - 1]);
-  }
-  MPI_Gatherv(bytes.data(), n, MPI_BYTE, all.data(), counts.data(), at.data(), MPI_BYTE, 0, comm_);
-  count(n + sizeof n, 2);
+  std::vector<int> at;
+  std::vector<char> all = gather_bytes(bytes, at);
   std::vector<char>().swap(bytes);
   gathered_ = World{};
   if (!root()) return;

@@ -19,11 +19,11 @@ class SlabDomain final : public Domain {
  public:
   explicit SlabDomain(MPI_Comm comm);
 
-  void distribute(World& w, double skin) override;
+  void distribute(World& w, double skin, const std::vector<Effect*>& effects) override;
   void update_ghosts(World& w) override;
   void keep_wall_forces(const World& w) override;
   std::vector<Vec3> whole_wall_forces(const World& w) override;
-  void migrate(World& w) override;
+  void migrate(World& w, const std::vector<Effect*>& effects) override;
   const std::vector<std::uint32_t>& key_order() const override { return order_; }
   void max_over_processes(double* values, int n) override;
   void sum_over_processes(double* values, int n) override;
@@ -32,7 +32,10 @@ class SlabDomain final : public Domain {
   std::size_t total_particles() const override { return total_; }
   const World& gather(const World& w) override;
   std::pair<World, std::vector<Vec3>> gather_state(const World& w, const std::vector<Vec3>& x_ref) override;
-  void distribute_loaded(World& w, std::vector<Vec3>& x_ref, double skin) override;
+  void distribute_loaded(World& w, std::vector<Vec3>& x_ref, double skin, const std::vector<Effect*>& effects) override;
+  std::vector<LinkRecords> gather_links(const World& w, const std::vector<Effect*>& effects) override;
+  void gather_events(const Particles& p, std::vector<events::Event>& events,
+                     const std::vector<std::uint32_t>& effect_of) override;
   std::string from_root(const std::string& text) override;
   void end_facts(std::vector<std::pair<std::string, std::string>>& facts) override;
   [[noreturn]] void abort_all(const std::string& why) override;
@@ -45,11 +48,20 @@ class SlabDomain final : public Domain {
   // The one rule both the sender and the receiver of a ghost apply.
   bool ghost_below(int s, double z) const { return s > 0 && z < cuts_[s - 1] + ghost_width_; }
   bool ghost_above(int s, double z) const { return s + 1 < size_ && z >= cuts_[s] - ghost_width_; }
-  // The cuts for grains at `at` (the whole world's positions): slabs of equal counts.
-  void set_cuts(const Particles& all, const std::vector<Vec3>& at, double skin);
+  // The cuts for grains at `at` (the whole world's positions): slabs of equal counts, and ghosts
+  // within reach of a pair of the Verlet list and of the effects' longest link.
+  void set_cuts(const Particles& all, const std::vector<Vec3>& at, double skin, const std::vector<Effect*>& effects);
   // From the whole world, in key order, keeps this slab's grains and its ghosts, by the slab
-  // positions `at`, with their pairs in the lists; x_ref (if given) the same way.
-  void keep_share(World& w, const std::vector<Vec3>& at, std::vector<Vec3>* x_ref);
+  // positions `at`, with their pairs in the lists and the effects' links; x_ref (if given) the
+  // same way.
+  void keep_share(World& w, const std::vector<Vec3>& at, std::vector<Vec3>* x_ref, const std::vector<Effect*>& effects);
+  // Of `links` (by key, in any order, a link twice allowed), the links of the particles owned
+  // here in indices here, in key order, each once, into `out`. Returns the first link whose
+  // other particle is not held here, as text ("" if none): one longer than the ghost layer.
+  std::string keep_links(const LinkRecords& links, std::size_t owned, LinkRecords& out) const;
+  // `mine` from every rank to the root, one block after another in rank order (at[r]: where
+  // rank r's begins); elsewhere empty.
+  std::vector<char> gather_bytes(const std::vector<char>& mine, std::vector<int>& at);
   // The whole world to the root in key order (gathered_), with every field of the lists and
   // the reference positions (into whole_ref) when x_ref is given.
   void collect(const World& w, const std::vector<Vec3>* x_ref, std::vector<Vec3>* whole_ref);

@@ -73,9 +73,12 @@ void max_normal_force(const World& w, std::vector<double>& fmax) {
     fmax[wc.particle[k]] = std::max(fmax[wc.particle[k]], wc.fn[k]);
 }
 
-MacroSums macro_sums(const World& w, Domain* domain) {
+MacroSums macro_sums(const World& w, const std::vector<Effect*>& effects, Domain* domain) {
   MacroSums s;
   const Particles& p = w.particles;
+  events::MacroRow share;
+  for (const Effect* e : effects) e->fill_macro(w, share);
+  s.bonds = share.bonds;
   if (!domain) {
     s.particles = static_cast<std::int64_t>(p.size());
     for (double fn : w.contacts.fn) s.contacts += fn > 0;
@@ -95,7 +98,10 @@ MacroSums macro_sums(const World& w, Domain* domain) {
   domain->sum_in_key_order(terms, 2, sums);
   double touching = 0;
   for (std::size_t k = 0; k < w.contacts.size(); ++k) touching += w.contacts.i[k] < p.owned() && w.contacts.fn[k] > 0;
-  domain->sum_over_processes(&touching, 1);
+  double counts[2] = {touching, static_cast<double>(s.bonds)};  // counts: exact in any order
+  domain->sum_over_processes(counts, 2);
+  touching = counts[0];
+  s.bonds = static_cast<std::int64_t>(counts[1]);
   s.particles = static_cast<std::int64_t>(domain->total_particles());
   s.contacts = static_cast<std::int64_t>(touching);
   s.volume = sums[0];
@@ -104,8 +110,7 @@ MacroSums macro_sums(const World& w, Domain* domain) {
   return s;
 }
 
-events::MacroRow measure_macro(const World& w, const BoxGeometry& box, const std::vector<Effect*>& effects,
-                               const MacroSums& sums) {
+events::MacroRow measure_macro(const World& w, const BoxGeometry& box, const MacroSums& sums) {
   events::MacroRow m;
   m.step = w.step;
   m.time = w.time;
@@ -125,7 +130,7 @@ events::MacroRow measure_macro(const World& w, const BoxGeometry& box, const std
   m.contacts = sums.contacts;
   m.coordination = sums.particles ? 2.0 * static_cast<double>(sums.contacts) / static_cast<double>(sums.particles) : 0;
   m.kinetic_energy = sums.kinetic;
-  for (const Effect* e : effects) e->fill_macro(w, m);
+  m.bonds = sums.bonds;
   return m;
 }
 

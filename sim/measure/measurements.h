@@ -49,16 +49,17 @@ struct MacroSums {
   double volume = 0;          // [m^3] the grains'
   double kinetic = 0;         // [J]
   std::vector<Vec3> wall_force;  // [N] on each wall, summed over the wall pairs in list order
+  std::int64_t bonds = 0;     // the effects' counts (Effect::fill_macro): live bonds
 };
 // Split across MPI ranks (a domain), every rank calls it and the root gets the whole world's
-// sums, formed in the particles' global order, as the single process forms them.
-MacroSums macro_sums(const World& w, Domain* domain = nullptr);
+// sums, formed in the particles' global order, as the single process forms them (the effects'
+// counts: each process's share, added up).
+MacroSums macro_sums(const World& w, const std::vector<Effect*>& effects, Domain* domain = nullptr);
 // `sums`: w's own, or, split across MPI ranks, the whole world's (macro_sums with the domain);
 // the rest comes from w.
-events::MacroRow measure_macro(const World& w, const BoxGeometry& box, const std::vector<Effect*>& effects,
-                               const MacroSums& sums);
+events::MacroRow measure_macro(const World& w, const BoxGeometry& box, const MacroSums& sums);
 inline events::MacroRow measure_macro(const World& w, const BoxGeometry& box, const std::vector<Effect*>& effects) {
-  return measure_macro(w, box, effects, macro_sums(w));
+  return measure_macro(w, box, macro_sums(w, effects));
 }
 void measure_snapshot(const World& w, const BoxGeometry& box, const std::vector<Effect*>& effects,
                       bool with_contacts, events::SnapshotInfo& info,

@@ -51,13 +51,14 @@ void refuse_large_overlaps(const World& w, const Scene& scene) {
   }
 }
 
-std::string effect_list(const Simulation& sim) {
+}  // namespace
+
+std::string effects_not_split(const Simulation& sim) {
   std::string names;
-  for (const Effect* e : sim.effects()) names += (names.empty() ? "" : ", ") + e->name();
+  for (const Effect* e : sim.effects())
+    if (e->name() != "bonds") names += (names.empty() ? "" : ", ") + e->name();
   return names;
 }
-
-}  // namespace
 
 double end_time(const Scene& sc, const BoxGeometry& box) {
   return sc.loading ? sc.loading->end_strain * box.h0 / sc.loading->platen_velocity : sc.duration.value_or(0);
@@ -126,10 +127,11 @@ PreparedRun prepare_run(const Scene& scene, std::unique_ptr<Domain> domain) {
   run.sim = std::make_unique<Simulation>(std::move(w), solver_settings(scene, 0.05 * r_min));
   add_scene_effects(run, scene, true);
   if (domain) {
-    // Stage 2 of docs/MPI-PLAN.md: contacts, damping, walls and the platen; the effects follow.
-    if (!run.sim->effects().empty())
-      throw SceneError(scene.path + ": a run across MPI ranks takes only contacts, damping, walls and the platen so far "
-                       "(docs/MPI-PLAN.md); this scene has " + effect_list(*run.sim) + ": run it in one process");
+    // Stages 2 and 3 of docs/MPI-PLAN.md: contacts, damping, walls, the platen and bonds; the
+    // other effects follow.
+    if (const std::string others = effects_not_split(*run.sim); !others.empty())
+      throw SceneError(scene.path + ": a run across MPI ranks takes only contacts, damping, walls, the platen and "
+                       "bonds so far (docs/MPI-PLAN.md); this scene has " + others + ": run it in one process");
     if (!scene.spatial_sort)
       throw SceneError(scene.path + ": a run across MPI ranks orders its grains by the spatial sort; "
                        "neighbour.spatial_sort = false cannot be split");

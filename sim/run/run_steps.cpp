@@ -102,7 +102,6 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter* writer, const RunOptio
   // world gathered in that order. Every stop the ranks must agree on (the checks, an interrupt)
   // is decided once and shared.
   Domain* const dom = sim.domain();
-  const auto whole = [&]() -> const World& { return dom ? dom->gather(w) : w; };
   const auto agreed = [&](std::string reason) { return dom ? dom->from_root(reason) : reason; };
 
   events::SnapshotInfo info;
@@ -110,16 +109,16 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter* writer, const RunOptio
   std::vector<events::SnapshotContact> scon;
   std::vector<events::SnapshotBond> sb;
   auto snapshot = [&] {
-    const World& v = whole();
+    const Simulation::WholeView v = sim.whole();
     if (!writer) return;
-    measure_snapshot(v, run.box, sim.effects(), sc.output.snapshot_contacts, info, sp, scon, sb);
+    measure_snapshot(v.world, run.box, sim.effects(), sc.output.snapshot_contacts, info, sp, scon, sb);
     writer->add_snapshot(info, sp, scon, sb);
   };
   double shown_stress = 0;  // [Pa] the progress line's: the last macro row's
   auto macro = [&] {
-    const MacroSums sums = macro_sums(w, dom);
+    const MacroSums sums = macro_sums(w, sim.effects(), dom);
     if (!writer) return;
-    const events::MacroRow row = measure_macro(w, run.box, sim.effects(), sums);
+    const events::MacroRow row = measure_macro(w, run.box, sums);
     shown_stress = row.stress_zz;
     writer->add_macro(row);
   };
@@ -145,34 +144,38 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter* writer, const RunOptio
   // had), so beyond the integration error (~1e-3 of the boundary work) energy the books gain
   // was made by the integrator: a step above the stable limit, which makes a mode oscillate
   // with growing amplitude long before any particle moves far in one step.
-  const auto books = [&sim](const EnergyBudget& b) {
+  const auto stored_in = [&sim](const World& of) {
     double stored = 0;
-    for (const Effect* e : sim.effects()) stored += e->stored_energy(sim.world());
-    return b.balance() + stored;
+    for (const Effect* e : sim.effects()) stored += e->stored_energy(of);
+    return stored;
   };
-  // The budget of every rank's share added up, and the grains' volume (the state check's).
+  // The budget of every rank's share added up, with the effects' stored energy, and the grains'
+  // volume (the state check's).
   struct Shared {
     EnergyBudget budget;
+    double stored = 0;
     double volume = 0;
   };
   const auto shared = [&] {
-    Shared s{energy_budget(w), w.particles.volume()};
+    Shared s{energy_budget(w), stored_in(w), w.particles.volume()};
     if (dom) {
       EnergyBudget& b = s.budget;
-      double v[] = {b.kinetic, b.strain, b.friction, b.damping, b.mass_scaling, b.boundary, s.volume};
-      dom->sum_over_processes(v, 7);
+      double v[] = {b.kinetic, b.strain, b.friction, b.damping, b.mass_scaling, b.boundary, s.stored, s.volume};
+      dom->sum_over_processes(v, 8);
       b.kinetic = v[0], b.strain = v[1], b.friction = v[2], b.damping = v[3], b.mass_scaling = v[4];
-      b.boundary = v[5], s.volume = v[6];
+      b.boundary = v[5], s.stored = v[6], s.volume = v[7];
     }
     return s;
   };
-  const EnergyBudget e0 = shared().budget;
-  const double books0 = books(e0), held0 = books0 - e0.balance() + e0.kinetic + e0.strain;
+  const auto books = [](const EnergyBudget& b, double stored) { return b.balance() + stored; };
+  const Shared s0 = shared();
+  const EnergyBudget& e0 = s0.budget;
+  const double books0 = books(e0, s0.stored), held0 = books0 - e0.balance() + e0.kinetic + e0.strain;
   double gravity_scale = 0;  // what body forces (gravity) can supply over the run
   for (const Effect* fx : sim.effects()) gravity_scale += fx->supplied_energy_bound(w, run.box.h0);
   // `share` below 1: a stricter limit, for a budget summed in another order than the log's.
-  auto check_energy = [&](const EnergyBudget& b, double share = 1) {
-    const double made = books(b) - books0 - gravity_scale;
+  auto check_energy = [&](const EnergyBudget& b, double stored, double share = 1) {
+    const double made = books(b, stored) - books0 - gravity_scale;
     const double supplied = held0 + std::abs(b.boundary) + gravity_scale;
     if (!(made <= share * kMadeEnergyLimit * supplied + 1e-12)) {
       std::ostringstream m;
@@ -212,7 +215,7 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter* writer, const RunOptio
       double suspect = 0;
       try {
         const Shared s = shared();
-        check_energy(s.budget, 1 - 1e-6);
+        check_energy(s.budget, s.stored, 1 - 1e-6);
         check_state(w, run.box, end_strain, sim.effects(), s.volume);
       } catch (const InstabilityError&) {
         suspect = 1;
@@ -220,10 +223,11 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter* writer, const RunOptio
       dom->max_over_processes(&suspect, 1);
       if (suspect == 0) return;
     }
-    const World& v = whole();
+    const Simulation::WholeView whole = sim.whole();
+    const World& v = whole.world;
     std::string stop;
     if (writer) try {
-        check_energy(energy_budget(v));
+        check_energy(energy_budget(v), stored_in(v));
         check_state(v, run.box, end_strain, sim.effects());
       } catch (const InstabilityError& e) {
         stop = e.what();
@@ -326,7 +330,7 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter* writer, const RunOptio
         snapshot();
         if (every_checkpoint > 0) checkpoint();
       }
-      const World& v = run.scene.timestep.mass_scaling && !alone ? whole() : w;
+      const World& v = dom && run.scene.timestep.mass_scaling && !alone ? dom->gather(w) : w;  // particles only
       RunFacts totals;
       if (dom && !alone) dom->end_facts(totals);
       if (!writer) {
@@ -375,14 +379,12 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter* writer, const RunOptio
   return outcome;
 }
 
-RunOutcome execute_run(PreparedRun& run, const RunOptions& opt) {
-  Simulation& sim = *run.sim;
-  Domain* const dom = sim.domain();
-  // Split across MPI ranks, the root writes the log; every rank takes part in the gathers (the
-  // checkpoint's first: it reuses the gathered world's room).
-  const std::string first_state = run.scene.output.checkpoint_every_steps > 0 ? sim.save_state() : "";
-  const World& v = dom ? dom->gather(sim.world()) : sim.world();
-  if (dom && !dom->root()) return run_steps(run, nullptr, opt);
+namespace {
+
+// The new log with the run's start: its keys, the first snapshot and macro row of the whole world
+// `v`, and the first checkpoint.
+std::unique_ptr<events::LogWriter> start_log(const PreparedRun& run, const RunOptions& opt, const World& v,
+                                             const std::string& first_state) {
   auto writer = events::LogWriter::create(opt.out, opt.overwrite);
   // Until the first commit is in, the log is RUN.db.partial: a failure (or a kill) leaves
   // nothing under the requested name, and an old log replaced with --force is still there.
@@ -393,14 +395,30 @@ RunOutcome execute_run(PreparedRun& run, const RunOptions& opt) {
     std::vector<events::SnapshotParticle> sp;
     std::vector<events::SnapshotContact> scon;
     std::vector<events::SnapshotBond> sb;
-    measure_snapshot(v, run.box, sim.effects(), run.scene.output.snapshot_contacts, info, sp, scon, sb);
+    measure_snapshot(v, run.box, run.sim->effects(), run.scene.output.snapshot_contacts, info, sp, scon, sb);
     writer->add_snapshot(info, sp, scon, sb);
-    writer->add_macro(measure_macro(v, run.box, sim.effects()));
+    writer->add_macro(measure_macro(v, run.box, run.sim->effects()));
     if (!first_state.empty()) writer->add_checkpoint(v.step, v.time, first_state);
     writer->commit();
   } catch (...) {
     writer.reset();  // removes the .partial file
     throw;
+  }
+  return writer;
+}
+
+}  // namespace
+
+RunOutcome execute_run(PreparedRun& run, const RunOptions& opt) {
+  Simulation& sim = *run.sim;
+  Domain* const dom = sim.domain();
+  // Split across MPI ranks, the root writes the log; every rank takes part in the gathers (the
+  // checkpoint's first: it reuses the gathered world's room).
+  const std::string first_state = run.scene.output.checkpoint_every_steps > 0 ? sim.save_state() : "";
+  std::unique_ptr<events::LogWriter> writer;
+  {
+    const Simulation::WholeView whole = sim.whole();
+    if (!dom || dom->root()) writer = start_log(run, opt, whole.world, first_state);
   }
   return run_steps(run, writer.get(), opt);
 }

@@ -29,8 +29,9 @@ ParallelBonds::ParallelBonds(const BondSettings& settings) : settings_(settings)
 
 double ParallelBonds::stored_energy(const World& w) const {
   double e = 0;
+  const std::size_t owned = w.particles.owned();  // a bond to a ghost is counted where its a is owned
   for (std::size_t k = 0; k < list_.size(); ++k)
-    e += ParallelBond::energy(list_.state(k), section(w.particles, k), stiffness());
+    if (list_.a[k] < owned) e += ParallelBond::energy(list_.state(k), section(w.particles, k), stiffness());
   return e;
 }
 
@@ -152,7 +153,8 @@ std::size_t ParallelBonds::judge_suspects(const Particles& p) {
     const BondFailure mode = ratio[worst] >= 1.0 ? static_cast<BondFailure>(worst + 1) : BondFailure::none;
     l.failure[k] = mode;
     if (mode == BondFailure::none) continue;
-    pending_.push_back(break_event(p, k, mode, value[worst]));
+    // A bond to a ghost breaks on both processes that hold it; the owner of its a logs it.
+    if (l.a[k] < p.owned()) pending_.push_back(break_event(p, k, mode, value[worst]));
     ++broken;
   }
   return broken;
@@ -164,7 +166,7 @@ void ParallelBonds::index_by_grain(std::size_t np) {
 }
 
 void ParallelBonds::apply_intact(Particles& p) {
-  const std::ptrdiff_t np = static_cast<std::ptrdiff_t>(p.size());
+  const std::ptrdiff_t np = static_cast<std::ptrdiff_t>(p.owned());  // a ghost's are its owner's to sum
   const Vec3* __restrict bf = list_.f.data();
   const Vec3* __restrict tb = list_.tb.data();
   const std::uint32_t* __restrict other = list_.b.data();
@@ -285,8 +287,37 @@ void ParallelBonds::release_particle(World& w, std::size_t p, std::vector<events
   if (any) compact(keep);
 }
 
-void ParallelBonds::fill_macro(const World&, events::MacroRow& m) const {
-  m.bonds = static_cast<std::int64_t>(list_.size());
+void ParallelBonds::fill_macro(const World& w, events::MacroRow& m) const {
+  const std::size_t owned = w.particles.owned();
+  m.bonds = std::count_if(list_.a.begin(), list_.a.end(), [owned](std::uint32_t a) { return a < owned; });
+}
+
+void ParallelBonds::export_links(const std::vector<std::uint64_t>& key, LinkRecords& out) const {
+  out = LinkRecords{};
+  out.words = link_words();
+  for (std::size_t k = 0; k < list_.size(); ++k) {
+    const BondState s = list_.state(k);
+    const double state[9] = {s.fn, s.fs[0], s.fs[1], s.fs[2], s.mn, s.ms[0], s.ms[1], s.ms[2], s.length};
+    if (!(key[list_.a[k]] < key[list_.b[k]])) throw std::logic_error("ParallelBonds: a bond's a is not its lower key");
+    out.add(key[list_.a[k]], key[list_.b[k]], state);
+  }
+}
+
+void ParallelBonds::import_links(const LinkRecords& in) {
+  BondList l;
+  for (std::size_t k = 0; k < in.size(); ++k) {
+    const double* s = &in.state[k * in.words];
+    l.a.push_back(static_cast<std::uint32_t>(in.a[k]));
+    l.b.push_back(static_cast<std::uint32_t>(in.b[k]));
+    l.fn.push_back(s[0]);
+    l.fs.emplace_back(s[1], s[2], s[3]);
+    l.mn.push_back(s[4]);
+    l.ms.emplace_back(s[5], s[6], s[7]);
+    l.length.push_back(s[8]);
+    l.failure.push_back(BondFailure::none);
+  }
+  list_ = std::move(l);
+  index_stale_ = true;
 }
 
 void ParallelBonds::fill_snapshot(const World& w, std::vector<events::SnapshotBond>& out) const {

@@ -41,7 +41,10 @@ enum class BondFailure : std::uint8_t {
 };
 
 // The bonds, sorted by (a, b), a < b particle indices (slots; ids for the log come from the
-// particles). compact() keeps the order; a reordering of the particles re-sorts the list.
+// particles). compact() keeps the order; a reordering of the particles re-sorts the list. Split
+// across processes (core/domain.h), a process holds the bonds of its own grains, a bond to a
+// ghost included, with a the end of lower key and the list in the order of the keys: the single
+// process's bonds, in its order, less those it does not need.
 struct BondList {
   std::vector<std::uint32_t> a, b;
   // History, one array per field of BondState (arrays, not structs: the SIMD sweep loads each
@@ -115,7 +118,7 @@ class ParallelBonds final : public Effect {
   }
   BondSection section(const Particles& p, std::size_t k) const { return BondSection::of(bond_radius(p, k)); }
   BondStiffness stiffness() const { return {settings_.normal_stiffness, settings_.shear_stiffness}; }
-  double stored_energy(const World& w) const override;  // [J] in all live bonds
+  double stored_energy(const World& w) const override;  // [J] in all live bonds (this process's share)
   // Breaks found since the last call (after_step hands them to the simulation).
   void take_events(std::vector<events::Event>& out);
 
@@ -131,6 +134,10 @@ class ParallelBonds final : public Effect {
   // What installation found: bonds_installed, the gap used, the bondable pairs per gap.
   void start_facts(RunFacts& facts) const override;
   void fill_snapshot(const World& w, std::vector<events::SnapshotBond>& out) const override;
+  // Across processes a bond travels as its state: fn, fs, mn, ms, length.
+  std::uint32_t link_words() const override { return 9; }
+  void export_links(const std::vector<std::uint64_t>& key, LinkRecords& out) const override;
+  void import_links(const LinkRecords& in) override;
   void save_state(StateWriter& out) const override;
   void load_state(StateReader& in, const World& w) override;
 
