@@ -71,5 +71,8 @@ if(DEM_WITH_MPI)
            ${PROJECT_SOURCE_DIR}/tests/mpi/column.toml)
   add_test(NAME mpi_ranks_bonded COMMAND bash ${PROJECT_SOURCE_DIR}/tests/mpi_ranks.sh $<TARGET_FILE:dem-sim>
            ${PROJECT_SOURCE_DIR}/tests/mpi/bonded-column.toml)
-  set_tests_properties(mpi_ranks mpi_ranks_bonded PROPERTIES LABELS mpi TIMEOUT 300)
+  # Crushing takes the worst-loaded grains out as the step grows: it blows up at 4x the estimate.
+  add_test(NAME mpi_ranks_crushing COMMAND ${CMAKE_COMMAND} -E env UNSTABLE_SAFETY=4 bash
+           ${PROJECT_SOURCE_DIR}/tests/mpi_ranks.sh $<TARGET_FILE:dem-sim> ${PROJECT_SOURCE_DIR}/tests/mpi/crushing-column.toml)
+  set_tests_properties(mpi_ranks mpi_ranks_bonded mpi_ranks_crushing PROPERTIES LABELS mpi TIMEOUT 300)
 endif()

@@ -72,8 +72,16 @@ inline Rig make_rig(World w, const CrushingSettings& c, double damping = 0.7,
 
 // Breaks chosen grains now, as the checks stage does for the grains that met the criterion, and
 // applies what that changes.
-inline void break_now(Rig& rig, const std::vector<Crushing::Candidate>& grains, std::vector<Event>& ev) {
+// A grain to break by hand: its slot, sigma_ch [Pa], F_max [N] and sigma_ch over its strength.
+struct Break {
+  std::size_t slot;
+  double sigma_ch, fmax, ratio;
+};
+inline void break_now(Rig& rig, const std::vector<Break>& breaks, std::vector<Event>& ev) {
   StepChanges changes;
+  std::vector<Crushing::Candidate> grains;
+  for (const Break& b : breaks)
+    grains.push_back(Crushing::Candidate::of(rig.sim->world().particles, b.slot, b.sigma_ch, b.fmax, b.ratio));
   rig.crush->break_grains(rig.sim->world(), grains, changes, ev);
   rig.sim->apply(changes, ev);
 }

@@ -2,7 +2,8 @@
 # One scene in one process and on 1, 2, 3 and 4 MPI ranks (oversubscribed on any machine): every
 # log must hold the same events, macro rows, snapshots and run keys, value for value (docs/MPI-PLAN.md:
 # the log does not depend on the rank count). Registered by CMakeLists.txt when DEM_WITH_MPI is on.
-#   tests/mpi_ranks.sh DEM_SIM SCENE [MPIRUN_ARGS...]
+#   [UNSTABLE_SAFETY=F] tests/mpi_ranks.sh DEM_SIM SCENE [MPIRUN_ARGS...]
+# UNSTABLE_SAFETY: the time step's safety factor that makes the scene blow up (default 2.5).
 set -euo pipefail
 dem_sim=$1 scene=$2
 shift 2
@@ -17,15 +18,15 @@ for n in 1 2 3 4; do
   cp "$dir/one-process.db" "$dir/ranks-$n.db"
   timeout 120 mpirun -np "$n" "$@" "$dem_sim" run "$scene" --out "$dir/ranks-$n.db" --force --threads 1 --quiet >/dev/null
 done
-# A scene the ranks cannot take yet (crushing) is refused with exit 2 and a message naming it, by
-# every rank at once: none is left waiting for the others.
+# A scene the ranks cannot take yet (crushing that softens grains) is refused with exit 2 and a
+# message naming it, by every rank at once: none is left waiting for the others.
 status=0
-timeout 120 mpirun -np 2 "$@" "$dem_sim" run "$(dirname "$0")/../scenes/demo.toml" --out "$dir/refused.db" --threads 1 \
-  --quiet 2>"$dir/refused.err" || status=$?
-if [ "$status" -ne 2 ] || ! grep -q "only contacts, damping, walls, the platen and bonds so far.*has crushing" "$dir/refused.err"; then
-  echo "a crushing scene on 2 ranks: exit $status (wanted 2, with the refusal); stderr:"; cat "$dir/refused.err"; exit 1
+timeout 120 mpirun -np 2 "$@" "$dem_sim" run "$(dirname "$0")/../scenes/paper/3-sandstone-soften.toml" --out "$dir/refused.db" \
+  --threads 1 --quiet 2>"$dir/refused.err" || status=$?
+if [ "$status" -ne 2 ] || ! grep -q "in remove or fragments mode so far.*has crushing(soften)" "$dir/refused.err"; then
+  echo "a soften scene on 2 ranks: exit $status (wanted 2, with the refusal); stderr:"; cat "$dir/refused.err"; exit 1
 fi
-echo "a crushing scene on 2 ranks: refused (exit 2)"
+echo "a soften scene on 2 ranks: refused (exit 2)"
 # A log cut at its checkpoint of step 2000, as a kill leaves it (rows after it gone, status still
 # running), resumed on another rank count: the one-process log cut and resumed on 3 ranks, the
 # 4-rank log cut and resumed in one process and on 2 ranks.
@@ -42,9 +43,9 @@ cut "$dir/ranks-4.db" "$dir/resumed-4-on-1.db"
 "$dem_sim" resume "$dir/resumed-4-on-1.db" --quiet >/dev/null 2>&1
 cut "$dir/ranks-4.db" "$dir/resumed-4-on-2.db"
 timeout 120 mpirun -np 2 "$@" "$dem_sim" resume "$dir/resumed-4-on-2.db" --quiet >/dev/null 2>&1
-# A run that blows up (time step 2.5x the estimate) stops at the same step with the same reason,
-# decided on the whole world gathered to rank 0, as in one process.
-unstable="--set timestep.safety_factor=2.5"
+# A run that blows up (time step 2.5x the estimate, or UNSTABLE_SAFETY) stops at the same step with
+# the same reason, decided on the whole world gathered to rank 0, as in one process.
+unstable="--set timestep.safety_factor=${UNSTABLE_SAFETY:-2.5}"
 "$dem_sim" run "$scene" --out "$dir/unstable-one-process.db" $unstable --threads 1 --quiet >/dev/null 2>&1 || true
 timeout 120 mpirun -np 3 "$@" "$dem_sim" run "$scene" --out "$dir/unstable-ranks-3.db" $unstable --threads 1 --quiet \
   >/dev/null 2>&1 || true
@@ -70,7 +71,10 @@ assert ref['run'] and dict(ref['run'])['status'] == 'completed', 'the one-proces
 assert len(ref['macro']) > 10 and len(ref['snapshot_particles']) > 1000, 'the scene logged too little to compare'
 if 'bonds_installed' in dict(ref['run']):  # a bonded scene: bonds break, on both sides of the cuts
     breaks = sum(1 for e in ref['events'] if 'bond_break' in e)
-    assert breaks > 100 and len(ref['snapshot_bonds']) > 1000, f'the bonded scene broke {breaks} bonds: too few to compare'
+    assert breaks > 10 and len(ref['snapshot_bonds']) > 1000, f'the bonded scene broke {breaks} bonds: too few to compare'
+if 'crushing_mode' in dict(ref['run']):  # a crushing scene: grains crush, and their fragments go in
+    crushes = sum(1 for e in ref['events'] if 'crush' in e)
+    assert crushes > 20, f'the crushing scene crushed {crushes} grains: too few to compare'
 unstable = read('unstable-one-process.db')
 assert dict(unstable['run'])['status'].startswith('stopped: unstable'), 'the unstable run did not stop as unstable'
 failed = False

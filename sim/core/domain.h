@@ -69,6 +69,21 @@ class Domain {
   // the indices of the whole world gather() gives and in its order; elsewhere empty records.
   // Every process must call it at the same step.
   virtual std::vector<LinkRecords> gather_links(const World& w, const std::vector<Effect*>& effects) = 0;
+  // Each effect's values per particle (Effect::export_particle_data) for the whole world gather()
+  // gives, in its order, on the root; elsewhere empty.
+  virtual std::vector<std::vector<double>> gather_particle_data(const World& w,
+                                                                const std::vector<Effect*>& effects) = 0;
+  // Every process's `mine`, one after another in rank order, on every process.
+  virtual std::vector<char> all_gather(const std::vector<char>& mine) = 0;
+  // The particle set changes on some process (every process calls it at the same step): each
+  // removes its own grains `removed` (indices here) and adds `added` (ids given), and then every
+  // particle held, ghosts included, takes its place in the single process's new order (the
+  // spatial sort of the whole set after the change, ties in the old order, new particles last),
+  // so that the keys are again the single process's slots. Lists, links and values per particle
+  // follow; the caller then rebuilds the lists (migrate() moves the grains that are now across a
+  // cut).
+  virtual void change_particles(World& w, const std::vector<Effect*>& effects, const std::vector<std::size_t>& removed,
+                                const std::vector<ParticleSpec>& added) = 0;
   // This step's events of every process, on the root, in the single process's order: by the
   // effect that made each (effect_of[k], the effects' order) and within one effect by the keys of
   // its particles (the bonds' list order); elsewhere emptied. Every process calls it every step.

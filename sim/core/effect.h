@@ -16,6 +16,7 @@
 
 namespace dem {
 
+class Domain;
 class StateReader;
 class StateWriter;
 
@@ -23,21 +24,24 @@ class StateWriter;
 struct StepChanges {
   // Particles that leave (indices now); the survivors keep their order.
   std::vector<std::size_t> removed;
-  // New particles, appended in this order after the removals. `event`: the index, in this
-  // step's events, of a fragment_insert the simulation completes with the new particle's id,
-  // place, radius and mass once it exists (npos: none).
-  struct Insertion {
-    ParticleSpec spec;
-    std::size_t event = std::numeric_limits<std::size_t>::max();
-  };
-  std::vector<Insertion> added;
+  // New particles, appended in this order after the removals, each with the id its
+  // fragment_insert event names (ParticleSpec::id).
+  std::vector<ParticleSpec> added;
+  // Split across processes, a process removes and adds only its own grains (and their fragments):
+  // whether some process's set changes this step, which every process knows (then all renumber
+  // at once, Domain::change_particles), and the id the next particle gets once every process's
+  // insertions are in.
+  bool changed_somewhere = false;
+  std::int64_t next_id = -1;
   // Particles that stay but lose every link an effect holds to them (soften mode deletes a
   // grain's bonds), in this order.
   std::vector<std::size_t> released;
   // Some particle's kn, ks or friction changed: the contacts' springs and the time step follow.
   bool springs = false;
 
-  bool empty() const { return removed.empty() && added.empty() && released.empty() && !springs; }
+  bool empty() const {
+    return removed.empty() && added.empty() && released.empty() && !springs && !changed_somewhere;
+  }
 };
 
 // Links an effect holds between two particles (bonds), named by the particles' keys instead of
@@ -53,6 +57,20 @@ struct LinkRecords {
   void add(std::uint64_t ka, std::uint64_t kb, const double* s) {
     a.push_back(ka), b.push_back(kb);
     state.insert(state.end(), s, s + words);
+  }
+};
+
+// Values an effect keeps per particle (the crushing strengths), named by the particles' ids: how
+// they travel with the particles in a run split across processes. `words` doubles a particle.
+struct ParticleRecords {
+  std::uint32_t words = 0;
+  std::vector<std::int64_t> id;
+  std::vector<double> value;
+
+  std::size_t size() const { return id.size(); }
+  void add(std::int64_t i, const double* v) {
+    id.push_back(i);
+    value.insert(value.end(), v, v + words);
   }
 };
 
@@ -108,6 +126,17 @@ class Effect {
   virtual std::uint32_t link_words() const { return 0; }
   virtual void export_links(const std::vector<std::uint64_t>& /*key*/, LinkRecords& /*out*/) const {}
   virtual void import_links(const LinkRecords& /*in*/) {}
+  // A link's state seen from its other end (when a new order of the keys swaps its a and b).
+  virtual void reverse_link(double* /*state*/) const {}
+  // The same for values per particle (particle_words() > 0): its values for every particle held
+  // here and for those this step's changes add, by id; and a set back, `words` a particle in the
+  // order of the particles held here, NaN for one whose values are not here (a ghost's).
+  virtual std::uint32_t particle_words() const { return 0; }
+  virtual void export_particle_data(const Particles& /*p*/, ParticleRecords& /*out*/) const {}
+  virtual void import_particle_data(const std::vector<double>& /*values*/) {}
+  // The run is split across processes: an effect that must agree with the others on something
+  // (crushing: which grains break this step, in what order) asks the domain.
+  virtual void split_across(Domain* /*domain*/) {}
   // Checkpoints (core/state_io.h): everything this effect holds that changes during a run
   // (histories, per-particle data, random streams), so that a restart continues exactly.
   // Settings that come from the scene are not saved: the resumed run builds the effect from

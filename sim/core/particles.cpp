@@ -1,5 +1,7 @@
 #include "core/particles.h"
 
+#include <algorithm>
+
 #include "core/sphere.h"
 
 namespace dem {
@@ -17,7 +19,8 @@ std::size_t Particles::add(const ParticleSpec& s) {
   kn.push_back(s.kn);
   ks.push_back(s.ks);
   friction.push_back(s.friction);
-  id.push_back(next_id++);
+  id.push_back(s.id >= 0 ? s.id : next_id);
+  next_id = std::max(next_id, id.back() + 1);
   material.push_back(s.material);
   status.push_back(s.status);
   const std::size_t p = size() - 1;

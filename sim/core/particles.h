@@ -24,6 +24,9 @@ struct ParticleSpec {
   double friction = 0;            // Coulomb coefficient
   std::uint16_t material = 0;
   ParticleStatus status = ParticleStatus::intact;
+  // Its id: -1 for the next one (Particles::next_id). A run split across processes hands out a
+  // fragment's id where every process agrees on it, and the one that owns it adds it.
+  std::int64_t id = -1;
 };
 
 struct Particles {

@@ -158,6 +158,7 @@ void Simulation::add_effect(std::unique_ptr<Effect> e) {
 void Simulation::set_domain(std::unique_ptr<Domain> d) {
   if (!settings_.spatial_sort) throw std::invalid_argument("a run split across processes needs the spatial sort");
   domain_ = std::move(d);
+  for (Effect* e : effect_ptrs_) e->split_across(domain_.get());
 }
 
 void Simulation::split_loaded(std::unique_ptr<Domain> d) {
@@ -209,8 +210,7 @@ void Simulation::update_time_step() {
 }
 
 void Simulation::particles_changed(const std::vector<std::int64_t>& remap) {
-  // Stage 4 of docs/MPI-PLAN.md; prepare_run refuses the effects that change the set.
-  if (domain_) throw std::logic_error("the particle set changed in a run split across processes");
+  if (domain_) throw std::logic_error("Simulation::particles_changed: split across processes, apply() renumbers");
   for (Effect* e : effect_ptrs_) e->on_particles_changed(world_, remap);
   rebuild(sort_particles(remap));
 }
@@ -233,8 +233,14 @@ std::vector<std::int64_t> Simulation::sort_particles(const std::vector<std::int6
 void Simulation::apply(const StepChanges& ch, std::vector<events::Event>& events) {
   for (std::size_t q : ch.released)
     for (Effect* e : effect_ptrs_) e->release_particle(world_, q, events);
-  if (ch.removed.empty() && ch.added.empty()) {
+  if (ch.removed.empty() && ch.added.empty() && !ch.changed_somewhere) {
     if (ch.springs) springs_changed();
+    return;
+  }
+  if (domain_) {  // every process renumbers at once, in the single process's new order
+    domain_->change_particles(world_, effect_ptrs_, ch.removed, ch.added);
+    world_.particles.next_id = std::max(world_.particles.next_id, ch.next_id);
+    rebuild({});
     return;
   }
   Particles& p = world_.particles;
@@ -247,15 +253,7 @@ void Simulation::apply(const StepChanges& ch, std::vector<events::Event>& events
     }
     remap = p.compact(keep);
   }
-  for (const StepChanges::Insertion& a : ch.added) {
-    const std::size_t q = p.add(a.spec);
-    if (a.event == StepChanges::Insertion{}.event) continue;
-    events::Event& e = events.at(a.event);
-    e.particle = p.id[q];
-    e.x = p.x[q][0], e.y = p.x[q][1], e.z = p.x[q][2];
-    e.radius = p.radius[q];
-    e.mass = p.mass[q];
-  }
+  for (const ParticleSpec& s : ch.added) p.add(s);
   // Lists, contact histories (carried over for the survivors), every effect's per-particle data
   // (the new particles' crushing strengths among them) and the time step.
   particles_changed(remap);
@@ -269,37 +267,51 @@ void Simulation::springs_changed() {
 Simulation::WholeView Simulation::whole() {
   if (!domain_) return WholeView(nullptr, world_);
   const World& w = domain_->gather(world_);
-  std::vector<LinkRecords> links = domain_->gather_links(world_, effect_ptrs_);
-  if (!domain_->root()) return WholeView(nullptr, w);
-  std::vector<LinkRecords> own;
-  lend_whole_links(std::move(links), own);
-  return WholeView(this, w, std::move(own));
+  Lent own = lend_whole();
+  return domain_->root() ? WholeView(this, w, std::move(own)) : WholeView(nullptr, w);
 }
 
 Simulation::WholeView::~WholeView() {
-  if (sim_) sim_->give_back_links(own_);
+  if (sim_) sim_->give_back(own_);
 }
 
-void Simulation::lend_whole_links(std::vector<LinkRecords> whole, std::vector<LinkRecords>& own) const {
+Simulation::Lent Simulation::lend_whole() const {
+  const std::vector<LinkRecords> links = domain_->gather_links(world_, effect_ptrs_);
+  const std::vector<std::vector<double>> values = domain_->gather_particle_data(world_, effect_ptrs_);
+  Lent own;
+  if (!domain_->root()) return own;
   const std::vector<std::uint32_t>& place = domain_->key_order();
   const std::vector<std::uint64_t> by_place(place.begin(), place.end());
-  own.assign(effect_ptrs_.size(), {});
+  own.links.resize(effect_ptrs_.size());
+  own.values.resize(effect_ptrs_.size());
   for (std::size_t e = 0; e < effect_ptrs_.size(); ++e) {
-    if (effect_ptrs_[e]->link_words() == 0) continue;
-    effect_ptrs_[e]->export_links(by_place, own[e]);
-    effect_ptrs_[e]->import_links(whole[e]);
+    Effect& fx = *effect_ptrs_[e];
+    if (fx.link_words() > 0) {
+      fx.export_links(by_place, own.links[e]);
+      fx.import_links(links[e]);
+    }
+    if (const std::uint32_t words = fx.particle_words(); words > 0) {
+      ParticleRecords mine;  // the particles held here first, in their order
+      fx.export_particle_data(world_.particles, mine);
+      own.values[e].assign(mine.value.begin(), mine.value.begin() + static_cast<std::ptrdiff_t>(world_.particles.size() * words));
+      fx.import_particle_data(values[e]);
+    }
   }
+  return own;
 }
 
-void Simulation::give_back_links(const std::vector<LinkRecords>& own) const {
+void Simulation::give_back(const Lent& own) const {
   const std::vector<std::uint32_t>& place = domain_->key_order();
   std::vector<std::uint64_t> at_place(place.size());
   for (std::size_t q = 0; q < place.size(); ++q) at_place[place[q]] = q;
   for (std::size_t e = 0; e < effect_ptrs_.size(); ++e) {
-    if (effect_ptrs_[e]->link_words() == 0) continue;
-    LinkRecords l = own[e];
-    for (std::size_t k = 0; k < l.size(); ++k) l.a[k] = at_place[l.a[k]], l.b[k] = at_place[l.b[k]];
-    effect_ptrs_[e]->import_links(l);
+    Effect& fx = *effect_ptrs_[e];
+    if (fx.link_words() > 0) {
+      LinkRecords l = own.links[e];
+      for (std::size_t k = 0; k < l.size(); ++k) l.a[k] = at_place[l.a[k]], l.b[k] = at_place[l.b[k]];
+      fx.import_links(l);
+    }
+    if (fx.particle_words() > 0) fx.import_particle_data(own.values[e]);
   }
 }
 
@@ -385,11 +397,10 @@ void Simulation::step() {
     if (domain_) made_by.resize(made.size(), static_cast<std::uint32_t>(k));
   }
   clock.lap(StepPhase::checks);
+  // To the root, in order, by the keys the bonds broke under (apply() may renumber the grains).
+  // Split across processes no effect that apply() asks for events (a softened grain's bonds) runs.
+  if (domain_ && !effect_ptrs_.empty()) domain_->gather_events(w.particles, made, made_by);
   apply(changes, made);
-  if (domain_ && !effect_ptrs_.empty()) {  // to the root, in order; apply()'s come after the effects'
-    made_by.resize(made.size(), static_cast<std::uint32_t>(effect_ptrs_.size()));
-    domain_->gather_events(w.particles, made, made_by);
-  }
   events_.insert(events_.end(), std::make_move_iterator(made.begin()), std::make_move_iterator(made.end()));
   clock.lap(StepPhase::changes);
   if (builder_.rebuild_due(max_disp2_, w.walls)) rebuild({});

@@ -83,8 +83,13 @@ class Simulation {
   // The whole run as the single process holds it, for measurements and checks of the whole
   // (snapshots, the decisive state check): without a domain, this process's world; split across
   // processes, on the root, the world gathered in key order (Domain::gather) with every effect
-  // holding its links of the whole world until the view ends; elsewhere an empty world. Every
-  // process takes it at the same step.
+  // holding its links and values per particle of the whole world until the view ends; elsewhere
+  // an empty world. Every process takes it at the same step.
+  // What the root's effects hold of their own while they hold the whole world's.
+  struct Lent {
+    std::vector<LinkRecords> links;  // by their place in key order
+    std::vector<std::vector<double>> values;  // per particle held here
+  };
   class WholeView {
    public:
     const World& world;
@@ -94,10 +99,9 @@ class Simulation {
 
    private:
     friend class Simulation;
-    WholeView(const Simulation* s, const World& w, std::vector<LinkRecords> own = {})
-        : world(w), sim_(s), own_(std::move(own)) {}
-    const Simulation* sim_;  // the root's, to give the effects their own links back; else null
-    std::vector<LinkRecords> own_;  // the effects' links here, by their place in key order
+    WholeView(const Simulation* s, const World& w, Lent own = {}) : world(w), sim_(s), own_(std::move(own)) {}
+    const Simulation* sim_;  // the root's, to give the effects their own back; else null
+    Lent own_;
   };
   WholeView whole();
   // Builds the neighbour lists and the time step; call once before stepping.
@@ -157,12 +161,12 @@ class Simulation {
   // and per wall.
   void contact_and_wall_forces(double dt);
   void take_min_radius();
-  // Split across processes, on the root: each effect takes `whole` (Domain::gather_links), and
-  // `own` gets its links here by their place in key order (Domain::key_order); give_back()
-  // returns those.
+  // Split across processes, every process: the whole world's links and values per particle
+  // (Domain::gather_links, gather_particle_data) to the root, whose effects take them (after
+  // Domain::gather); on the root, what they held of their own, for give_back().
   // (Const: they change the effects, not the simulation, and end as they began.)
-  void lend_whole_links(std::vector<LinkRecords> whole, std::vector<LinkRecords>& own) const;
-  void give_back_links(const std::vector<LinkRecords>& own) const;
+  Lent lend_whole() const;
+  void give_back(const Lent& own) const;
   std::string state_bytes(const World& w, const VerletBuilder& b) const;
 
   World world_;

@@ -128,13 +128,11 @@ std::string Simulation::save_state() const {
   if (!events_.empty()) throw std::logic_error("Simulation::save_state: events not yet taken");
   if (!domain_) return state_bytes(world_, builder_);
   auto [whole, x_ref] = domain_->gather_state(world_, builder_.reference_positions());
-  std::vector<LinkRecords> links = domain_->gather_links(world_, effect_ptrs_);
+  Lent own = lend_whole();
   if (!domain_->root()) return {};
   VerletBuilder b = builder_;
   b.reference_positions() = std::move(x_ref);
-  std::vector<LinkRecords> own;
-  lend_whole_links(std::move(links), own);
-  const WholeView view(this, whole, std::move(own));  // the effects hold the whole world's links while they save them
+  const WholeView view(this, whole, std::move(own));  // the effects hold the whole world's while they save it
   return state_bytes(whole, b);
 }
 

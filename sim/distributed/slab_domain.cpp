@@ -15,6 +15,7 @@
 #include "core/pair_index.h"
 #include "core/simulation.h"
 #include "log_manifest.h"
+#include "neighbour/spatial_order.h"
 #include "scene/scene.h"
 
 namespace dem {
@@ -70,6 +71,15 @@ void unpack_particles(ByteReader& r, Particles& p, std::vector<std::uint64_t>& k
     using T = typename std::decay_t<decltype(vec)>::value_type;
     for (std::uint64_t k = 0; k < n; ++k) vec.push_back(r.get<T>());
   });
+}
+
+// Appends particles `which` of `from` (their keys to `to_keys`) to `to`, every array.
+void copy_particles(const Particles& from, const std::vector<std::uint64_t>& key, const std::vector<std::uint32_t>& which,
+                    Particles& to, std::vector<std::uint64_t>& to_keys) {
+  std::vector<char> bytes;
+  pack_particles(from, key, which, bytes);
+  ByteReader r{bytes.data()};
+  unpack_particles(r, to, to_keys);
 }
 
 std::vector<std::uint32_t> all_up_to(std::size_t n) {
@@ -156,6 +166,43 @@ std::vector<LinkRecords> export_all(const std::vector<Effect*>& effects, const s
   for (std::size_t e = 0; e < effects.size(); ++e)
     if (effects[e]->link_words() > 0) effects[e]->export_links(key, out[e]);
   return out;
+}
+
+// Each effect's values per particle (Effect::export_particle_data); records of no words for the
+// effects without.
+std::vector<ParticleRecords> export_data(const std::vector<Effect*>& effects, const Particles& p) {
+  std::vector<ParticleRecords> out(effects.size());
+  for (std::size_t e = 0; e < effects.size(); ++e)
+    if (effects[e]->particle_words() > 0) effects[e]->export_particle_data(p, out[e]);
+  return out;
+}
+
+// Each effect's records of the particles `ids`, as they travel: the count, then each id and its
+// values.
+void put_data(ByteWriter& w, const std::vector<ParticleRecords>& data, const std::vector<std::int64_t>& ids) {
+  for (const ParticleRecords& d : data) {
+    std::unordered_map<std::int64_t, std::size_t> at;
+    for (std::size_t k = 0; k < d.size(); ++k) at.emplace(d.id[k], k);
+    std::vector<std::size_t> which;
+    for (std::int64_t id : ids)
+      if (auto it = at.find(id); it != at.end()) which.push_back(it->second);
+    w.put<std::uint64_t>(which.size());
+    for (std::size_t k : which) {
+      w.put(d.id[k]);
+      for (std::uint32_t m = 0; m < d.words; ++m) w.put(d.value[k * d.words + m]);
+    }
+  }
+}
+// Appends what put_data wrote.
+void get_data(ByteReader& r, std::vector<ParticleRecords>& data) {
+  for (ParticleRecords& d : data) {
+    std::vector<double> v(d.words);
+    for (auto n = r.get<std::uint64_t>(); n > 0; --n) {
+      const auto id = r.get<std::int64_t>();
+      for (double& x : v) x = r.get<double>();
+      d.add(id, v.data());
+    }
+  }
 }
 
 // An event as it travels to the root, with its place in the step's order.
@@ -265,6 +312,7 @@ void SlabDomain::keep_share(World& w, const std::vector<Vec3>& at, std::vector<V
   const Particles& all = w.particles;
   const std::size_t n = all.size();
   const std::vector<LinkRecords> links = export_all(effects, key_of_whole(n));
+  const std::vector<ParticleRecords> data = export_data(effects, all);
   key_.resize(n);
   std::iota(key_.begin(), key_.end(), std::uint64_t{0});  // the whole world is in key order
   // This slab's grains, then the ghosts: the neighbours' grains within reach of a cut, in key order.
@@ -287,13 +335,10 @@ void SlabDomain::keep_share(World& w, const std::vector<Vec3>& at, std::vector<V
     if (ghost_below(rank_, z)) send_[0].push_back(static_cast<std::uint32_t>(k));
     if (ghost_above(rank_, z)) send_[1].push_back(static_cast<std::uint32_t>(k));
   }
-  std::vector<char> bytes;
-  pack_particles(all, key_, which, bytes);
   Particles mine;
   mine.next_id = all.next_id;
   std::vector<std::uint64_t> keys;
-  ByteReader r{bytes.data()};
-  unpack_particles(r, mine, keys);
+  copy_particles(all, key_, which, mine, keys);
   mine.ghosts = ghosts_ = which.size() - owned;
   std::vector<std::int64_t> local(n, -1);  // whole index (= key) -> index here
   for (std::size_t k = 0; k < which.size(); ++k) local[which[k]] = static_cast<std::int64_t>(k);
@@ -351,6 +396,25 @@ void SlabDomain::keep_share(World& w, const std::vector<Vec3>& at, std::vector<V
     if (const std::string missing = keep_links(links[e], owned, mine); !missing.empty())
       throw std::logic_error("SlabDomain::keep_share: " + missing);  // the ghost width covers the longest link
     effects[e]->import_links(mine);
+  }
+  import_data(effects, data, w.particles);
+}
+
+void SlabDomain::import_data(const std::vector<Effect*>& effects, const std::vector<ParticleRecords>& data,
+                             const Particles& p) const {
+  for (std::size_t e = 0; e < effects.size(); ++e) {
+    const ParticleRecords& d = data[e];
+    if (d.words == 0) continue;
+    std::unordered_map<std::int64_t, std::size_t> at;  // a ghost's record (NaN: not known there) is no grain's
+    for (std::size_t k = 0; k < d.size(); ++k)
+      if (!std::isnan(d.value[k * d.words])) at.emplace(d.id[k], k);
+    std::vector<double> values(p.size() * d.words, std::numeric_limits<double>::quiet_NaN());
+    for (std::size_t q = 0; q < p.owned(); ++q) {
+      const auto it = at.find(p.id[q]);
+      if (it == at.end()) throw std::logic_error("SlabDomain: no values of " + effects[e]->name() + " for a grain");
+      std::copy_n(&d.value[it->second * d.words], d.words, &values[q * d.words]);
+    }
+    effects[e]->import_particle_data(values);
   }
 }
 
@@ -424,23 +488,206 @@ std::vector<LinkRecords> SlabDomain::gather_links(const World& w, const std::vec
   return whole;
 }
 
+std::vector<std::vector<double>> SlabDomain::gather_particle_data(const World& w, const std::vector<Effect*>& effects) {
+  // Each owned particle's values with its key: its index in the whole world (in key order).
+  const Particles& p = w.particles;
+  const std::vector<ParticleRecords> data = export_data(effects, p);  // the particles held here first
+  std::vector<char> bytes;
+  ByteWriter bw{bytes};
+  for (const ParticleRecords& d : data) {
+    const std::size_t n = d.words > 0 ? p.owned() : 0;
+    bw.put<std::uint64_t>(n);
+    for (std::size_t q = 0; q < n; ++q) {
+      bw.put(key_[q]);
+      for (std::uint32_t m = 0; m < d.words; ++m) bw.put(d.value[q * d.words + m]);
+    }
+  }
+  std::vector<int> at;
+  const std::vector<char> all = gather_bytes(bytes, at);
+  std::vector<std::vector<double>> whole(effects.size());
+  if (!root()) return whole;
+  for (std::size_t e = 0; e < effects.size(); ++e) whole[e].resize(total_ * data[e].words);
+  for (int r = 0; r < size_; ++r) {
+    ByteReader rd{all.data() + at[r]};
+    for (std::size_t e = 0; e < effects.size(); ++e)
+      for (auto n = rd.get<std::uint64_t>(); n > 0; --n) {
+        const auto key = rd.get<std::uint64_t>();
+        for (std::uint32_t m = 0; m < data[e].words; ++m) whole[e][key * data[e].words + m] = rd.get<double>();
+      }
+  }
+  return whole;
+}
+
+std::vector<char> SlabDomain::all_gather(const std::vector<char>& mine) {
+  const int n = static_cast<int>(mine.size());
+  std::vector<int> counts(size_), at(size_, 0);
+  MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm_);
+  for (int r = 1; r < size_; ++r) at[r] = at[r - 1] + counts[r - 1];
+  std::vector<char> all(static_cast<std::size_t>(at[size_ - 1]) + counts[size_ - 1]);
+  MPI_Allgatherv(mine.data(), n, MPI_BYTE, all.data(), counts.data(), at.data(), MPI_BYTE, comm_);
+  count(n + sizeof n, 2);
+  return all;
+}
+
+void SlabDomain::change_particles(World& w, const std::vector<Effect*>& effects, const std::vector<std::size_t>& removed,
+                                  const std::vector<ParticleSpec>& added) {
+  Particles& p = w.particles;
+  const std::size_t owned = p.owned();
+  const std::uint64_t n_old = total_;
+  // What the effects hold, by key and by id, before anything moves (the new grains' values too).
+  std::vector<LinkRecords> links = export_all(effects, key_);
+  const std::vector<ParticleRecords> data = export_data(effects, p);
+
+  // This rank's grains after the change: those that stay, in key order, then the new ones. The
+  // single process sorts the set with ties in its order then: the survivors in key order, the
+  // new grains after them in the order they came (their ids).
+  std::vector<bool> gone(p.size(), false);
+  for (std::size_t q : removed) gone[q] = true;
+  std::vector<std::uint32_t> stay;
+  for (std::size_t q = 0; q < owned; ++q)
+    if (!gone[q]) stay.push_back(static_cast<std::uint32_t>(q));
+  Particles mine;
+  mine.next_id = p.next_id;
+  std::vector<std::uint64_t> tie;
+  copy_particles(p, key_, stay, mine, tie);
+  for (const ParticleSpec& s : added) {
+    mine.add(s);
+    tie.push_back(n_old + static_cast<std::uint64_t>(s.id));
+  }
+
+  // The spatial sort's cells, from every rank's grains; every grain's cell code and tie, to all.
+  double most[4] = {-std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+                    -std::numeric_limits<double>::infinity(), 0.0};  // -lo, the largest radius
+  for (std::size_t q = 0; q < mine.size(); ++q) {
+    for (int a = 0; a < 3; ++a) most[a] = std::max(most[a], -mine.x[q][a]);
+    most[3] = std::max(most[3], mine.radius[q]);
+  }
+  max_over_processes(most, 4);
+  const MortonCells cells = MortonCells::of(Vec3(-most[0], -most[1], -most[2]), most[3]);
+  struct Place {
+    std::uint64_t code, tie;
+    bool operator<(const Place& o) const { return code != o.code ? code < o.code : tie < o.tie; }
+  };
+  std::vector<char> bytes(mine.size() * sizeof(Place));
+  std::vector<Place> here(mine.size());
+  for (std::size_t q = 0; q < mine.size(); ++q) {
+    here[q] = {cells.code(mine.x[q]), tie[q]};
+    std::memcpy(&bytes[q * sizeof(Place)], &here[q], sizeof(Place));
+  }
+  const std::vector<char> all_bytes = all_gather(bytes);
+  std::vector<Place> all(all_bytes.size() / sizeof(Place));
+  std::memcpy(all.data(), all_bytes.data(), all_bytes.size());
+  std::sort(all.begin(), all.end());
+  // The new keys: each grain's place in that order; an old key's new one (-1: the grain left).
+  const auto new_key = [&all](const Place& pl) {
+    return static_cast<std::uint64_t>(std::lower_bound(all.begin(), all.end(), pl) - all.begin());
+  };
+  std::vector<std::int64_t> renamed(n_old, -1);
+  for (std::size_t k = 0; k < all.size(); ++k)
+    if (all[k].tie < n_old) renamed[all[k].tie] = static_cast<std::int64_t>(k);
+  total_ = all.size();
+
+  // The particles held here in the new order: this rank's, then the ghosts that stay, each by
+  // new key; every old index's new one, for the lists.
+  std::vector<std::uint64_t> keys(mine.size());
+  for (std::size_t q = 0; q < mine.size(); ++q) keys[q] = new_key(here[q]);
+  const std::vector<std::uint32_t> order = sort_by_key(mine, keys);
+  std::vector<std::int64_t> moved(p.size(), -1);
+  for (std::size_t k = 0; k < order.size(); ++k)
+    if (order[k] < stay.size()) moved[stay[order[k]]] = static_cast<std::int64_t>(k);
+  std::vector<std::uint32_t> ghosts;
+  for (std::size_t q = owned; q < p.size(); ++q)
+    if (renamed[key_[q]] >= 0) ghosts.push_back(static_cast<std::uint32_t>(q));
+  std::sort(ghosts.begin(), ghosts.end(), [&](std::uint32_t x, std::uint32_t y) { return renamed[key_[x]] < renamed[key_[y]]; });
+  const std::size_t now_owned = mine.size();
+  {
+    std::vector<std::uint64_t> old_keys;
+    copy_particles(p, key_, ghosts, mine, old_keys);
+    for (std::size_t k = 0; k < ghosts.size(); ++k) {
+      keys.push_back(static_cast<std::uint64_t>(renamed[old_keys[k]]));
+      moved[ghosts[k]] = static_cast<std::int64_t>(now_owned + k);
+    }
+  }
+  mine.ghosts = ghosts_ = ghosts.size();
+
+  // The lists as migrate() takes them (indices, histories), without the pairs of a grain that
+  // left; their slip work retired first, as at any rebuild.
+  ContactList& c = w.contacts;
+  WallContactList& wc = w.wall_contacts;
+  const std::uint32_t S = c.slots_per_pair, SW = wc.slots_per_pair;
+  ContactList kept;
+  kept.slots_per_pair = S;
+  kept.retired_slip_work = c.retired_slip_work;
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const std::int64_t a = moved[c.i[k]], b = moved[c.j[k]];
+    if (a >= 0 && b >= 0) {
+      kept.i.push_back(static_cast<std::uint32_t>(a)), kept.j.push_back(static_cast<std::uint32_t>(b));
+      kept.fs.push_back(c.fs[k]), kept.fn.push_back(c.fn[k]), kept.slip_work.push_back(c.slip_work[k]);
+      for (std::uint32_t m = 0; m < S; ++m) kept.slots.push_back(c.slots[k * S + m]);
+    } else if (c.i[k] < owned) {
+      kept.retired_slip_work += c.slip_work[k];
+    }
+  }
+  WallContactList kept_w;
+  kept_w.slots_per_pair = SW;
+  kept_w.retired_slip_work = wc.retired_slip_work;
+  for (std::size_t k = 0; k < wc.size(); ++k) {
+    const std::int64_t q = moved[wc.particle[k]];
+    if (q < 0) {
+      kept_w.retired_slip_work += wc.slip_work[k];
+      continue;
+    }
+    kept_w.particle.push_back(static_cast<std::uint32_t>(q)), kept_w.wall.push_back(wc.wall[k]);
+    kept_w.fs.push_back(wc.fs[k]), kept_w.fn.push_back(wc.fn[k]), kept_w.slip_work.push_back(wc.slip_work[k]);
+    for (std::uint32_t m = 0; m < SW; ++m) kept_w.slots.push_back(wc.slots[k * SW + m]);
+  }
+  c = std::move(kept);
+  wc = std::move(kept_w);
+
+  key_ = std::move(keys);
+  set_places();
+  w.particles = std::move(mine);
+  // The links by their new keys, without those of a grain that left; a new order that puts a
+  // link's b first turns it round.
+  for (std::size_t e = 0; e < effects.size(); ++e) {
+    LinkRecords& l = links[e];
+    if (l.words == 0) continue;
+    LinkRecords renamed_links;
+    renamed_links.words = l.words;
+    for (std::size_t k = 0; k < l.size(); ++k) {
+      const std::int64_t a = renamed[l.a[k]], b = renamed[l.b[k]];
+      if (a < 0 || b < 0) continue;
+      double* state = &l.state[k * l.words];
+      if (a > b) effects[e]->reverse_link(state);
+      renamed_links.add(static_cast<std::uint64_t>(std::min(a, b)), static_cast<std::uint64_t>(std::max(a, b)), state);
+    }
+    LinkRecords kept_links;
+    if (const std::string missing = keep_links(renamed_links, now_owned, kept_links); !missing.empty())
+      throw std::logic_error("SlabDomain::change_particles: " + missing);  // both ends were held before
+    effects[e]->import_links(kept_links);
+  }
+  import_data(effects, data, w.particles);
+}
+
 void SlabDomain::gather_events(const Particles& p, std::vector<events::Event>& events,
                                const std::vector<std::uint32_t>& effect_of) {
   double any = static_cast<double>(events.size());
   max_over_processes(&any, 1);
   if (any == 0) return;
-  // Within one effect, by the keys of the event's particles (the lower first): the bonds' order.
+  // Within one effect, a bond's break by the keys of its grains (the lower first): the bonds'
+  // order. Every other event is made on the root alone (crushing's: core/effect.h), in order.
   std::unordered_map<std::int64_t, std::uint64_t> key_of_id;
-  for (const events::Event& e : events) key_of_id.emplace(e.particle, 0), key_of_id.emplace(e.other, 0);
+  for (const events::Event& e : events)
+    if (e.kind == events::EventKind::bond_break) key_of_id.emplace(e.particle, 0), key_of_id.emplace(e.other, 0);
   for (std::size_t q = 0; q < p.size(); ++q)
     if (auto it = key_of_id.find(p.id[q]); it != key_of_id.end()) it->second = key_[q];
-  constexpr std::uint64_t none = std::numeric_limits<std::uint64_t>::max();
   std::vector<char> bytes;
   ByteWriter bw{bytes};
   bw.put<std::uint64_t>(events.size());
   for (std::size_t k = 0; k < events.size(); ++k) {
     const events::Event& e = events[k];
-    const std::uint64_t kp = key_of_id.at(e.particle), ko = e.other < 0 ? none : key_of_id.at(e.other);
+    const bool bond = e.kind == events::EventKind::bond_break;
+    const std::uint64_t kp = bond ? key_of_id.at(e.particle) : 0, ko = bond ? key_of_id.at(e.other) : 0;
     put_event(bw, e, effect_of[k], std::min(kp, ko), std::max(kp, ko));
   }
   events.clear();
@@ -603,6 +850,7 @@ void SlabDomain::migrate(World& w, const std::vector<Effect*>& effects) {
   // The effects' links of the leavers (a link to a grain that stays goes too: the new owner
   // needs it, and the old keeps it if the other grain is still its own).
   std::vector<LinkRecords> links = export_all(effects, key_);
+  std::vector<ParticleRecords> data = export_data(effects, p);
   std::vector<std::uint32_t> links_out[2];
   for (int d = 0; d < 2; ++d) {
     pack_particles(p, key_, leave[d], out[d]);
@@ -620,6 +868,9 @@ void SlabDomain::migrate(World& w, const std::vector<Effect*>& effects) {
       }
       put_links(bw, l, links_out[d]);
     }
+    std::vector<std::int64_t> ids;
+    for (std::uint32_t q : leave[d]) ids.push_back(p.id[q]);
+    put_data(bw, data, ids);
   }
   // Slip work is counted once, by the rank that owns a pair's i, and retired here, before the
   // lists are rewritten (the pairs a rank no longer holds take theirs with them).
@@ -633,12 +884,7 @@ void SlabDomain::migrate(World& w, const std::vector<Effect*>& effects) {
   Particles mine;
   mine.next_id = p.next_id;
   std::vector<std::uint64_t> keys;
-  {
-    std::vector<char> bytes;
-    pack_particles(p, key_, stay, bytes);
-    ByteReader r{bytes.data()};
-    unpack_particles(r, mine, keys);
-  }
+  copy_particles(p, key_, stay, mine, keys);
   std::vector<TravellingPair> arrived_pairs, arrived_walls;
   for (int d = 0; d < 2; ++d) {
     if (in[d].empty()) continue;
@@ -647,6 +893,7 @@ void SlabDomain::migrate(World& w, const std::vector<Effect*>& effects) {
     for (auto n = r.get<std::uint64_t>(); n > 0; --n) arrived_pairs.push_back(get_pair(r, S));
     for (auto n = r.get<std::uint64_t>(); n > 0; --n) arrived_walls.push_back(get_pair(r, SW));
     for (LinkRecords& l : links) get_links(r, l);  // with the links held here, by key
+    get_data(r, data);
   }
   sort_by_key(mine, keys);
 
@@ -702,6 +949,7 @@ void SlabDomain::migrate(World& w, const std::vector<Effect*>& effects) {
                            std::to_string(w.step) + ": a bond stretched that far without breaking");
   for (std::size_t e = 0; e < effects.size(); ++e)
     if (links[e].words > 0) effects[e]->import_links(kept_links[e]);
+  import_data(effects, data, w.particles);
 }
 
 void SlabDomain::max_over_processes(double* values, int n) {

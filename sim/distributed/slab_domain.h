@@ -36,6 +36,10 @@ class SlabDomain final : public Domain {
   std::vector<LinkRecords> gather_links(const World& w, const std::vector<Effect*>& effects) override;
   void gather_events(const Particles& p, std::vector<events::Event>& events,
                      const std::vector<std::uint32_t>& effect_of) override;
+  std::vector<std::vector<double>> gather_particle_data(const World& w, const std::vector<Effect*>& effects) override;
+  std::vector<char> all_gather(const std::vector<char>& mine) override;
+  void change_particles(World& w, const std::vector<Effect*>& effects, const std::vector<std::size_t>& removed,
+                        const std::vector<ParticleSpec>& added) override;
   std::string from_root(const std::string& text) override;
   void end_facts(std::vector<std::pair<std::string, std::string>>& facts) override;
   [[noreturn]] void abort_all(const std::string& why) override;
@@ -62,6 +66,10 @@ class SlabDomain final : public Domain {
   // `mine` from every rank to the root, one block after another in rank order (at[r]: where
   // rank r's begins); elsewhere empty.
   std::vector<char> gather_bytes(const std::vector<char>& mine, std::vector<int>& at);
+  // Each effect's values per particle (`data`, by id) to its particles held here (owned; NaN for
+  // the ghosts').
+  void import_data(const std::vector<Effect*>& effects, const std::vector<ParticleRecords>& data,
+                   const Particles& p) const;
   // The whole world to the root in key order (gathered_), with every field of the lists and
   // the reference positions (into whole_ref) when x_ref is given.
   void collect(const World& w, const std::vector<Vec3>* x_ref, std::vector<Vec3>* whole_ref);

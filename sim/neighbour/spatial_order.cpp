@@ -20,6 +20,15 @@ std::uint64_t spread_bits(std::uint64_t v) {
 
 }  // namespace
 
+std::uint64_t MortonCells::code(const Vec3& x) const {
+  std::uint64_t key = 0;
+  for (int a = 0; a < 3; ++a) {
+    const double c = std::floor((x[a] - lo[a]) * inv_cell);
+    key |= spread_bits(c >= 0 ? static_cast<std::uint64_t>(std::min(c, 2097151.0)) : 0) << a;
+  }
+  return key;
+}
+
 std::vector<std::uint32_t> spatial_order(const Particles& p) {
   const std::size_t n = p.size();
   std::vector<std::uint32_t> order(n);
@@ -30,20 +39,13 @@ std::vector<std::uint32_t> spatial_order(const Particles& p) {
     lo = lo.cwiseMin(p.x[q]);
     r_max = std::max(r_max, p.radius[q]);
   }
-  const double inv_cell = r_max > 0 ? 1.0 / (2 * r_max) : 1.0;
+  const MortonCells cells = MortonCells::of(lo, r_max);
   struct Keyed {
     std::uint64_t key;
     std::uint32_t index;
   };
   std::vector<Keyed> keyed(n);
-  for (std::size_t q = 0; q < n; ++q) {
-    std::uint64_t key = 0;
-    for (int a = 0; a < 3; ++a) {
-      const double c = std::floor((p.x[q][a] - lo[a]) * inv_cell);
-      key |= spread_bits(c >= 0 ? static_cast<std::uint64_t>(std::min(c, 2097151.0)) : 0) << a;
-    }
-    keyed[q] = {key, static_cast<std::uint32_t>(q)};
-  }
+  for (std::size_t q = 0; q < n; ++q) keyed[q] = {cells.code(p.x[q]), static_cast<std::uint32_t>(q)};
   std::sort(keyed.begin(), keyed.end(),
             [](const Keyed& a, const Keyed& b) { return a.key != b.key ? a.key < b.key : a.index < b.index; });
   for (std::size_t k = 0; k < n; ++k) order[k] = keyed[k].index;

@@ -15,4 +15,14 @@ namespace dem {
 // current order, so the result depends on the positions only, not on threads.
 std::vector<std::uint32_t> spatial_order(const Particles& p);
 
+// The curve's cells: the corner `lo` (the smallest coordinates of all particles) and the cell's
+// inverse width (one largest diameter), and the code of the cell a point is in. spatial_order()
+// sorts by these codes; a run split across processes forms them from every process's particles.
+struct MortonCells {
+  Vec3 lo;
+  double inv_cell;
+  static MortonCells of(const Vec3& lo, double r_max) { return {lo, r_max > 0 ? 1.0 / (2 * r_max) : 1.0}; }
+  std::uint64_t code(const Vec3& x) const;
+};
+
 }  // namespace dem

@@ -138,6 +138,11 @@ class ParallelBonds final : public Effect {
   std::uint32_t link_words() const override { return 9; }
   void export_links(const std::vector<std::uint64_t>& key, LinkRecords& out) const override;
   void import_links(const LinkRecords& in) override;
+  // Seen from its other end, the shear force and the bending moment change sign (as in
+  // on_particles_changed).
+  void reverse_link(double* state) const override {
+    for (int m : {1, 2, 3, 5, 6, 7}) state[m] = -state[m];
+  }
   void save_state(StateWriter& out) const override;
   void load_state(StateReader& in, const World& w) override;
 

@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <ostream>
 #include <stdexcept>
 
+#include "core/domain.h"
 #include "core/number_text.h"
 #include "core/sphere.h"
 #include "core/state_io.h"
@@ -24,17 +26,23 @@ namespace {
 // the seed itself).
 std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t salt) { return Random(seed ^ salt).next(); }
 
-events::Event grain_event(events::EventKind kind, const Particles& p, std::size_t q) {
+events::Event grain_event(events::EventKind kind, std::int64_t id, const Vec3& x, double radius, double mass) {
   events::Event e;
   e.kind = kind;
-  e.particle = p.id[q];
-  e.x = p.x[q][0];
-  e.y = p.x[q][1];
-  e.z = p.x[q][2];
-  e.radius = p.radius[q];
-  e.mass = p.mass[q];
+  e.particle = id;
+  e.x = x[0];
+  e.y = x[1];
+  e.z = x[2];
+  e.radius = radius;
+  e.mass = mass;
   return e;
 }
+
+// A candidate as it travels between processes (Crushing::everyones).
+struct Travelling {
+  double sigma_ch, fmax, ratio, x, y, z, radius, mass;
+  std::int64_t id;
+};
 
 }  // namespace
 
@@ -87,23 +95,62 @@ void Crushing::on_particles_changed(World& world, const std::vector<std::int64_t
       if (remap[q] >= 0) moved[static_cast<std::size_t>(remap[q])] = strength_[q];
     strength_.swap(moved);
   }
-  // Appended particles (fragments, in insertion order) draw their own strengths.
-  for (std::size_t q = strength_.size(); q < p.size(); ++q) strength_.push_back(new_strength(p.radius[q]));
+  // Appended particles: fragments take the strengths drawn as they were made; any other draws
+  // its own.
+  std::size_t k = 0;
+  for (std::size_t q = strength_.size(); q < p.size(); ++q) {
+    const bool made = k < fragment_strengths_.size() && fragment_strengths_[k].first == p.id[q];
+    strength_.push_back(made ? fragment_strengths_[k++].second : new_strength(p.radius[q]));
+  }
+  fragment_strengths_.clear();
+}
+
+void Crushing::export_particle_data(const Particles& p, ParticleRecords& out) const {
+  out = ParticleRecords{};
+  out.words = 1;
+  for (std::size_t q = 0; q < p.size(); ++q) out.add(p.id[q], &strength_[q]);
+  for (const auto& [id, s] : fragment_strengths_) out.add(id, &s);
+}
+
+void Crushing::import_particle_data(const std::vector<double>& values) {
+  strength_ = values;
+  fragment_strengths_.clear();
+}
+
+std::vector<Crushing::Candidate> Crushing::everyones(const std::vector<Candidate>& mine) const {
+  std::vector<char> bytes(mine.size() * sizeof(Travelling));
+  for (std::size_t k = 0; k < mine.size(); ++k) {
+    const Candidate& c = mine[k];
+    const Travelling t{c.sigma_ch, c.fmax, c.ratio, c.x[0], c.x[1], c.x[2], c.radius, c.mass, c.id};
+    std::memcpy(&bytes[k * sizeof t], &t, sizeof t);
+  }
+  const std::vector<char> all = domain_->all_gather(bytes);
+  std::vector<Candidate> out;
+  std::size_t m = 0;  // mine come in rank order among all, in their own order
+  for (std::size_t at = 0; at + sizeof(Travelling) <= all.size(); at += sizeof(Travelling)) {
+    Travelling t;
+    std::memcpy(&t, &all[at], sizeof t);
+    std::size_t slot = Candidate::npos;
+    if (m < mine.size() && mine[m].id == t.id) slot = mine[m++].slot;
+    out.push_back({slot, t.sigma_ch, t.fmax, t.ratio, t.id, Vec3(t.x, t.y, t.z), t.radius, t.mass});
+  }
+  return out;
 }
 
 void Crushing::after_step(World& w, StepChanges& changes, std::vector<events::Event>& out) {
   const Particles& p = w.particles;
   max_normal_force(w, fmax_);
   candidates_.clear();
-  for (std::size_t q = 0; q < p.size(); ++q)
+  for (std::size_t q = 0; q < p.owned(); ++q)  // a ghost is its owner's to break
     if (CrushCriterion::breaks(fmax_[q], p.radius[q], strength_[q])) {
       const double sigma_ch = CrushCriterion::characteristic_stress(fmax_[q], p.radius[q]);
-      candidates_.push_back({q, sigma_ch, fmax_[q], sigma_ch / strength_[q]});
+      candidates_.push_back(Candidate::of(p, q, sigma_ch, fmax_[q], sigma_ch / strength_[q]));
     }
+  if (domain_) candidates_ = everyones(candidates_);
   if (candidates_.empty()) return;
-  std::sort(candidates_.begin(), candidates_.end(), [&](const Candidate& a, const Candidate& b) {
+  std::sort(candidates_.begin(), candidates_.end(), [](const Candidate& a, const Candidate& b) {
     if (a.ratio != b.ratio) return a.ratio > b.ratio;
-    return p.id[a.slot] < p.id[b.slot];
+    return a.id < b.id;
   });
   break_grains(w, candidates_, changes, out);
 }
@@ -113,22 +160,30 @@ void Crushing::break_grains(World& w, const std::vector<Candidate>& grains, Step
   if (grains.empty()) return;
   Particles& p = w.particles;
   const char* mode = crush_mode_name(settings_.mode);
+  // Split across processes every process takes every crush (its random draws and totals), the
+  // owner of the grain changes it, and the root logs it.
+  const bool logs = !domain_ || domain_->root();
+  std::int64_t next_id = p.next_id;
   totals_.crushes += static_cast<std::int64_t>(grains.size());
   for (const Candidate& c : grains) {
     const std::size_t q = c.slot;
-    events::Event crush = grain_event(events::EventKind::crush, p, q);
-    crush.value = c.sigma_ch;
-    crush.force = c.fmax;
-    crush.mode = mode;
-    out.push_back(crush);
+    const bool mine = q != Candidate::npos;
+    if (logs) {
+      events::Event crush = grain_event(events::EventKind::crush, c.id, c.x, c.radius, c.mass);
+      crush.value = c.sigma_ch;
+      crush.force = c.fmax;
+      crush.mode = mode;
+      out.push_back(crush);
+    }
 
     if (settings_.mode == CrushMode::soften) {
+      if (domain_) throw std::logic_error("Crushing: soften mode is not split across processes");
       const double divisor = settings_.soften_ball_divisor();
       p.kn[q] /= divisor;
       p.ks[q] /= divisor;
       p.status[q] = ParticleStatus::softened;
       strength_[q] = kNeverBreaks;
-      events::Event e = grain_event(events::EventKind::stiffness_reduce, p, q);
+      events::Event e = grain_event(events::EventKind::stiffness_reduce, c.id, c.x, c.radius, c.mass);
       e.value = divisor;
       out.push_back(e);
       if (!settings_.soften_keeps_bonds) changes.released.push_back(q);
@@ -137,40 +192,52 @@ void Crushing::break_grains(World& w, const std::vector<Candidate>& grains, Step
     }
 
     // remove and fragments: the grain leaves; its fragments are appended after the removals.
-    changes.removed.push_back(q);
-    out.push_back(grain_event(events::EventKind::particle_remove, p, q));
-    const double volume = sphere_volume(p.radius[q]);
+    changes.changed_somewhere = true;
+    if (mine) changes.removed.push_back(q);
+    if (logs) out.push_back(grain_event(events::EventKind::particle_remove, c.id, c.x, c.radius, c.mass));
+    const double volume = sphere_volume(c.radius);
     if (settings_.mode == CrushMode::remove) {
-      totals_.dust_mass += p.mass[q];
+      totals_.dust_mass += c.mass;
       totals_.dust_volume += volume;
       continue;
     }
-    const double density = p.mass[q] / volume;
+    const double density = c.mass / volume;
     double kept_mass = 0, kept_volume = 0;
-    for (const FragmentPlace& f : fragment_layout(p.radius[q], random_rotation(rotation_rng_))) {
-      ParticleSpec s;
-      s.position = p.x[q] + f.offset;
-      s.velocity = p.v[q] + p.w[q].cross(f.offset);  // the parent's rigid-body motion
-      s.spin = p.w[q];
-      s.radius = f.radius;
-      s.density = density;
-      s.kn = p.kn[q];
-      s.ks = p.ks[q];
-      s.friction = p.friction[q];
-      s.material = p.material[q];
-      s.status = ParticleStatus::fragment;
-      events::Event e;  // completed by Simulation::apply once the fragment exists
-      e.kind = events::EventKind::fragment_insert;
-      e.other = p.id[q];
-      changes.added.push_back({s, out.size()});
-      out.push_back(e);
+    for (const FragmentPlace& f : fragment_layout(c.radius, random_rotation(rotation_rng_))) {
+      // The fragment as the new particle will be (Particles::add): its id the next, its place
+      // the parent's plus the offset, its mass from its radius.
+      const std::int64_t id = next_id++;
+      const Vec3 at = c.x + f.offset;
+      const double strength = new_strength(f.radius);
+      if (mine) {
+        ParticleSpec s;
+        s.position = at;
+        s.velocity = p.v[q] + p.w[q].cross(f.offset);  // the parent's rigid-body motion
+        s.spin = p.w[q];
+        s.radius = f.radius;
+        s.density = density;
+        s.kn = p.kn[q];
+        s.ks = p.ks[q];
+        s.friction = p.friction[q];
+        s.material = p.material[q];
+        s.status = ParticleStatus::fragment;
+        s.id = id;
+        changes.added.push_back(s);
+        fragment_strengths_.emplace_back(id, strength);
+      }
+      if (logs) {
+        events::Event e = grain_event(events::EventKind::fragment_insert, id, at, f.radius, sphere_mass(f.radius, density));
+        e.other = c.id;
+        out.push_back(e);
+      }
       kept_volume += sphere_volume(f.radius);
       kept_mass += density * sphere_volume(f.radius);
       ++totals_.fragments_inserted;
     }
-    totals_.dust_mass += p.mass[q] - kept_mass;
+    totals_.dust_mass += c.mass - kept_mass;
     totals_.dust_volume += volume - kept_volume;
   }
+  changes.next_id = next_id;
 }
 
 void Crushing::describe(std::ostream& out) const {

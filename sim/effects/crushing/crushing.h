@@ -17,6 +17,11 @@
 // platen, softened grains, and any particle with radius below comminution_radius_m (it does
 // not break at all, however high its load: the paper's reading, "so strong that they no
 // longer fracture"). All three are a strength of +infinity. See docs/CRUSHING.md.
+// Split across processes (core/domain.h), each process finds the candidates among its own grains
+// and all of them are gathered (Domain::all_gather), so that every process takes the same
+// crushes in the same order: each draws every random number (rotations, the fragments'
+// strengths) and counts every total, the owner of a grain breaks it, and the root logs every
+// event, from what the candidates carry.
 #pragma once
 #include <cstdint>
 #include <limits>
@@ -33,10 +38,20 @@ class Crushing final : public Effect {
  public:
   // A grain that met the criterion this step.
   struct Candidate {
-    std::size_t slot;  // particle index
+    std::size_t slot;  // particle index; npos for another process's grain
     double sigma_ch;   // [Pa] F_max / D^2
     double fmax;       // [N]
     double ratio;      // sigma_ch / its strength (>= 1)
+    // The grain as its events describe it.
+    std::int64_t id;
+    Vec3 x;            // [m]
+    double radius;     // [m]
+    double mass;       // [kg]
+    static constexpr std::size_t npos = std::numeric_limits<std::size_t>::max();
+    // Particle q of p as a candidate.
+    static Candidate of(const Particles& p, std::size_t q, double sigma_ch, double fmax, double ratio) {
+      return {q, sigma_ch, fmax, ratio, p.id[q], p.x[q], p.radius[q], p.mass[q]};
+    }
   };
   // What the run table records at the end (docs/CRUSHING.md).
   struct Totals {
@@ -65,6 +80,11 @@ class Crushing final : public Effect {
   // The per-particle strengths, both random streams and the totals.
   void save_state(StateWriter& out) const override;
   void load_state(StateReader& in, const World& w) override;
+  // Across processes: the strengths travel with their grains.
+  std::uint32_t particle_words() const override { return 1; }
+  void export_particle_data(const Particles& p, ParticleRecords& out) const override;
+  void import_particle_data(const std::vector<double>& values) override;
+  void split_across(Domain* domain) override { domain_ = domain; }
 
   // Breaks these grains, in this order, as after_step does for the grains that met the
   // criterion: their events go to `out`, the particles they leave or become to `changes`
@@ -78,6 +98,8 @@ class Crushing final : public Effect {
 
  private:
   double new_strength(double radius);  // draws the strength of a new particle
+  // Split across processes: every process's candidates, in the order all of them take.
+  std::vector<Candidate> everyones(const std::vector<Candidate>& mine) const;
 
   CrushingSettings settings_;
   StrengthLaw law_;
@@ -86,7 +108,11 @@ class Crushing final : public Effect {
   std::vector<double> strength_;     // [Pa] per particle index; +inf never breaks
   std::vector<double> fmax_;         // [N] scratch: largest normal force per particle
   std::vector<Candidate> candidates_;
+  // The strengths of this step's fragments (of this process's grains), drawn in the order of
+  // insertion as they are made, by id: they become the new particles' (on_particles_changed).
+  std::vector<std::pair<std::int64_t, double>> fragment_strengths_;
   Totals totals_;
+  Domain* domain_ = nullptr;  // split across processes: where the candidates are gathered
 };
 
 }  // namespace dem
