@@ -74,5 +74,7 @@ if(DEM_WITH_MPI)
   # Crushing takes the worst-loaded grains out as the step grows: it blows up at 4x the estimate.
   add_test(NAME mpi_ranks_crushing COMMAND ${CMAKE_COMMAND} -E env UNSTABLE_SAFETY=4 bash
            ${PROJECT_SOURCE_DIR}/tests/mpi_ranks.sh $<TARGET_FILE:dem-sim> ${PROJECT_SOURCE_DIR}/tests/mpi/crushing-column.toml)
-  set_tests_properties(mpi_ranks mpi_ranks_bonded mpi_ranks_crushing PROPERTIES LABELS mpi TIMEOUT 300)
+  add_test(NAME mpi_ranks_soften COMMAND ${CMAKE_COMMAND} -E env UNSTABLE_SAFETY=4 bash
+           ${PROJECT_SOURCE_DIR}/tests/mpi_ranks.sh $<TARGET_FILE:dem-sim> ${PROJECT_SOURCE_DIR}/tests/mpi/soften-column.toml)
+  set_tests_properties(mpi_ranks mpi_ranks_bonded mpi_ranks_crushing mpi_ranks_soften PROPERTIES LABELS mpi TIMEOUT 300)
 endif()

@@ -249,6 +249,8 @@ inline constexpr Index kIndexes[] = {{"events_kind_step", &kEventsTable, "kind, 
   X(mpi_grains_per_rank, "end (MPI)",                                                                             \
     "owned grains of the emptiest and the fullest rank, and ghosts of the rank with most, at the end: "           \
     "`min-max, ghosts`")                                                                                          \
+  X(mpi_rebalances, "end (MPI)",                                                                                  \
+    "times the cuts between the ranks' slabs moved to even out their grain counts, over the run")                \
   X(wall_seconds, "end", "wall-clock seconds the run took (this session's part of it, after a resume)")           \
   X(ended_at, "end", "wall-clock time (ISO 8601)")                                                                \
   X(resumes, "resume", "how often `dem-sim resume` continued it (absent: never)")                                 \

@@ -18,15 +18,16 @@ for n in 1 2 3 4; do
   cp "$dir/one-process.db" "$dir/ranks-$n.db"
   timeout 120 mpirun -np "$n" "$@" "$dem_sim" run "$scene" --out "$dir/ranks-$n.db" --force --threads 1 --quiet >/dev/null
 done
-# A scene the ranks cannot take yet (crushing that softens grains) is refused with exit 2 and a
-# message naming it, by every rank at once: none is left waiting for the others.
+# A scene the ranks cannot take yet (gravity) is refused with exit 2 and a message naming it, by
+# every rank at once: none is left waiting for the others.
 status=0
-timeout 120 mpirun -np 2 "$@" "$dem_sim" run "$(dirname "$0")/../scenes/paper/3-sandstone-soften.toml" --out "$dir/refused.db" \
-  --threads 1 --quiet 2>"$dir/refused.err" || status=$?
-if [ "$status" -ne 2 ] || ! grep -q "in remove or fragments mode so far.*has crushing(soften)" "$dir/refused.err"; then
-  echo "a soften scene on 2 ranks: exit $status (wanted 2, with the refusal); stderr:"; cat "$dir/refused.err"; exit 1
+{ cat "$scene"; printf '\n[gravity]\nacceleration_m_s2 = [0.0, 0.0, -9.81]\n'; } >"$dir/gravity.toml"
+timeout 120 mpirun -np 2 "$@" "$dem_sim" run "$dir/gravity.toml" --out "$dir/refused.db" --threads 1 --quiet \
+  2>"$dir/refused.err" || status=$?
+if [ "$status" -ne 2 ] || ! grep -q "bonds and crushing so far.*has gravity" "$dir/refused.err"; then
+  echo "a scene with gravity on 2 ranks: exit $status (wanted 2, with the refusal); stderr:"; cat "$dir/refused.err"; exit 1
 fi
-echo "a soften scene on 2 ranks: refused (exit 2)"
+echo "a scene with gravity on 2 ranks: refused (exit 2)"
 # A log cut at its checkpoint of step 2000, as a kill leaves it (rows after it gone, status still
 # running), resumed on another rank count: the one-process log cut and resumed on 3 ranks, the
 # 4-rank log cut and resumed in one process and on 2 ranks.

@@ -84,11 +84,12 @@ class Domain {
   // cut).
   virtual void change_particles(World& w, const std::vector<Effect*>& effects, const std::vector<std::size_t>& removed,
                                 const std::vector<ParticleSpec>& added) = 0;
-  // This step's events of every process, on the root, in the single process's order: by the
-  // effect that made each (effect_of[k], the effects' order) and within one effect by the keys of
-  // its particles (the bonds' list order); elsewhere emptied. Every process calls it every step.
+  // Events of every process, on the root, in the single process's order: by `place` (the place
+  // of what made each: its effect, or the crush whose release it logs) and then, for a bond's
+  // break, by the keys of its two grains (the bond list's order); elsewhere emptied. Every
+  // process calls it at the same point of the step.
   virtual void gather_events(const Particles& p, std::vector<events::Event>& events,
-                             const std::vector<std::uint32_t>& effect_of) = 0;
+                             const std::vector<std::uint64_t>& place) = 0;
   // The root's text on every process (a stop reason that all must act on).
   virtual std::string from_root(const std::string& text) = 0;
   // Run-table facts on the traffic, at the end (every process calls it; the root's are whole).

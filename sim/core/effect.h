@@ -36,6 +36,9 @@ struct StepChanges {
   // Particles that stay but lose every link an effect holds to them (soften mode deletes a
   // grain's bonds), in this order.
   std::vector<std::size_t> released;
+  // For each released particle, the place of its crush among this step's crushes (split across
+  // processes, the order of the bond breaks its release logs: core/domain.h).
+  std::vector<std::size_t> released_crush;
   // Some particle's kn, ks or friction changed: the contacts' springs and the time step follow.
   bool springs = false;
 

@@ -231,8 +231,22 @@ std::vector<std::int64_t> Simulation::sort_particles(const std::vector<std::int6
 }
 
 void Simulation::apply(const StepChanges& ch, std::vector<events::Event>& events) {
-  for (std::size_t q : ch.released)
-    for (Effect* e : effect_ptrs_) e->release_particle(world_, q, events);
+  // The releases' events come after the effects'; split across processes each process logs its
+  // share, placed after every effect's by the crush that released the grain, and the root
+  // gathers them (every process softens every crush's copies, so all of them know: springs).
+  std::vector<events::Event> released;
+  std::vector<std::uint64_t> place;
+  // A release logs where its bond was, from both grains' places after this step's integration:
+  // a ghost's too.
+  if (domain_ && ch.springs) domain_->update_ghosts(world_);
+  const std::uint64_t after_effects = std::uint64_t{effect_ptrs_.size()} << 32;
+  for (std::size_t k = 0; k < ch.released.size(); ++k)
+    for (Effect* e : effect_ptrs_) {
+      e->release_particle(world_, ch.released[k], released);
+      place.resize(released.size(), after_effects | (k < ch.released_crush.size() ? ch.released_crush[k] : k));
+    }
+  if (domain_ && ch.springs) domain_->gather_events(world_.particles, released, place);
+  events.insert(events.end(), std::make_move_iterator(released.begin()), std::make_move_iterator(released.end()));
   if (ch.removed.empty() && ch.added.empty() && !ch.changed_somewhere) {
     if (ch.springs) springs_changed();
     return;
@@ -390,15 +404,14 @@ void Simulation::step() {
   max_disp2_ = r.max_disp2;
 
   StepChanges changes;
-  std::vector<events::Event> made;  // this step's; split across processes, each event's effect beside it
-  std::vector<std::uint32_t> made_by;
+  std::vector<events::Event> made;  // this step's; split across processes, each event's place beside it
+  std::vector<std::uint64_t> made_by;
   for (std::size_t k = 0; k < effect_ptrs_.size(); ++k) {
     effect_ptrs_[k]->after_step(w, changes, made);
-    if (domain_) made_by.resize(made.size(), static_cast<std::uint32_t>(k));
+    if (domain_) made_by.resize(made.size(), std::uint64_t{k} << 32);
   }
   clock.lap(StepPhase::checks);
   // To the root, in order, by the keys the bonds broke under (apply() may renumber the grains).
-  // Split across processes no effect that apply() asks for events (a softened grain's bonds) runs.
   if (domain_ && !effect_ptrs_.empty()) domain_->gather_events(w.particles, made, made_by);
   apply(changes, made);
   events_.insert(events_.end(), std::make_move_iterator(made.begin()), std::make_move_iterator(made.end()));

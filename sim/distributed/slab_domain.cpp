@@ -206,19 +206,18 @@ void get_data(ByteReader& r, std::vector<ParticleRecords>& data) {
 }
 
 // An event as it travels to the root, with its place in the step's order.
-void put_event(ByteWriter& w, const events::Event& e, std::uint32_t effect, std::uint64_t k1, std::uint64_t k2) {
-  w.put(effect), w.put(k1), w.put(k2);
+void put_event(ByteWriter& w, const events::Event& e, std::uint64_t place, std::uint64_t k1, std::uint64_t k2) {
+  w.put(place), w.put(k1), w.put(k2);
   w.put(e.kind), w.put(e.particle), w.put(e.other), w.put(e.x), w.put(e.y), w.put(e.z), w.put(e.radius);
   w.put(e.value), w.put(e.force), w.put(e.mass), w.put<std::uint64_t>(e.mode.size());
   w.out.insert(w.out.end(), e.mode.begin(), e.mode.end());
 }
 struct PlacedEvent {
-  std::uint32_t effect;
-  std::uint64_t k1, k2;
+  std::uint64_t place, k1, k2;
   events::Event e;
 };
 PlacedEvent get_event(ByteReader& r) {
-  PlacedEvent p{r.get<std::uint32_t>(), r.get<std::uint64_t>(), r.get<std::uint64_t>(), {}};
+  PlacedEvent p{r.get<std::uint64_t>(), r.get<std::uint64_t>(), r.get<std::uint64_t>(), {}};
   events::Event& e = p.e;
   e.kind = r.get<events::EventKind>();
   e.particle = r.get<std::int64_t>(), e.other = r.get<std::int64_t>();
@@ -235,10 +234,6 @@ PlacedEvent get_event(ByteReader& r) {
 SlabDomain::SlabDomain(MPI_Comm comm) : comm_(comm) {
   MPI_Comm_rank(comm_, &rank_);
   MPI_Comm_size(comm_, &size_);
-}
-
-int SlabDomain::slab_of(double z) const {
-  return static_cast<int>(std::upper_bound(cuts_.begin(), cuts_.end(), z) - cuts_.begin());
 }
 
 std::int64_t SlabDomain::local_of(std::uint64_t key, std::size_t owned) const {
@@ -280,8 +275,7 @@ void SlabDomain::set_cuts(const Particles& all, const std::vector<Vec3>& at, dou
   std::vector<double> z(all.size());
   for (std::size_t q = 0; q < all.size(); ++q) z[q] = at[q][2];
   std::sort(z.begin(), z.end());
-  cuts_.clear();
-  for (int r = 1; r < size_; ++r) cuts_.push_back(z[z.size() * static_cast<std::size_t>(r) / static_cast<std::size_t>(size_)]);
+  cuts_ = quantile_cuts(z);
   for (int r = 1; r + 1 < size_; ++r)
     if (cuts_[r] - cuts_[r - 1] < ghost_width_) {
       std::ostringstream m;
@@ -291,6 +285,56 @@ void SlabDomain::set_cuts(const Particles& all, const std::vector<Vec3>& at, dou
         << " mm: twice the largest radius, or the longest bond, plus the skin); run it on fewer ranks";
       throw SceneError(m.str());
     }
+}
+
+std::vector<double> SlabDomain::quantile_cuts(const std::vector<double>& z) const {
+  std::vector<double> cuts;
+  for (int r = 1; r < size_; ++r) cuts.push_back(z[z.size() * static_cast<std::size_t>(r) / static_cast<std::size_t>(size_)]);
+  return cuts;
+}
+
+void SlabDomain::rebalance(const Particles& p) {
+  double most = static_cast<double>(p.owned());
+  max_over_processes(&most, 1);
+  if (most <= kRebalanceAbove * static_cast<double>(total_) / size_) return;
+  // Every grain's height to the root, block by block in rank order.
+  std::vector<char> bytes(p.owned() * sizeof(double));
+  for (std::size_t q = 0; q < p.owned(); ++q) std::memcpy(&bytes[q * sizeof(double)], &p.x[q][2], sizeof(double));
+  std::vector<int> at;
+  const std::vector<char> all = gather_bytes(bytes, at);
+  std::vector<double> cuts = cuts_;
+  if (root()) {
+    std::vector<double> z(all.size() / sizeof(double));
+    std::memcpy(z.data(), all.data(), all.size());
+    std::vector<int> rank_of(z.size());
+    for (int r = 0; r < size_; ++r)
+      for (std::size_t k = static_cast<std::size_t>(at[r]) / sizeof(double);
+           k < (r + 1 < size_ ? static_cast<std::size_t>(at[r + 1]) : all.size()) / sizeof(double); ++k)
+        rank_of[k] = r;
+    std::vector<double> sorted = z;
+    std::sort(sorted.begin(), sorted.end());
+    const std::vector<double> wanted = quantile_cuts(sorted);
+    const auto fits = [&](const std::vector<double>& c) {
+      for (std::size_t r = 1; r < c.size(); ++r)
+        if (c[r] - c[r - 1] < ghost_width_) return false;
+      for (std::size_t k = 0; k < z.size(); ++k)
+        if (std::abs(slab_in(c, z[k]) - rank_of[k]) > 1) return false;
+      return true;
+    };
+    // All the way if it fits, else half as far, and so on.
+    for (double share = 1; share > 1.0 / 64; share /= 2) {
+      std::vector<double> c(cuts_.size());
+      for (std::size_t r = 0; r < c.size(); ++r) c[r] = cuts_[r] + share * (wanted[r] - cuts_[r]);
+      if (fits(c)) {
+        cuts = c;
+        break;
+      }
+    }
+  }
+  MPI_Bcast(cuts.data(), static_cast<int>(cuts.size()), MPI_DOUBLE, 0, comm_);
+  count(static_cast<double>(cuts.size() * sizeof(double)));
+  if (cuts != cuts_) ++rebalances_;
+  cuts_ = std::move(cuts);
 }
 
 void SlabDomain::distribute(World& w, double skin, const std::vector<Effect*>& effects) {
@@ -670,12 +714,12 @@ void SlabDomain::change_particles(World& w, const std::vector<Effect*>& effects,
 }
 
 void SlabDomain::gather_events(const Particles& p, std::vector<events::Event>& events,
-                               const std::vector<std::uint32_t>& effect_of) {
+                               const std::vector<std::uint64_t>& place) {
   double any = static_cast<double>(events.size());
   max_over_processes(&any, 1);
   if (any == 0) return;
-  // Within one effect, a bond's break by the keys of its grains (the lower first): the bonds'
-  // order. Every other event is made on the root alone (crushing's: core/effect.h), in order.
+  // Within one place, a bond's break by the keys of its grains (the lower first): the bonds'
+  // order. Every other event is made on the root alone (crushing's: effects/crushing), in order.
   std::unordered_map<std::int64_t, std::uint64_t> key_of_id;
   for (const events::Event& e : events)
     if (e.kind == events::EventKind::bond_break) key_of_id.emplace(e.particle, 0), key_of_id.emplace(e.other, 0);
@@ -688,7 +732,7 @@ void SlabDomain::gather_events(const Particles& p, std::vector<events::Event>& e
     const events::Event& e = events[k];
     const bool bond = e.kind == events::EventKind::bond_break;
     const std::uint64_t kp = bond ? key_of_id.at(e.particle) : 0, ko = bond ? key_of_id.at(e.other) : 0;
-    put_event(bw, e, effect_of[k], std::min(kp, ko), std::max(kp, ko));
+    put_event(bw, e, place[k], std::min(kp, ko), std::max(kp, ko));
   }
   events.clear();
   std::vector<int> at;
@@ -700,7 +744,7 @@ void SlabDomain::gather_events(const Particles& p, std::vector<events::Event>& e
     for (auto n = rd.get<std::uint64_t>(); n > 0; --n) placed.push_back(get_event(rd));
   }
   std::stable_sort(placed.begin(), placed.end(), [](const PlacedEvent& x, const PlacedEvent& y) {
-    return x.effect != y.effect ? x.effect < y.effect : x.k1 != y.k1 ? x.k1 < y.k1 : x.k2 < y.k2;
+    return x.place != y.place ? x.place < y.place : x.k1 != y.k1 ? x.k1 < y.k1 : x.k2 < y.k2;
   });
   for (PlacedEvent& e : placed) events.push_back(std::move(e.e));
 }
@@ -804,6 +848,7 @@ void SlabDomain::migrate(World& w, const std::vector<Effect*>& effects) {
   WallContactList& wc = w.wall_contacts;
   const std::size_t owned = p.owned();
   const std::uint32_t S = c.slots_per_pair, SW = wc.slots_per_pair;
+  rebalance(p);
   // Where each owned particle goes: 0 stays, 1 to rank - 1, 2 to rank + 1.
   std::vector<std::uint8_t> goes(p.size(), 0);
   std::vector<std::uint32_t> stay, leave[2];
@@ -1173,6 +1218,7 @@ void SlabDomain::end_facts(std::vector<std::pair<std::string, std::string>>& fac
   facts.emplace_back(events::run_key::mpi_messages_per_step, m.str());
   facts.emplace_back(events::run_key::mpi_migrations, std::to_string(std::llround(sums[1])));
   facts.emplace_back(events::run_key::mpi_grains_per_rank, g.str());
+  facts.emplace_back(events::run_key::mpi_rebalances, std::to_string(rebalances_));
 }
 
 void SlabDomain::abort_all(const std::string& why) {

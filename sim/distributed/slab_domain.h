@@ -1,13 +1,15 @@
 // The run split across MPI ranks in slabs along z (core/domain.h; the plan is docs/MPI-PLAN.md):
-// the sample is a column loaded along z, so each rank holds a layer of it. The cuts are set
-// once, at the start, so that each slab holds as many grains as the others; a particle belongs
-// to the slab its centre is in at the last neighbour rebuild. Ghosts are the neighbours'
+// the sample is a column loaded along z, so each rank holds a layer of it. The cuts are set at
+// the start so that each slab holds as many grains as the others, and move at a neighbour
+// rebuild when one slab holds more than its share (rebalance); a particle belongs to the slab
+// its centre is in at the last neighbour rebuild. Ghosts are the neighbours'
 // particles within reach of the cut (twice the largest radius plus the skin, the longest pair
 // the Verlet list holds); a pair across a cut is computed on both ranks from the same inputs,
 // so both copies of its history stay equal without sending forces back.
 #pragma once
 #include <mpi.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -35,7 +37,7 @@ class SlabDomain final : public Domain {
   void distribute_loaded(World& w, std::vector<Vec3>& x_ref, double skin, const std::vector<Effect*>& effects) override;
   std::vector<LinkRecords> gather_links(const World& w, const std::vector<Effect*>& effects) override;
   void gather_events(const Particles& p, std::vector<events::Event>& events,
-                     const std::vector<std::uint32_t>& effect_of) override;
+                     const std::vector<std::uint64_t>& place) override;
   std::vector<std::vector<double>> gather_particle_data(const World& w, const std::vector<Effect*>& effects) override;
   std::vector<char> all_gather(const std::vector<char>& mine) override;
   void change_particles(World& w, const std::vector<Effect*>& effects, const std::vector<std::size_t>& removed,
@@ -47,7 +49,18 @@ class SlabDomain final : public Domain {
   int processes() const override { return size_; }
 
  private:
-  int slab_of(double z) const;
+  int slab_of(double z) const { return slab_in(cuts_, z); }
+  static int slab_in(const std::vector<double>& cuts, double z) {
+    return static_cast<int>(std::upper_bound(cuts.begin(), cuts.end(), z) - cuts.begin());
+  }
+  // At a neighbour rebuild, before the grains move: when the fullest slab holds more than
+  // kRebalanceAbove times the mean, the cuts move to the grain-count quantiles of z now, but not
+  // so far that a grain would cross two cuts or a slab become thinner than the ghost layer
+  // (then part of the way, and the rest at later rebuilds).
+  void rebalance(const Particles& p);
+  static constexpr double kRebalanceAbove = 1.1;
+  // The cuts at the z quantiles of the sorted heights z: slabs of equal counts.
+  std::vector<double> quantile_cuts(const std::vector<double>& z) const;
   // A grain of slab s at height z is a ghost of slab s - 1 / s + 1: within reach of that cut.
   // The one rule both the sender and the receiver of a ghost apply.
   bool ghost_below(int s, double z) const { return s > 0 && z < cuts_[s - 1] + ghost_width_; }
@@ -107,6 +120,7 @@ class SlabDomain final : public Domain {
   // Traffic since the start: bytes this rank sent, messages it took part in (a collective once),
   // grains that left it, steps (ghost updates).
   double sent_bytes_ = 0, messages_ = 0, migrated_ = 0, steps_ = 0;
+  std::int64_t rebalances_ = 0;  // times the cuts moved
   void count(double bytes, double messages = 1) { sent_bytes_ += bytes, messages_ += messages; }
 };
 

@@ -56,8 +56,7 @@ void refuse_large_overlaps(const World& w, const Scene& scene) {
 std::string effects_not_split(const Simulation& sim) {
   std::string names;
   for (const Effect* e : sim.effects())
-    if (e->name() != "bonds" && e->name() != "crushing(remove)" && e->name() != "crushing(fragments)")
-      names += (names.empty() ? "" : ", ") + e->name();
+    if (e->name() != "bonds" && e->name().rfind("crushing(", 0) != 0) names += (names.empty() ? "" : ", ") + e->name();
   return names;
 }
 
@@ -128,12 +127,11 @@ PreparedRun prepare_run(const Scene& scene, std::unique_ptr<Domain> domain) {
   run.sim = std::make_unique<Simulation>(std::move(w), solver_settings(scene, 0.05 * r_min));
   add_scene_effects(run, scene, true);
   if (domain) {
-    // Stages 2-4 of docs/MPI-PLAN.md: contacts, damping, walls, the platen, bonds and crushing
-    // that removes grains or breaks them into fragments; the other effects follow.
+    // Stages 2-4 of docs/MPI-PLAN.md: contacts, damping, walls, the platen, bonds and crushing;
+    // the other effects follow.
     if (const std::string others = effects_not_split(*run.sim); !others.empty())
       throw SceneError(scene.path + ": a run across MPI ranks takes only contacts, damping, walls, the platen, bonds "
-                       "and crushing in remove or fragments mode so far (docs/MPI-PLAN.md); this scene has " + others +
-                       ": run it in one process");
+                       "and crushing so far (docs/MPI-PLAN.md); this scene has " + others + ": run it in one process");
     if (!scene.spatial_sort)
       throw SceneError(scene.path + ": a run across MPI ranks orders its grains by the spatial sort; "
                        "neighbour.spatial_sort = false cannot be split");

@@ -134,8 +134,7 @@ RunOutcome resume_run(const std::string& path, const RunOptions& opt_in, ResumeR
   if (domain) {
     if (const std::string others = effects_not_split(*run.sim); !others.empty())
       throw events::LogError(path + ": a run across MPI ranks takes only contacts, damping, walls, the platen, bonds "
-                             "and crushing in remove or fragments mode so far (docs/MPI-PLAN.md); this run has " +
-                             others + ": resume it in one process");
+                             "and crushing so far (docs/MPI-PLAN.md); this run has " + others + ": resume it in one process");
     run.sim->split_loaded(std::move(domain));
   }
   if (!root) return run_steps(run, nullptr, opt);

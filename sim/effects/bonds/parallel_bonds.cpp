@@ -279,8 +279,9 @@ void ParallelBonds::release_particle(World& w, std::size_t p, std::vector<events
   bool any = false;
   for (std::size_t k = 0; k < list_.size(); ++k)
     if (list_.a[k] == p || list_.b[k] == p) {
-      // value 0: no stress broke it; force is the normal force it carried.
-      out.push_back(break_event(w.particles, k, BondFailure::released, 0.0));
+      // value 0: no stress broke it; force is the normal force it carried. A bond to a ghost goes
+      // on both processes that hold it; the owner of its a logs it.
+      if (list_.a[k] < w.particles.owned()) out.push_back(break_event(w.particles, k, BondFailure::released, 0.0));
       keep[k] = false;
       any = true;
     }

@@ -6,6 +6,7 @@
 #include <limits>
 #include <ostream>
 #include <stdexcept>
+#include <unordered_map>
 
 #include "core/domain.h"
 #include "core/number_text.h"
@@ -163,6 +164,14 @@ void Crushing::break_grains(World& w, const std::vector<Candidate>& grains, Step
   // Split across processes every process takes every crush (its random draws and totals), the
   // owner of the grain changes it, and the root logs it.
   const bool logs = !domain_ || domain_->root();
+  // Where another process's grain is held here as a ghost (a softened grain's copies soften too).
+  std::unordered_map<std::int64_t, std::size_t> ghost_at;
+  const auto held_here = [&](std::int64_t id) {
+    if (ghost_at.empty())
+      for (std::size_t k = p.owned(); k < p.size(); ++k) ghost_at.emplace(p.id[k], k);
+    const auto it = ghost_at.find(id);
+    return it == ghost_at.end() ? Candidate::npos : it->second;
+  };
   std::int64_t next_id = p.next_id;
   totals_.crushes += static_cast<std::int64_t>(grains.size());
   for (const Candidate& c : grains) {
@@ -177,16 +186,24 @@ void Crushing::break_grains(World& w, const std::vector<Candidate>& grains, Step
     }
 
     if (settings_.mode == CrushMode::soften) {
-      if (domain_) throw std::logic_error("Crushing: soften mode is not split across processes");
+      // Every copy of the grain softens, its ghosts' too: their contacts' springs follow.
+      const std::size_t held = mine ? q : held_here(c.id);
       const double divisor = settings_.soften_ball_divisor();
-      p.kn[q] /= divisor;
-      p.ks[q] /= divisor;
-      p.status[q] = ParticleStatus::softened;
-      strength_[q] = kNeverBreaks;
-      events::Event e = grain_event(events::EventKind::stiffness_reduce, c.id, c.x, c.radius, c.mass);
-      e.value = divisor;
-      out.push_back(e);
-      if (!settings_.soften_keeps_bonds) changes.released.push_back(q);
+      if (held != Candidate::npos) {
+        p.kn[held] /= divisor;
+        p.ks[held] /= divisor;
+        p.status[held] = ParticleStatus::softened;
+        strength_[held] = kNeverBreaks;
+        if (!settings_.soften_keeps_bonds) {
+          changes.released.push_back(held);
+          changes.released_crush.push_back(static_cast<std::size_t>(&c - grains.data()));
+        }
+      }
+      if (logs) {
+        events::Event e = grain_event(events::EventKind::stiffness_reduce, c.id, c.x, c.radius, c.mass);
+        e.value = divisor;
+        out.push_back(e);
+      }
       changes.springs = true;
       continue;
     }
