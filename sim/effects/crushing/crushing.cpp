@@ -119,6 +119,10 @@ void Crushing::import_particle_data(const std::vector<double>& values) {
 }
 
 std::vector<Crushing::Candidate> Crushing::everyones(const std::vector<Candidate>& mine) const {
+  // Most steps crush nothing anywhere: one reduction says so, before any gather.
+  double most = static_cast<double>(mine.size());
+  domain_->max_over_processes(&most, 1);
+  if (most == 0) return {};
   std::vector<char> bytes(mine.size() * sizeof(Travelling));
   for (std::size_t k = 0; k < mine.size(); ++k) {
     const Candidate& c = mine[k];
