@@ -236,15 +236,6 @@ SlabDomain::SlabDomain(MPI_Comm comm) : comm_(comm) {
   MPI_Comm_size(comm_, &size_);
 }
 
-std::int64_t SlabDomain::local_of(std::uint64_t key, std::size_t owned) const {
-  for (auto [b, e] : {std::pair{key_.begin(), key_.begin() + static_cast<std::ptrdiff_t>(owned)},
-                      std::pair{key_.begin() + static_cast<std::ptrdiff_t>(owned), key_.end()}}) {
-    const auto it = std::lower_bound(b, e, key);
-    if (it != e && *it == key) return it - key_.begin();
-  }
-  return -1;
-}
-
 void SlabDomain::exchange(const std::vector<char> (&out)[2], std::vector<char> (&in)[2]) {
   const int lo = rank_ > 0 ? rank_ - 1 : MPI_PROC_NULL, hi = rank_ + 1 < size_ ? rank_ + 1 : MPI_PROC_NULL;
   // Down (to lo, from hi), then up (to hi, from lo): the sizes, then the bytes.
@@ -471,7 +462,7 @@ std::string SlabDomain::keep_links(const LinkRecords& links, std::size_t owned, 
   for (std::size_t m = 0; m < order.size(); ++m) {
     const std::uint32_t k = order[m];
     if (m > 0 && links.a[order[m - 1]] == links.a[k] && links.b[order[m - 1]] == links.b[k]) continue;  // sent twice
-    const std::int64_t a = local_of(links.a[k], owned), b = local_of(links.b[k], owned);
+    const std::int64_t a = local_of(links.a[k]), b = local_of(links.b[k]);
     if (!is_owned(a) && !is_owned(b)) continue;
     if (a < 0 || b < 0) {
       if (missing.empty())
@@ -509,7 +500,7 @@ std::vector<LinkRecords> SlabDomain::gather_links(const World& w, const std::vec
   for (const LinkRecords& l : links) {
     std::vector<std::uint32_t> mine;
     for (std::size_t k = 0; k < l.size(); ++k)
-      if (const std::int64_t a = local_of(l.a[k], owned); a >= 0 && a < static_cast<std::int64_t>(owned))
+      if (const std::int64_t a = local_of(l.a[k]); a >= 0 && a < static_cast<std::int64_t>(owned))
         mine.push_back(static_cast<std::uint32_t>(k));
     put_links(bw, l, mine);
   }
@@ -786,6 +777,8 @@ void SlabDomain::set_places() {
   const std::vector<std::uint32_t> sorted = by_key(key_);
   order_.assign(key_.size(), 0);
   for (std::size_t k = 0; k < sorted.size(); ++k) order_[sorted[k]] = static_cast<std::uint32_t>(k);
+  local_at_.assign(total_, -1);
+  for (std::size_t q = 0; q < key_.size(); ++q) local_at_[key_[q]] = static_cast<std::int32_t>(q);
 }
 
 void SlabDomain::update_ghosts(World& w) {
@@ -906,8 +899,8 @@ void SlabDomain::migrate(World& w, const std::vector<Effect*>& effects) {
     out[d].insert(out[d].end(), walls_out[d].begin(), walls_out[d].end());
     for (const LinkRecords& l : links) {
       links_out[d].clear();
-      for (std::size_t k = 0; k < l.size(); ++k) {
-        const std::int64_t a = local_of(l.a[k], owned), b = local_of(l.b[k], owned);
+      for (std::size_t k = 0; k < l.size() && !leave[d].empty(); ++k) {
+        const std::int64_t a = local_of(l.a[k]), b = local_of(l.b[k]);
         const auto leaves = [&](std::int64_t q) { return q >= 0 && goes[static_cast<std::size_t>(q)] == d + 1; };
         if (leaves(a) || leaves(b)) links_out[d].push_back(static_cast<std::uint32_t>(k));
       }
@@ -953,7 +946,7 @@ void SlabDomain::migrate(World& w, const std::vector<Effect*>& effects) {
   choose_ghosts(std::move(mine), std::move(keys), w);
   const std::size_t now_owned = w.particles.owned();
   auto keep_pair = [&](std::uint64_t ki, std::uint64_t kj, const Vec3& fs, double fn, const Vec3* slots) {
-    const std::int64_t a = local_of(ki, now_owned), b = local_of(kj, now_owned);
+    const std::int64_t a = local_of(ki), b = local_of(kj);
     if (a < 0 || b < 0 || (a >= static_cast<std::int64_t>(now_owned) && b >= static_cast<std::int64_t>(now_owned))) return;
     c.i.push_back(static_cast<std::uint32_t>(a));
     c.j.push_back(static_cast<std::uint32_t>(b));
@@ -962,7 +955,7 @@ void SlabDomain::migrate(World& w, const std::vector<Effect*>& effects) {
     for (std::uint32_t s = 0; s < S; ++s) c.slots.push_back(slots[s]);
   };
   auto keep_wall = [&](std::uint64_t key, std::uint64_t wall, const Vec3& fs, double fn, const Vec3* slots) {
-    const std::int64_t q = local_of(key, now_owned);
+    const std::int64_t q = local_of(key);
     if (q < 0 || q >= static_cast<std::int64_t>(now_owned)) return;  // wall pairs are the owner's
     wc.particle.push_back(static_cast<std::uint32_t>(q));
     wc.wall.push_back(static_cast<std::uint8_t>(wall));

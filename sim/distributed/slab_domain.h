@@ -95,7 +95,7 @@ class SlabDomain final : public Domain {
   // order_ from key_: each particle's place in key order among those held here.
   void set_places();
   // The local index of a key held here, or -1.
-  std::int64_t local_of(std::uint64_t key, std::size_t owned) const;
+  std::int64_t local_of(std::uint64_t key) const { return key < local_at_.size() ? local_at_[key] : -1; }
 
   MPI_Comm comm_;
   int rank_ = 0, size_ = 1;
@@ -105,6 +105,7 @@ class SlabDomain final : public Domain {
   std::size_t ghosts_ = 0;  // held here now
   std::vector<std::uint64_t> key_;    // each local particle's global key (its single-process slot)
   std::vector<std::uint32_t> order_;  // each local particle's place in key order among those here
+  std::vector<std::int32_t> local_at_;  // each key's local index, -1 if not held here (set_places)
   // [0] towards rank - 1, [1] towards rank + 1: the owned particles that are ghosts there (in key
   // order), and the local ghosts that came from there (in the order it sends them).
   std::vector<std::uint32_t> send_[2], recv_[2];
