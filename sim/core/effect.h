@@ -131,9 +131,10 @@ class Effect {
   virtual void import_links(const LinkRecords& /*in*/) {}
   // A link's state seen from its other end (when a new order of the keys swaps its a and b).
   virtual void reverse_link(double* /*state*/) const {}
-  // The same for values per particle (particle_words() > 0): its values for every particle held
-  // here and for those this step's changes add, by id; and a set back, `words` a particle in the
-  // order of the particles held here, NaN for one whose values are not here (a ghost's).
+  // The same for values per particle (particle_words() > 0): its values by id, for every particle
+  // held here first, in their order, then for those this step's changes add; and a set back,
+  // `words` a particle in the order of the particles held here, NaN for one whose values are not
+  // here (a ghost's).
   virtual std::uint32_t particle_words() const { return 0; }
   virtual void export_particle_data(const Particles& /*p*/, ParticleRecords& /*out*/) const {}
   virtual void import_particle_data(const std::vector<double>& /*values*/) {}

@@ -177,17 +177,15 @@ std::vector<ParticleRecords> export_data(const std::vector<Effect*>& effects, co
   return out;
 }
 
-// Each effect's records of the particles `ids`, as they travel: the count, then each id and its
+// Each effect's records of the particles `which` (indices here: export_particle_data gives the
+// particles held here first, in their order), as they travel: the count, then each id and its
 // values.
-void put_data(ByteWriter& w, const std::vector<ParticleRecords>& data, const std::vector<std::int64_t>& ids) {
+void put_data(ByteWriter& w, const std::vector<ParticleRecords>& data, const std::vector<std::uint32_t>& which) {
   for (const ParticleRecords& d : data) {
-    std::unordered_map<std::int64_t, std::size_t> at;
-    for (std::size_t k = 0; k < d.size(); ++k) at.emplace(d.id[k], k);
-    std::vector<std::size_t> which;
-    for (std::int64_t id : ids)
-      if (auto it = at.find(id); it != at.end()) which.push_back(it->second);
-    w.put<std::uint64_t>(which.size());
-    for (std::size_t k : which) {
+    const std::size_t n = d.words > 0 ? which.size() : 0;  // an effect without values sends none
+    w.put<std::uint64_t>(n);
+    for (std::size_t j = 0; j < n; ++j) {
+      const std::size_t k = which[j];
       w.put(d.id[k]);
       for (std::uint32_t m = 0; m < d.words; ++m) w.put(d.value[k * d.words + m]);
     }
@@ -906,9 +904,7 @@ void SlabDomain::migrate(World& w, const std::vector<Effect*>& effects) {
       }
       put_links(bw, l, links_out[d]);
     }
-    std::vector<std::int64_t> ids;
-    for (std::uint32_t q : leave[d]) ids.push_back(p.id[q]);
-    put_data(bw, data, ids);
+    put_data(bw, data, leave[d]);
   }
   // Slip work is counted once, by the rank that owns a pair's i, and retired here, before the
   // lists are rewritten (the pairs a rank no longer holds take theirs with them).

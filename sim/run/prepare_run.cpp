@@ -57,7 +57,9 @@ std::string effects_not_split(const Simulation& sim) {
   std::string names;
   for (const Effect* e : sim.effects())
     if (e->name() != "bonds" && e->name().rfind("crushing(", 0) != 0) names += (names.empty() ? "" : ", ") + e->name();
-  return names;
+  if (names.empty()) return names;
+  return "a run across MPI ranks takes only contacts, damping, walls, the platen, bonds and crushing so far "
+         "(docs/MPI-PLAN.md); it has " + names;
 }
 
 double end_time(const Scene& sc, const BoxGeometry& box) {
@@ -129,9 +131,8 @@ PreparedRun prepare_run(const Scene& scene, std::unique_ptr<Domain> domain) {
   if (domain) {
     // Stages 2-4 of docs/MPI-PLAN.md: contacts, damping, walls, the platen, bonds and crushing;
     // the other effects follow.
-    if (const std::string others = effects_not_split(*run.sim); !others.empty())
-      throw SceneError(scene.path + ": a run across MPI ranks takes only contacts, damping, walls, the platen, bonds "
-                       "and crushing so far (docs/MPI-PLAN.md); this scene has " + others + ": run it in one process");
+    if (const std::string why = effects_not_split(*run.sim); !why.empty())
+      throw SceneError(scene.path + ": " + why + ": run it in one process");
     if (!scene.spatial_sort)
       throw SceneError(scene.path + ": a run across MPI ranks orders its grains by the spatial sort; "
                        "neighbour.spatial_sort = false cannot be split");

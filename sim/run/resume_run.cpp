@@ -132,9 +132,8 @@ RunOutcome resume_run(const std::string& path, const RunOptions& opt_in, ResumeR
   }
   log.reset();
   if (domain) {
-    if (const std::string others = effects_not_split(*run.sim); !others.empty())
-      throw events::LogError(path + ": a run across MPI ranks takes only contacts, damping, walls, the platen, bonds "
-                             "and crushing so far (docs/MPI-PLAN.md); this run has " + others + ": resume it in one process");
+    if (const std::string why = effects_not_split(*run.sim); !why.empty())
+      throw events::LogError(path + ": " + why + ": resume it in one process");
     run.sim->split_loaded(std::move(domain));
   }
   if (!root) return run_steps(run, nullptr, opt);

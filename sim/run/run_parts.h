@@ -22,8 +22,8 @@ double mean_diameter(const Particles& p);  // [m] over all particles
 SolverSettings solver_settings(const Scene& scene, double sample_skin);
 // The scene's effects, built and added to run.sim in the registry's order (prepare_run.cpp).
 void add_scene_effects(PreparedRun& run, const Scene& scene, bool fresh);
-// The effects of the simulation that a run across MPI ranks cannot take yet (all but the bonds
-// and crushing), as a list of names; "" when it can take them all.
+// Why a run across MPI ranks cannot take this simulation's effects yet (all but the bonds and
+// crushing), naming them; "" when it can take them all.
 std::string effects_not_split(const Simulation& sim);
 // Steps the run from where it stands to its end, writing the log (run_steps.cpp); writer is
 // null on the MPI ranks that do not write it.
