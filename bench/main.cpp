@@ -3,6 +3,7 @@
 //   dem-bench throughput [--packing start.txt] [--steps S] [--threads 1 2] [--rounds R] [--variant ...]
 //                        [--sort on off] [--json]
 //   dem-bench scaling [--sizes 10000 100000 1000000] [--steps S] [--threads 1 2] [--json]
+//   dem-bench rebuild [--packing start.txt] [--rebuilds N] [--threads 1 2] [--json]
 //   dem-bench accuracy [--out DIR] [--grains N] [--end-strain E] [--short-strain E] [--sweep NAME...]
 //                      [--threads T] [--json]
 #include <omp.h>
@@ -26,6 +27,8 @@
 #include "cli_checks.h"
 #include "program.h"
 #include "bench_scene.h"
+#include "integrate/time_step.h"
+#include "neighbour/verlet_builder.h"
 #include "run/runner.h"
 
 namespace {
@@ -237,6 +240,43 @@ int scaling(const std::vector<long>& sizes, long steps, const std::vector<int>& 
   return 0;
 }
 
+// The neighbour rebuild alone, as a step pays it: the Verlet lists (pair search, histories
+// carried, per-particle index, wall pairs, springs) and the time-step estimate that follows,
+// timed `rebuilds` times on a copy of the bonded compression's world after 200 steps. A crush or
+// a fast grain makes a run rebuild often (scene 1: every 12 steps), so this is a cost per step.
+int rebuild_bench(const std::string& packing, int grains, int rebuilds, const std::vector<int>& threads, bool json) {
+  for (int t : threads) {
+    omp_set_num_threads(t);
+    dem::PreparedRun run = dem::prepare_run(dem::bench::paper_variant("bonded", packing, grains));
+    dem::Simulation& sim = *run.sim;
+    for (int k = 0; k < 200; ++k) sim.step();  // touching pairs with a history to carry
+    dem::World w = sim.world();
+    dem::VerletBuilder builder(sim.settings().skin);
+    builder.rebuild(w.particles, w.walls, w.contacts, w.wall_contacts);  // warm
+    using clock = std::chrono::steady_clock;
+    const auto t0 = clock::now();
+    for (int k = 0; k < rebuilds; ++k) builder.rebuild(w.particles, w.walls, w.contacts, w.wall_contacts);
+    const auto t1 = clock::now();
+    double critical = 0;
+    for (int k = 0; k < rebuilds; ++k) critical = dem::estimate_time_step(w, sim.effects()).critical;
+    const auto t2 = clock::now();
+    const double lists_ms = 1e3 * std::chrono::duration<double>(t1 - t0).count() / rebuilds;
+    const double step_ms = 1e3 * std::chrono::duration<double>(t2 - t1).count() / rebuilds;
+    const std::size_t np = w.particles.size(), pairs = w.contacts.size();
+    if (json)
+      std::printf("{\"bench\":\"rebuild\",\"particles\":%zu,\"threads\":%d,\"rebuilds\":%d,\"lists_ms\":%.4g,"
+                  "\"time_step_ms\":%.4g,\"pairs\":%zu,\"wall_pairs\":%zu,\"critical_dt\":%.6g}\n",
+                  np, t, rebuilds, lists_ms, step_ms, pairs, w.wall_contacts.size(), critical);
+    else
+      std::printf("rebuild %8zu grains %2d thread(s) %5d rebuilds: %.3f ms a rebuild (lists %.3f, time step %.3f), "
+                  "%.1f ns a grain; %.2f pairs/grain, %zu wall pairs, critical dt %.4g s\n",
+                  np, t, rebuilds, lists_ms + step_ms, lists_ms, step_ms, 1e6 * (lists_ms + step_ms) / double(np),
+                  double(pairs) / double(np), w.wall_contacts.size(), critical);
+    std::fflush(stdout);
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -269,6 +309,13 @@ int main(int argc, char** argv) {
   sc->add_option("--threads", threads, "OpenMP thread counts");
   sc->add_option("--variant", variants, "unbonded, bonded");
   sc->add_flag("--json", json, "one JSON object per run");
+  int rebuilds = 200;
+  CLI::App* rb = app.add_subcommand("rebuild", "time of one neighbour rebuild and its time-step estimate");
+  rb->add_option("--packing", packing, "start packing, text 'x y z r' with '# H0' (e.g. samples/paper/pluviated-s1.txt)");
+  rb->add_option("--grains", grains, "grains to grow when no packing is given")->check(dem::events::within(1, kInf));
+  rb->add_option("--rebuilds", rebuilds, "rebuilds timed")->check(dem::events::within(1, kInf));
+  rb->add_option("--threads", threads, "OpenMP thread counts");
+  rb->add_flag("--json", json, "one JSON object per thread count");
   CLI::App* ac = app.add_subcommand("accuracy", "error against the finest setting versus wall time");
   dem::bench::AccuracyOptions acc;
   acc.sweeps = dem::bench::accuracy_sweep_names();
@@ -287,6 +334,7 @@ int main(int argc, char** argv) {
       if (sc->count("--variant") == 0) variants = {"unbonded", "bonded"};
       return scaling(sizes, steps, threads, variants, json);
     }
+    if (rb->parsed()) return rebuild_bench(packing, grains, rebuilds, threads, json);
     if (ac->parsed()) {
       omp_set_num_threads(threads.front());
       acc.json = json;

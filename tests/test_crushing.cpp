@@ -38,6 +38,30 @@ const bool kOneThread = (omp_set_num_threads(1), true);
 // ---------------------------------------------------------------------------------------------
 // The criterion
 
+TEST_CASE("the contact stage keeps each grain's largest normal force, of its pairs and its wall pairs", "[crushing]") {
+  // Three grains of R = 1 mm at rest: A on the bottom platen overlapping it by dw, B on A
+  // overlapping it by d1, C beside B overlapping it by d2. A linear contact carries k delta with
+  // k the two springs in series (ball-ball 2e6 N/m, ball-wall 2e6 N/m), so the largest forces
+  // are A: max(k dw, k d1), B: max(k d1, k d2), C: k d2. Crushing reads them (Eq. 1).
+  const double r = 1e-3, k = in_series(kBall, kBall), kw = in_series(kBall, kWall);
+  const double d1 = 5e-6, d2 = 1e-6;
+  for (const double dw : {8e-6, 2e-6}) {  // the wall's the largest on A, then the pair's
+    DYNAMIC_SECTION("wall overlap " << dw) {
+      World w = box(0.01, 0.01, 0.01, 0.0);
+      const Vec3 a(0.005, 0.005, r - dw), b = a + Vec3(0, 0, 2 * r - d1), c = b + Vec3(2 * r - d2, 0, 0);
+      for (const Vec3& x : {a, b, c}) w.particles.add(grain(x, r));
+      Rig rig = make_rig(std::move(w), crushing(CrushMode::remove, 1e12));  // never crushes
+      rig.sim->step();
+      const Particles& p = rig.sim->world().particles;
+      const std::vector<double>& largest = rig.sim->world().contacts.largest_fn;
+      REQUIRE(largest.size() == 3);
+      CHECK(largest[slot_of(p, 0)] == Approx(std::max(kw * dw, k * d1)).epsilon(1e-9));
+      CHECK(largest[slot_of(p, 1)] == Approx(k * d1).epsilon(1e-9));
+      CHECK(largest[slot_of(p, 2)] == Approx(k * d2).epsilon(1e-9));
+    }
+  }
+}
+
 TEST_CASE("one grain between two platens crushes when F reaches sigma D^2, within one step", "[crushing]") {
   // R = 1 mm between platens 2R apart; the top one moves down at v. Quasi-statically both wall
   // contacts (each kb kw / (kb + kw) = 2e6 N/m) carry the same force F = k_eff v t with

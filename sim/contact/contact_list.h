@@ -28,6 +28,10 @@ struct ContactList {
   std::vector<Vec3> f;             // [N] total force on i (on j: -f)
   std::vector<Vec3> nxfs;          // [N] n x fs: the moment on i is (R_i - h) nxfs, on j (R_j - h) nxfs
   std::vector<double> half_overlap; // [m] h, half the overlap
+  // [N] Per owned particle, the largest normal force of its pairs and wall pairs this step:
+  // filled by the contact stage only when an effect reads it (Effect::reads_largest_normal_force;
+  // crushing's test). Derived each step, not state.
+  std::vector<double> largest_fn;
   // Per particle p: its pairs are entry[first[p] .. first[p+1]), each (pair << 1) | (p is j).
   // Summing forces through this, in this fixed order, makes results independent of threads.
   std::vector<std::uint32_t> first, entry;

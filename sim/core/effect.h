@@ -88,6 +88,9 @@ class Effect {
   // from the simulation when it is added, the index of its first among each pair's.
   virtual std::uint32_t contact_slots() const { return 0; }
   virtual void set_contact_slot(std::uint32_t /*first*/) {}
+  // True when after_step reads each particle's largest contact normal force
+  // (ContactList::largest_fn), which the contact stage then fills as it sums the forces.
+  virtual bool reads_largest_normal_force() const { return false; }
   // Stage "forces": after contact and wall forces, before integration.
   virtual void add_forces(World&) {}
   // Stage "checks": after integration. Appends its events and what it changes in the particle

@@ -3,7 +3,10 @@
 #pragma once
 #include <omp.h>
 
+#include <algorithm>
 #include <cstddef>
+#include <cstdint>
+#include <utility>
 
 namespace dem {
 
@@ -28,6 +31,29 @@ void parallel_region(std::ptrdiff_t items, Body&& body) {
   } else {
     body();
   }
+}
+
+// This thread's share [begin, end) of n particles that each sum their pairs through a
+// per-particle index (first[q] .. first[q+1], core/pair_index.h), split so that every thread
+// gets about as many pairs (plus one for each particle) as the others: an equal count of
+// particles is not an equal load where bonds or contacts crowd in one part of the sample (the
+// bonds' end zones hold none). Called inside parallel_region; outside it, the whole range.
+inline std::pair<std::ptrdiff_t, std::ptrdiff_t> share_by_pairs(const std::uint32_t* first, std::ptrdiff_t n) {
+  const int t = omp_get_thread_num(), team = omp_get_num_threads();
+  // Where first[q] + q, the work before particle q, reaches a fraction of the whole.
+  const auto split = [&](int k) -> std::ptrdiff_t {
+    if (k == 0) return 0;
+    if (k == team) return n;
+    const double goal = (static_cast<double>(first[n]) + static_cast<double>(n)) * k / team;
+    std::ptrdiff_t lo = 0, hi = n;
+    while (lo < hi) {
+      const std::ptrdiff_t mid = lo + (hi - lo) / 2;
+      if (static_cast<double>(first[mid]) + static_cast<double>(mid) < goal) lo = mid + 1;
+      else hi = mid;
+    }
+    return lo;
+  };
+  return {split(t), split(t + 1)};
 }
 
 }  // namespace dem

@@ -18,8 +18,9 @@ namespace dem {
 namespace {
 
 // The force phase runs in one parallel region (Simulation::contact_and_wall_forces): the sweeps
-// and the gather below are its worksharing loops (orphaned, so serial, on one thread) (static schedules: the same thread count splits
-// them the same way, so runs repeat bit for bit).
+// below are its worksharing loops and the gather its threads' shares (orphaned, so serial, on
+// one thread). Static splits: the same thread count splits them the same way, and every sum
+// runs in a fixed order, so runs repeat bit for bit.
 
 // A contact's new history and its force on i, -fn n + fs, into the list's arrays at k.
 inline void store_contact(const ContactKinematics& kin, double fn, const ShearHistory& h, std::ptrdiff_t k,
@@ -73,26 +74,34 @@ void sweep_pairs(const Particles& p, ContactList& c, double dt) {
 }
 
 // Each particle sums its pairs' forces in the fixed order of the per-particle index (the owned
-// ones: a ghost's forces are its owner's to sum).
-void gather_pairs(Particles& p, const ContactList& c) {
+// ones: a ghost's forces are its owner's to sum). With Largest, it also keeps the largest
+// normal force among its pairs (ContactList::largest_fn; the wall pairs come after): reading
+// it here costs one load a pair, where a pass of its own read the whole index again.
+template <bool Largest>
+void gather_pairs(Particles& p, ContactList& c) {
   const std::ptrdiff_t np = static_cast<std::ptrdiff_t>(p.owned());
   const Vec3* __restrict cf = c.f.data();
   const Vec3* __restrict cm = c.nxfs.data();
   const double* __restrict ch = c.half_overlap.data();
+  const double* __restrict fn = c.fn.data();
+  double* __restrict largest = c.largest_fn.data();
   const std::uint32_t* __restrict first = c.first.data();
   const std::uint32_t* __restrict entry = c.entry.data();
-#pragma omp for schedule(static)
-  for (std::ptrdiff_t q = 0; q < np; ++q) {
+  const auto [begin, end] = share_by_pairs(first, np);
+  for (std::ptrdiff_t q = begin; q < end; ++q) {
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+    double most = 0;
     const double r = p.radius[q];
     for (std::uint32_t e = first[q]; e < first[q + 1]; ++e) {
       const std::uint32_t k = entry[e] >> 1;
       const double sign = (entry[e] & 1u) ? -1.0 : 1.0;  // j receives -f
       f += sign * cf[k];
       t += (r - ch[k]) * cm[k];
+      if constexpr (Largest) most = std::max(most, fn[k]);
     }
     p.f[q] = f;
     p.torque[q] = t;
+    if constexpr (Largest) largest[q] = most;
   }
 }
 
@@ -151,6 +160,7 @@ void Simulation::add_effect(std::unique_ptr<Effect> e) {
     e->set_contact_slot(contact_slots_);
     contact_slots_ += n;
   }
+  largest_fn_read_ = largest_fn_read_ || e->reads_largest_normal_force();
   effect_ptrs_.push_back(e.get());
   effects_.push_back(std::move(e));
 }
@@ -340,10 +350,15 @@ void Simulation::contact_and_wall_forces(double dt) {
   // Thrown here: an exception must not leave a parallel region.
   if (w.walls.size() > kMaxWalls) throw std::invalid_argument("more than 16 walls");
   const std::ptrdiff_t items = static_cast<std::ptrdiff_t>(w.contacts.size() + w.wall_contacts.size());
+  const bool largest = largest_fn_read_;
+  if (largest) w.contacts.largest_fn.assign(w.particles.size(), 0.0);  // a ghost's stays 0: its owner's to test
   parallel_region(items, [&] {
     sweep_pairs<LinearContact>(w.particles, w.contacts, dt);
     sweep_walls<LinearContact>(w.particles, w.walls, w.wall_contacts, dt);
-    gather_pairs(w.particles, w.contacts);
+    if (largest)
+      gather_pairs<true>(w.particles, w.contacts);
+    else
+      gather_pairs<false>(w.particles, w.contacts);
   });
   // Few wall pairs: summed serially, in list order.
   std::fill(w.wall_force.begin(), w.wall_force.end(), Vec3::Zero());
@@ -352,6 +367,7 @@ void Simulation::contact_and_wall_forces(double dt) {
     w.particles.f[c.particle[k]] += c.f[k];
     w.particles.torque[c.particle[k]] += c.t[k];
     w.wall_force[c.wall[k]] -= c.f[k];  // this process's share, split across processes (core/domain.h)
+    if (largest) w.contacts.largest_fn[c.particle[k]] = std::max(w.contacts.largest_fn[c.particle[k]], c.fn[k]);
   }
   if (domain_) domain_->keep_wall_forces(w);
 }

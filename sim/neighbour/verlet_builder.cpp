@@ -14,15 +14,18 @@ namespace dem {
 namespace {
 
 // Linked cells over the particles' bounding box, particles sorted by cell (x fastest), so a run
-// of cells along x is one contiguous range of `order`. The cell is the median grain's reach
-// (its diameter plus the skin), not the largest's: once crushing has made most particles small
-// fragments, cells sized for the intact grains hold hundreds of fragments each.
+// of cells along x is one contiguous range of `order`, and of `packed`, which holds the
+// particles' x, y, z and r in that order: a scan reads memory in sequence. The cell is the
+// median grain's reach (its diameter plus the skin), not the largest's: once crushing has made
+// most particles small fragments, cells sized for the intact grains hold hundreds of fragments
+// each.
 struct CellGrid {
   Vec3 origin;
   double h = 0;
   int n[3] = {1, 1, 1};
   std::vector<std::uint32_t> cell_start;  // size cells + 1
   std::vector<std::uint32_t> order;       // particle indices sorted by cell
+  std::vector<double> packed;             // x, y, z, r of particle order[k] at 4 k
 
   int coord(double x, int axis) const {
     const int c = static_cast<int>(std::floor((x - origin[axis]) / h));
@@ -30,6 +33,11 @@ struct CellGrid {
   }
   std::size_t cell(int cx, int cy, int cz) const {
     return (static_cast<std::size_t>(cz) * n[1] + cy) * n[0] + cx;
+  }
+  // Distance from x to cell c's extent along the axis (0 inside it).
+  double gap(double x, int c, int axis) const {
+    const double lo = origin[axis] + c * h;
+    return std::max(std::max(lo - x, x - (lo + h)), 0.0);
   }
 
   void build(const Particles& p, double skin) {
@@ -64,13 +72,73 @@ struct CellGrid {
     }
     for (std::size_t c = 0; c < cells; ++c) cell_start[c + 1] += cell_start[c];
     order.resize(np);
+    packed.resize(4 * np);
     std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
-    for (std::size_t k = 0; k < np; ++k) order[fill[cell_of[k]]++] = static_cast<std::uint32_t>(k);
+    for (std::size_t k = 0; k < np; ++k) {
+      const std::uint32_t at = fill[cell_of[k]]++;
+      order[at] = static_cast<std::uint32_t>(k);
+      packed[4 * at] = p.x[k][0];
+      packed[4 * at + 1] = p.x[k][1];
+      packed[4 * at + 2] = p.x[k][2];
+      packed[4 * at + 3] = p.radius[k];
+    }
   }
 };
 
 std::uint64_t key(std::uint32_t a, std::uint32_t b) {
   return (static_cast<std::uint64_t>(a) << 32) | b;
+}
+
+// The pairs particle a finds among grid places [s, e) into out[used..], which has room: b
+// with rb < ra (ties: the higher index) and a gap below the skin. Without branches (the radius
+// test goes either way at random): every candidate is written, and kept by advancing `used`.
+inline std::size_t scan_run(const CellGrid& g, std::uint32_t a, double xa, double ya, double za, double ra,
+                            double skin, std::uint32_t s, std::uint32_t e, std::uint64_t* __restrict out,
+                            std::size_t used) {
+  const double* __restrict P = g.packed.data();
+  const std::uint32_t* __restrict O = g.order.data();
+  for (std::uint32_t k = s; k < e; ++k) {
+    const std::uint32_t b = O[k];
+    const double rb = P[4 * k + 3];
+    const double dx = P[4 * k] - xa, dy = P[4 * k + 1] - ya, dz = P[4 * k + 2] - za;
+    const double cut = ra + rb + skin;
+    const bool found_here = (rb < ra) | ((rb == ra) & (b > a));  // else b finds it (or b is a)
+    const bool near = dx * dx + dy * dy + dz * dz < cut * cut;
+    out[used] = b < a ? key(b, a) : key(a, b);
+    used += found_here & near;
+  }
+  return used;
+}
+
+// The pairs particle a finds, scanning every row of cells its reach covers, into out from
+// `used` (out grows as needed); returns the new count.
+std::size_t pairs_of(const CellGrid& g, const double* __restrict X, const double* __restrict R, std::uint32_t a,
+                     double skin, std::vector<std::uint64_t>& out, std::size_t used) {
+  const double xa = X[3 * a], ya = X[3 * a + 1], za = X[3 * a + 2], ra = R[a];
+  const double reach = 2 * ra + skin;
+  int lo[3], hi[3];
+  for (int ax = 0; ax < 3; ++ax) {
+    lo[ax] = g.coord(X[3 * a + ax] - reach, ax);
+    hi[ax] = g.coord(X[3 * a + ax] + reach, ax);
+  }
+  // Room for every candidate: the rows' places all lie in [from, to).
+  const std::uint32_t from = g.cell_start[g.cell(lo[0], lo[1], lo[2])], to = g.cell_start[g.cell(hi[0], hi[1], hi[2]) + 1];
+  if (used + (to - from) > out.size()) out.resize(std::max(2 * out.size(), used + (to - from)));
+  std::uint64_t* __restrict buf = out.data();
+  // A row of cells wholly beyond the reach holds no partner (with a hair of margin for the
+  // rounding of the cell bounds).
+  const double reach2 = (reach + 1e-9 * g.h) * (reach + 1e-9 * g.h);
+  for (int cz = lo[2]; cz <= hi[2]; ++cz) {
+    const double gz = g.gap(za, cz, 2);
+    for (int cy = lo[1]; cy <= hi[1]; ++cy) {
+      const double gy = g.gap(ya, cy, 1);
+      if (gy * gy + gz * gz >= reach2) continue;
+      const std::uint32_t s = g.cell_start[g.cell(lo[0], cy, cz)];
+      const std::uint32_t e = g.cell_start[g.cell(hi[0], cy, cz) + 1];
+      used = scan_run(g, a, xa, ya, za, ra, skin, s, e, buf, used);
+    }
+  }
+  return used;
 }
 
 // Candidate pairs (i < j, gap below the skin), sorted by (i, j). Each pair is found by its larger
@@ -86,35 +154,17 @@ std::vector<std::uint64_t> find_pairs(const Particles& p, double skin) {
   // A packing of many coincident grains has pairs beyond any memory: the allocation fails
   // inside the region, where an exception must not leave it. It is rethrown after.
   bool out_of_memory = false;
+  const double* X = flat(p.x);
+  const double* R = p.radius.data();
   parallel_region(static_cast<std::ptrdiff_t>(np), [&] {
     try {
       // Chunked by the team actually running (one thread for small lists).
       const int t = omp_get_thread_num(), team = omp_get_num_threads();
       const std::size_t begin = np * t / team, end = np * (t + 1) / team;
       std::vector<std::uint64_t>& out = found[t];
-      for (std::size_t a = begin; a < end; ++a) {
-        const Vec3& xa = p.x[a];
-        const double ra = p.radius[a];
-        const double reach = 2 * ra + skin;
-        int lo[3], hi[3];
-        for (int ax = 0; ax < 3; ++ax) {
-          lo[ax] = grid.coord(xa[ax] - reach, ax);
-          hi[ax] = grid.coord(xa[ax] + reach, ax);
-        }
-        for (int cz = lo[2]; cz <= hi[2]; ++cz)
-          for (int cy = lo[1]; cy <= hi[1]; ++cy) {
-            const std::uint32_t s = grid.cell_start[grid.cell(lo[0], cy, cz)];
-            const std::uint32_t e = grid.cell_start[grid.cell(hi[0], cy, cz) + 1];
-            for (std::uint32_t k = s; k < e; ++k) {
-              const std::uint32_t b = grid.order[k];
-              const double rb = p.radius[b];
-              if (rb > ra || (rb == ra && b <= a)) continue;  // b finds this pair (or it is a)
-              const double cut = ra + rb + skin;
-              if ((p.x[b] - xa).squaredNorm() < cut * cut)
-                out.push_back(b < a ? key(b, static_cast<std::uint32_t>(a)) : key(static_cast<std::uint32_t>(a), b));
-            }
-          }
-      }
+      std::size_t used = 0;
+      for (std::size_t a = begin; a < end; ++a) used = pairs_of(grid, X, R, static_cast<std::uint32_t>(a), skin, out, used);
+      out.resize(used);
     } catch (const std::bad_alloc&) {
 #pragma omp atomic write
       out_of_memory = true;

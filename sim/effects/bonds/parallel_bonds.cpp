@@ -174,8 +174,8 @@ void ParallelBonds::apply_intact(Particles& p) {
   const std::uint32_t* __restrict first = by_grain_first_.data();
   const std::uint32_t* __restrict entry = by_grain_entry_.data();
   parallel_region(np, [&] {
-#pragma omp for schedule(static)
-    for (std::ptrdiff_t q = 0; q < np; ++q) {
+    const auto [begin, end] = share_by_pairs(first, np);
+    for (std::ptrdiff_t q = begin; q < end; ++q) {
       Vec3 f = Vec3::Zero(), t = Vec3::Zero();
       for (std::uint32_t e = first[q]; e < first[q + 1]; ++e) {
         const std::uint32_t k = entry[e] >> 1;

@@ -144,12 +144,15 @@ std::vector<Crushing::Candidate> Crushing::everyones(const std::vector<Candidate
 
 void Crushing::after_step(World& w, StepChanges& changes, std::vector<events::Event>& out) {
   const Particles& p = w.particles;
-  max_normal_force(w, fmax_);
+  // This step's largest contact force of each grain, from the contact stage (reads_largest_normal_force).
+  const std::vector<double>& fmax = w.contacts.largest_fn;
+  if (fmax.size() != p.size())
+    throw std::logic_error("Crushing::after_step: no largest contact forces for these particles (a step's contact stage fills them)");
   candidates_.clear();
   for (std::size_t q = 0; q < p.owned(); ++q)  // a ghost is its owner's to break
-    if (CrushCriterion::breaks(fmax_[q], p.radius[q], strength_[q])) {
-      const double sigma_ch = CrushCriterion::characteristic_stress(fmax_[q], p.radius[q]);
-      candidates_.push_back(Candidate::of(p, q, sigma_ch, fmax_[q], sigma_ch / strength_[q]));
+    if (CrushCriterion::breaks(fmax[q], p.radius[q], strength_[q])) {
+      const double sigma_ch = CrushCriterion::characteristic_stress(fmax[q], p.radius[q]);
+      candidates_.push_back(Candidate::of(p, q, sigma_ch, fmax[q], sigma_ch / strength_[q]));
     }
   if (domain_) candidates_ = everyones(candidates_);
   if (candidates_.empty()) return;

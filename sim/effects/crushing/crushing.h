@@ -69,6 +69,9 @@ class Crushing final : public Effect {
   static constexpr double kNeverBreaks = std::numeric_limits<double>::infinity();
 
   std::string name() const override;
+  // Tests each grain's largest contact normal force of the step (Eq. 1), which the contact stage
+  // keeps for it.
+  bool reads_largest_normal_force() const override { return true; }
   void after_step(World& world, StepChanges& changes, std::vector<events::Event>& out) override;
   void on_particles_changed(World& world, const std::vector<std::int64_t>& remap) override;
   bool never_breaks(std::size_t q) const override { return q < strength_.size() && strength_[q] == kNeverBreaks; }
@@ -106,7 +109,6 @@ class Crushing final : public Effect {
   Random strength_rng_;              // strengths, one draw per particle in creation order
   Random rotation_rng_;              // fragments' orientations, three draws per crush
   std::vector<double> strength_;     // [Pa] per particle index; +inf never breaks
-  std::vector<double> fmax_;         // [N] scratch: largest normal force per particle
   std::vector<Candidate> candidates_;
   // The strengths of this step's fragments (of this process's grains), drawn in the order of
   // insertion as they are made, by id: they become the new particles' (on_particles_changed).
