@@ -291,9 +291,13 @@ int main(int argc, char** argv) {
   long steps = 5000;
   int rounds = 1;
   bool json = false;
+  // The sample of throughput and rebuild: a packing file, or grains grown in the paper's box.
+  const auto sample_options = [&](CLI::App* sub, const std::string& example) {
+    sub->add_option("--packing", packing, "start packing, text 'x y z r' with '# H0' (e.g. " + example + ")");
+    sub->add_option("--grains", grains, "grains to grow when no packing is given")->check(dem::events::within(1, kInf));
+  };
   CLI::App* tp = app.add_subcommand("throughput", "particle-steps per second on the paper's compression");
-  tp->add_option("--packing", packing, "start packing, text 'x y z r' with '# H0' (e.g. samples/peers-start.txt)");
-  tp->add_option("--grains", grains, "grains to grow when no packing is given")->check(dem::events::within(1, kInf));
+  sample_options(tp, "samples/peers-start.txt");
   tp->add_option("--steps", steps, "timed steps")->check(dem::events::within(1, kInf));
   tp->add_option("--threads", threads, "OpenMP thread counts, e.g. --threads 1 2");
   tp->add_option("--variant", variants, "unbonded, bonded, fragments (bonded + crushing into fragments)");
@@ -311,8 +315,7 @@ int main(int argc, char** argv) {
   sc->add_flag("--json", json, "one JSON object per run");
   int rebuilds = 200;
   CLI::App* rb = app.add_subcommand("rebuild", "time of one neighbour rebuild and its time-step estimate");
-  rb->add_option("--packing", packing, "start packing, text 'x y z r' with '# H0' (e.g. samples/paper/pluviated-s1.txt)");
-  rb->add_option("--grains", grains, "grains to grow when no packing is given")->check(dem::events::within(1, kInf));
+  sample_options(rb, "samples/paper/pluviated-s1.txt");
   rb->add_option("--rebuilds", rebuilds, "rebuilds timed")->check(dem::events::within(1, kInf));
   rb->add_option("--threads", threads, "OpenMP thread counts");
   rb->add_flag("--json", json, "one JSON object per thread count");
