@@ -243,7 +243,8 @@ int scaling(const std::vector<long>& sizes, long steps, const std::vector<int>& 
 // The neighbour rebuild alone, as a step pays it: the Verlet lists (pair search, histories
 // carried, per-particle index, wall pairs, springs) and the time-step estimate that follows,
 // timed `rebuilds` times on a copy of the bonded compression's world after 200 steps. A crush or
-// a fast grain makes a run rebuild often (scene 1: every 12 steps), so this is a cost per step.
+// a fast grain makes a run rebuild often (scene 1 at the default skin: every 12 steps), so this is
+// a cost per step.
 int rebuild_bench(const std::string& packing, int grains, int rebuilds, const std::vector<int>& threads, bool json) {
   for (int t : threads) {
     omp_set_num_threads(t);
