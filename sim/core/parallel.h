@@ -3,7 +3,6 @@
 #pragma once
 #include <omp.h>
 
-#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <utility>

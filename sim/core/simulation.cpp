@@ -351,7 +351,11 @@ void Simulation::contact_and_wall_forces(double dt) {
   if (w.walls.size() > kMaxWalls) throw std::invalid_argument("more than 16 walls");
   const std::ptrdiff_t items = static_cast<std::ptrdiff_t>(w.contacts.size() + w.wall_contacts.size());
   const bool largest = largest_fn_read_;
-  if (largest) w.contacts.largest_fn.assign(w.particles.size(), 0.0);  // a ghost's stays 0: its owner's to test
+  if (largest) {  // the gather writes every owned particle's; a ghost's is 0, its owner's to test
+    w.contacts.largest_fn.resize(w.particles.size());
+    std::fill(w.contacts.largest_fn.begin() + static_cast<std::ptrdiff_t>(w.particles.owned()),
+              w.contacts.largest_fn.end(), 0.0);
+  }
   parallel_region(items, [&] {
     sweep_pairs<LinearContact>(w.particles, w.contacts, dt);
     sweep_walls<LinearContact>(w.particles, w.walls, w.wall_contacts, dt);

@@ -46,14 +46,8 @@ EnergyBudget energy_budget(const World& w) {
 }
 
 std::vector<double> max_normal_force(const World& w) {
-  std::vector<double> fmax;
-  max_normal_force(w, fmax);
-  return fmax;
-}
-
-void max_normal_force(const World& w, std::vector<double>& fmax) {
   const std::ptrdiff_t np = static_cast<std::ptrdiff_t>(w.particles.size());
-  fmax.resize(w.particles.size());
+  std::vector<double> fmax(w.particles.size());
   // Per particle through the contact list's per-particle index: parallel, no write conflicts.
   if (w.contacts.first.size() != w.particles.size() + 1)
     throw std::logic_error("max_normal_force: the contact list is not indexed for these particles");
@@ -71,6 +65,7 @@ void max_normal_force(const World& w, std::vector<double>& fmax) {
   const WallContactList& wc = w.wall_contacts;
   for (std::size_t k = 0; k < wc.size(); ++k)
     fmax[wc.particle[k]] = std::max(fmax[wc.particle[k]], wc.fn[k]);
+  return fmax;
 }
 
 MacroSums macro_sums(const World& w, const std::vector<Effect*>& effects, Domain* domain) {

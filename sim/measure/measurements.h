@@ -37,10 +37,9 @@ struct EnergyBudget {
 // Of the particles this process owns and the pairs whose i it owns (all of them in one process;
 // split across MPI ranks, the ranks' budgets add up to the whole one, the walls' work apart).
 EnergyBudget energy_budget(const World& w);
-// Largest normal contact force on each particle, walls included [N].
+// Largest normal contact force on each particle, walls included [N] (snapshots, tests; a step's
+// contact stage keeps the same for crushing in ContactList::largest_fn).
 std::vector<double> max_normal_force(const World& w);
-// The same into `fmax` (resized), for callers that measure it every step without allocating.
-void max_normal_force(const World& w, std::vector<double>& fmax);
 
 // The sums over particles and pairs a macro row holds, each formed in the particles' order.
 struct MacroSums {
