@@ -19,8 +19,7 @@ const char* failure_name(BondFailure f) {
     case BondFailure::shear: return "shear";
     case BondFailure::compression: return "compression";
     case BondFailure::released: return "soften";
-    case BondFailure::none:
-    case BondFailure::suspect: break;
+    case BondFailure::none: break;
   }
   return "none";
 }
@@ -68,7 +67,7 @@ namespace {
 // Step 1: the bond law over every bond, on plain scalars with selects only, so that the compiler
 // runs several bonds at once in SIMD lanes (as the contact sweep). Writes each bond's state, its
 // force and the two moments, and marks it suspect unless surely intact. A worksharing loop of
-// the caller's parallel region; l.f and l.tb are sized for every bond.
+// the caller's parallel region; l.f, l.tb and l.suspect are sized for every bond.
 void update_bonds(const Particles& p, BondList& l, const BondStiffness& kb, double radius_ratio, double dt,
                   double sigma, double tau) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(l.size());
@@ -85,7 +84,7 @@ void update_bonds(const Particles& p, BondList& l, const BondStiffness& kb, doub
   double* __restrict LEN = l.length.data();
   double* __restrict F = flat(l.f);
   double* __restrict TB = flat(l.tb);
-  BondFailure* __restrict FAIL = l.failure.data();
+  std::uint64_t* __restrict SUSPECT = l.suspect.data();
 #pragma omp for simd schedule(static)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     // The bond sits where the contact point would (contact/contact_kinematics.h).
@@ -109,8 +108,7 @@ void update_bonds(const Particles& p, BondList& l, const BondStiffness& kb, doub
     TB[3 * k + 2] = -kin.lj * cz + mz;
     const double fs1 = std::abs(fsx) + std::abs(fsy) + std::abs(fsz);
     const double ms1 = std::abs(msx) + std::abs(msy) + std::abs(msz);
-    FAIL[k] = ParallelBond::surely_intact(s, sigma, tau, fn, fs1, mn, ms1) ? BondFailure::none
-                                                                         : BondFailure::suspect;
+    SUSPECT[k] = !ParallelBond::surely_intact(s, sigma, tau, fn, fs1, mn, ms1);
   }
 }
 
@@ -123,6 +121,7 @@ void ParallelBonds::add_forces(World& w) {
                                       settings_.compressive_strength.value_or(settings_.tensile_strength));
   list_.f.resize(list_.size());
   list_.tb.resize(list_.size());
+  list_.suspect.resize(list_.size());
   parallel_region(static_cast<std::ptrdiff_t>(list_.size()), [&] {
     update_bonds(p, list_, stiffness(), settings_.radius_ratio, w.dt, sigma_bound, settings_.shear_strength);
   });
@@ -142,7 +141,7 @@ std::size_t ParallelBonds::judge_suspects(const Particles& p) {
   const double inv_sigma_c = settings_.compressive_strength ? 1.0 / *settings_.compressive_strength : 0.0;
   std::size_t broken = 0;
   for (std::size_t k = 0; k < l.size(); ++k) {
-    if (l.failure[k] != BondFailure::suspect) continue;
+    if (!l.suspect[k]) continue;
     // The mode that exceeds its strength by the largest ratio breaks it (ties: tension first).
     const BondStresses sg = ParallelBond::stresses(l.state(k), section(p, k));
     const double ratio[3] = {sg.tensile * inv_sigma_t, sg.shear * inv_tau_c, sg.compressive * inv_sigma_c};
@@ -202,6 +201,7 @@ double ParallelBonds::memory_bytes() const {
   visit_state(count, list_);
   count(list_.f);
   count(list_.tb);
+  count(list_.suspect);
   count(by_grain_first_);
   count(by_grain_entry_);
   return bytes;

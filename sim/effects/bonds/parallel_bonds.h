@@ -34,11 +34,8 @@
 namespace dem {
 
 // How a bond failed. `released`: deleted with a softened grain (release_particle), not broken by
-// a stress. `suspect` marks, inside one step only, a bond the cheap stress bound could not
-// clear and that add_forces still has to judge.
-enum class BondFailure : std::uint8_t {
-  none = 0, tension = 1, shear = 2, compression = 3, released = 4, suspect = 0xff
-};
+// a stress.
+enum class BondFailure : std::uint8_t { none = 0, tension = 1, shear = 2, compression = 3, released = 4 };
 
 // The bonds, sorted by (a, b), a < b particle indices (slots; ids for the log come from the
 // particles). compact() keeps the order; a reordering of the particles re-sorts the list. Split
@@ -60,6 +57,10 @@ struct BondList {
   std::vector<Vec3> f;           // [N] force on b (on a: -f)
   std::vector<Vec3> tb;          // [N m] total moment on b (bond moment + lever of f); a's is
                                  // -tb - (x_b - x_a) x f, formed where it is summed (24 B a bond less)
+  // 1 where the sweep's cheap bound could not clear the bond (judge_suspects decides). Eight
+  // bytes, not one: a byte-wide store in the SIMD sweep had the compiler run 64 bonds a pass,
+  // their doubles spilled to an 18 KB stack frame (1.7x the time of 8 a pass).
+  std::vector<std::uint64_t> suspect;
 
   std::size_t size() const { return a.size(); }
   BondState state(std::size_t k) const { return {fn[k], fs[k], mn[k], ms[k], length[k]}; }
