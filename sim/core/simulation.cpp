@@ -73,12 +73,13 @@ void sweep_pairs(const Particles& p, ContactList& c, double dt) {
   }
 }
 
-// Each particle sums its pairs' forces in the fixed order of the per-particle index (the owned
-// ones: a ghost's forces are its owner's to sum). With Largest, it also keeps the largest
-// normal force among its pairs (ContactList::largest_fn; the wall pairs come after): reading
-// it here costs one load a pair, where a pass of its own read the whole index again.
+// Each particle sums its pairs' forces in the fixed order of the per-particle index, then its
+// wall pairs' in list order (the owned ones: a ghost's forces are its owner's to sum). With
+// Largest, it also keeps the largest normal force among its pairs and wall pairs
+// (ContactList::largest_fn): reading it here costs one load a pair, where a pass of its own
+// read the whole index again.
 template <bool Largest>
-void gather_pairs(Particles& p, ContactList& c) {
+void gather_pairs(Particles& p, ContactList& c, const WallContactList& wc) {
   const std::ptrdiff_t np = static_cast<std::ptrdiff_t>(p.owned());
   const Vec3* __restrict cf = c.f.data();
   const Vec3* __restrict cm = c.nxfs.data();
@@ -102,6 +103,16 @@ void gather_pairs(Particles& p, ContactList& c) {
     p.f[q] = f;
     p.torque[q] = t;
     if constexpr (Largest) largest[q] = most;
+  }
+  // The wall pairs are few: every thread scans them all and adds those of its own particles
+  // (in list order, as a serial sum after the pairs would: the same forces to the bit), so the
+  // other thread does not wait for one to add them all.
+  for (std::size_t k = 0; k < wc.size(); ++k) {
+    const std::ptrdiff_t q = wc.particle[k];
+    if (q < begin || q >= end) continue;
+    p.f[q] += wc.f[k];
+    p.torque[q] += wc.t[k];
+    if constexpr (Largest) largest[q] = std::max(largest[q], wc.fn[k]);
   }
 }
 
@@ -356,23 +367,22 @@ void Simulation::contact_and_wall_forces(double dt) {
     std::fill(w.contacts.largest_fn.begin() + static_cast<std::ptrdiff_t>(w.particles.owned()),
               w.contacts.largest_fn.end(), 0.0);
   }
+  std::fill(w.wall_force.begin(), w.wall_force.end(), Vec3::Zero());
   parallel_region(items, [&] {
     sweep_pairs<LinearContact>(w.particles, w.contacts, dt);
     sweep_walls<LinearContact>(w.particles, w.walls, w.wall_contacts, dt);
+    // The walls' reactions, in list order, by the first thread past the sweeps' barrier; this
+    // process's share, split across processes (core/domain.h).
+#pragma omp single nowait
+    {
+      const WallContactList& c = w.wall_contacts;
+      for (std::size_t k = 0; k < c.size(); ++k) w.wall_force[c.wall[k]] -= c.f[k];
+    }
     if (largest)
-      gather_pairs<true>(w.particles, w.contacts);
+      gather_pairs<true>(w.particles, w.contacts, w.wall_contacts);
     else
-      gather_pairs<false>(w.particles, w.contacts);
+      gather_pairs<false>(w.particles, w.contacts, w.wall_contacts);
   });
-  // Few wall pairs: summed serially, in list order.
-  std::fill(w.wall_force.begin(), w.wall_force.end(), Vec3::Zero());
-  const WallContactList& c = w.wall_contacts;
-  for (std::size_t k = 0; k < c.size(); ++k) {
-    w.particles.f[c.particle[k]] += c.f[k];
-    w.particles.torque[c.particle[k]] += c.t[k];
-    w.wall_force[c.wall[k]] -= c.f[k];  // this process's share, split across processes (core/domain.h)
-    if (largest) w.contacts.largest_fn[c.particle[k]] = std::max(w.contacts.largest_fn[c.particle[k]], c.fn[k]);
-  }
   if (domain_) domain_->keep_wall_forces(w);
 }
 

@@ -122,10 +122,19 @@ void ParallelBonds::add_forces(World& w) {
   list_.f.resize(list_.size());
   list_.tb.resize(list_.size());
   list_.suspect.resize(list_.size());
+  std::size_t broken = 0;  // shared: the judging loop's reduction
   parallel_region(static_cast<std::ptrdiff_t>(list_.size()), [&] {
     update_bonds(p, list_, stiffness(), settings_.radius_ratio, w.dt, sigma_bound, settings_.shear_strength);
+    // Each suspect judged on its own (the same verdict on any thread), after the sweep's barrier.
+#pragma omp for schedule(static) reduction(+ : broken)
+    for (std::size_t k = 0; k < list_.size(); ++k) {
+      if (!list_.suspect[k]) continue;
+      double stress = 0;
+      list_.failure[k] = judge(p, k, stress);
+      broken += list_.failure[k] != BondFailure::none;
+    }
   });
-  const std::size_t broken = judge_suspects(p);
+  if (broken) log_breaks(p);
   if (index_stale_ || by_grain_first_.size() != p.size() + 1) index_by_grain(p.size());
   apply_intact(p);
   if (broken) {
@@ -135,28 +144,27 @@ void ParallelBonds::add_forces(World& w) {
   }
 }
 
-std::size_t ParallelBonds::judge_suspects(const Particles& p) {
-  BondList& l = list_;
+BondFailure ParallelBonds::judge(const Particles& p, std::size_t k, double& stress) const {
+  const BondStresses sg = ParallelBond::stresses(list_.state(k), section(p, k));
   const double inv_sigma_t = 1.0 / settings_.tensile_strength, inv_tau_c = 1.0 / settings_.shear_strength;
   const double inv_sigma_c = settings_.compressive_strength ? 1.0 / *settings_.compressive_strength : 0.0;
-  std::size_t broken = 0;
-  for (std::size_t k = 0; k < l.size(); ++k) {
-    if (!l.suspect[k]) continue;
-    // The mode that exceeds its strength by the largest ratio breaks it (ties: tension first).
-    const BondStresses sg = ParallelBond::stresses(l.state(k), section(p, k));
-    const double ratio[3] = {sg.tensile * inv_sigma_t, sg.shear * inv_tau_c, sg.compressive * inv_sigma_c};
-    const double value[3] = {sg.tensile, sg.shear, sg.compressive};
-    int worst = 0;
-    for (int m = 1; m < 3; ++m)
-      if (ratio[m] > ratio[worst]) worst = m;
-    const BondFailure mode = ratio[worst] >= 1.0 ? static_cast<BondFailure>(worst + 1) : BondFailure::none;
-    l.failure[k] = mode;
-    if (mode == BondFailure::none) continue;
+  const double ratio[3] = {sg.tensile * inv_sigma_t, sg.shear * inv_tau_c, sg.compressive * inv_sigma_c};
+  const double value[3] = {sg.tensile, sg.shear, sg.compressive};
+  int worst = 0;
+  for (int m = 1; m < 3; ++m)
+    if (ratio[m] > ratio[worst]) worst = m;
+  stress = value[worst];
+  return ratio[worst] >= 1.0 ? static_cast<BondFailure>(worst + 1) : BondFailure::none;
+}
+
+void ParallelBonds::log_breaks(const Particles& p) {
+  for (std::size_t k = 0; k < list_.size(); ++k) {
     // A bond to a ghost breaks on both processes that hold it; the owner of its a logs it.
-    if (l.a[k] < p.owned()) pending_.push_back(break_event(p, k, mode, value[worst]));
-    ++broken;
+    if (list_.failure[k] == BondFailure::none || list_.a[k] >= p.owned()) continue;
+    double stress = 0;
+    const BondFailure mode = judge(p, k, stress);
+    pending_.push_back(break_event(p, k, mode, stress));
   }
-  return broken;
 }
 
 void ParallelBonds::index_by_grain(std::size_t np) {

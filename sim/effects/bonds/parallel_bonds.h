@@ -6,10 +6,10 @@
 //   1. every bond's force and moment are updated from this step's positions and velocities, and
 //      a cheap bound clears nearly every bond as surely intact (a parallel SIMD sweep, each bond
 //      writing only its own entry);
-//   2. the few bonds the bound could not clear are judged in bond order; those whose stress
-//      reached a strength are marked broken and logged (bond_break). A broken bond applies no
-//      force this step, to either grain, so a break is symmetric whatever the order
-//      (docs/reference/VERIFICATION.md, hazard 5);
+//   2. the few bonds the bound could not clear are judged (in parallel, each on its own); those
+//      whose stress reached a strength are marked broken and logged in bond order (bond_break).
+//      A broken bond applies no force this step, to either grain, so a break is symmetric
+//      whatever the order (docs/reference/VERIFICATION.md, hazard 5);
 //   3. each grain adds its surviving bonds' forces in the fixed order of a per-grain index (in
 //      parallel over grains), and the broken bonds are dropped: results and event order do not
 //      depend on the thread count.
@@ -57,7 +57,7 @@ struct BondList {
   std::vector<Vec3> f;           // [N] force on b (on a: -f)
   std::vector<Vec3> tb;          // [N m] total moment on b (bond moment + lever of f); a's is
                                  // -tb - (x_b - x_a) x f, formed where it is summed (24 B a bond less)
-  // 1 where the sweep's cheap bound could not clear the bond (judge_suspects decides). Eight
+  // 1 where the sweep's cheap bound could not clear the bond (judge decides). Eight
   // bytes, not one: a byte-wide store in the SIMD sweep had the compiler run 64 bonds a pass,
   // their doubles spilled to an 18 KB stack frame (1.7x the time of 8 a pass).
   std::vector<std::uint64_t> suspect;
@@ -150,9 +150,11 @@ class ParallelBonds final : public Effect {
  private:
   // Keeps the bonds whose keep[k] is true, in order.
   void compact(const std::vector<bool>& keep);
-  // Step 2: judges the bonds step 1 left as suspects, in bond order; logs the broken ones.
-  // Returns how many broke.
-  std::size_t judge_suspects(const Particles& p);
+  // Step 2, for a bond step 1 left suspect: the mode that exceeds its strength by the largest
+  // ratio (ties: tension first), or none; that mode's stress in `stress`.
+  BondFailure judge(const Particles& p, std::size_t k, double& stress) const;
+  // The broken bonds' events, in bond order.
+  void log_breaks(const Particles& p);
   // Step 3: every grain adds its intact bonds' forces and moments (by_grain_ order).
   void apply_intact(Particles& p);
   // The per-grain index of the bonds, rebuilt when the list or the particle count changed.
