@@ -117,24 +117,29 @@ void gather_pairs(Particles& p, ContactList& c, const WallContactList& wc) {
 }
 
 // Sweep over particle-wall pairs, in the same SIMD-friendly form as sweep_pairs. The walls are
-// axis-aligned planes: the normal from the particle towards wall w is -side e_axis.
+// axis-aligned planes: the normal from the particle towards wall w is -side e_axis. WI: each
+// pair's wall, 4 bytes wide (the list's byte-wide one, loaded in this loop, kept GCC from
+// running it in SIMD lanes at all).
 constexpr std::size_t kMaxWalls = 16;
 template <class Law>
-void sweep_walls(const Particles& p, const std::vector<Wall>& walls, WallContactList& c, double dt) {
+void sweep_walls(const Particles& p, const std::vector<Wall>& walls, WallContactList& c,
+                 const std::uint32_t* __restrict WI, double dt) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(c.size());
-  double wn[kMaxWalls][3] = {}, woffset[kMaxWalls] = {}, wvel[kMaxWalls][3] = {};
-  const std::size_t nw = walls.size();
-  for (std::size_t k = 0; k < nw; ++k) {
-    wn[k][walls[k].axis] = -walls[k].side;
-    woffset[k] = -walls[k].side * walls[k].position;  // n . (a point of the plane)
-    wvel[k][walls[k].axis] = walls[k].velocity;
+  // Per wall: its normal (3), n . (a point of the plane), its velocity (3), padding; flat and
+  // through a pointer, so that the loop's loads of it are gathers like those of the particles'.
+  double planes[8 * kMaxWalls] = {};
+  for (std::size_t k = 0; k < walls.size(); ++k) {
+    double* pl = &planes[8 * k];
+    pl[walls[k].axis] = -walls[k].side;
+    pl[3] = -walls[k].side * walls[k].position;
+    pl[4 + walls[k].axis] = walls[k].velocity;
   }
+  const double* __restrict PL = planes;
   const double* __restrict X = flat(p.x);
   const double* __restrict V = flat(p.v);
   const double* __restrict W = flat(p.w);
   const double* __restrict R = p.radius.data();
   const std::uint32_t* __restrict P = c.particle.data();
-  const std::uint8_t* __restrict WI = c.wall.data();
   const double* __restrict KN = c.kn.data();
   const double* __restrict KS = c.ks.data();
   const double* __restrict MU = c.mu.data();
@@ -146,9 +151,9 @@ void sweep_walls(const Particles& p, const std::vector<Wall>& walls, WallContact
   // The barrier at its end ends both sweeps: the gather reads the pairs'.
 #pragma omp for simd schedule(static)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
-    const int wi = WI[k];
-    const ContactKinematics kin = sphere_plane(X, V, W, R, P[k], wn[wi][0], wn[wi][1], wn[wi][2], woffset[wi],
-                                               wvel[wi][0], wvel[wi][1], wvel[wi][2]);
+    const std::uint32_t pl = 8 * WI[k];
+    const ContactKinematics kin = sphere_plane(X, V, W, R, P[k], PL[pl], PL[pl + 1], PL[pl + 2], PL[pl + 3],
+                                               PL[pl + 4], PL[pl + 5], PL[pl + 6]);
     ShearHistory h{FS[3 * k], FS[3 * k + 1], FS[3 * k + 2], SLIP[k]};
     const double fn = Law::force(kin, {KN[k], KS[k], MU[k]}, dt, h);
     store_contact(kin, fn, h, k, FS, SLIP, FN, F);
@@ -368,9 +373,10 @@ void Simulation::contact_and_wall_forces(double dt) {
               w.contacts.largest_fn.end(), 0.0);
   }
   std::fill(w.wall_force.begin(), w.wall_force.end(), Vec3::Zero());
+  wall_of_pair_.assign(w.wall_contacts.wall.begin(), w.wall_contacts.wall.end());
   parallel_region(items, [&] {
     sweep_pairs<LinearContact>(w.particles, w.contacts, dt);
-    sweep_walls<LinearContact>(w.particles, w.walls, w.wall_contacts, dt);
+    sweep_walls<LinearContact>(w.particles, w.walls, w.wall_contacts, wall_of_pair_.data(), dt);
     // The walls' reactions, in list order, by the first thread past the sweeps' barrier; this
     // process's share, split across processes (core/domain.h).
 #pragma omp single nowait

@@ -180,6 +180,7 @@ class Simulation {
   std::unique_ptr<Domain> domain_;
   std::uint32_t contact_slots_ = 0;  // the effects' per-contact history vectors, per pair
   bool largest_fn_read_ = false;     // some effect reads ContactList::largest_fn: the contact stage fills it
+  std::vector<std::uint32_t> wall_of_pair_;  // the wall pairs' walls, widened for the wall sweep (each step)
   double max_disp2_ = 0;  // [m^2] largest squared displacement since the last rebuild
   // [m] the smallest radius, taken at every rebuild (radii change only with the particle set,
   // and every change rebuilds): the per-step guard's scale.

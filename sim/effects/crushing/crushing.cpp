@@ -149,7 +149,16 @@ void Crushing::after_step(World& w, StepChanges& changes, std::vector<events::Ev
   if (fmax.size() != p.size())
     throw std::logic_error("Crushing::after_step: no largest contact forces for these particles (a step's contact stage fills them)");
   candidates_.clear();
-  for (std::size_t q = 0; q < p.owned(); ++q)  // a ghost is its owner's to break
+  // Nearly every step crushes nothing: a branch-free pass (SIMD lanes) says whether any grain
+  // breaks before the loop that collects them.
+  const std::size_t owned = p.owned();  // a ghost is its owner's to break
+  const double* __restrict f = fmax.data();
+  const double* __restrict r = p.radius.data();
+  const double* __restrict strength = strength_.data();
+  int any = 0;
+#pragma omp simd reduction(| : any)
+  for (std::size_t q = 0; q < owned; ++q) any |= CrushCriterion::breaks(f[q], r[q], strength[q]);
+  for (std::size_t q = 0; any && q < owned; ++q)
     if (CrushCriterion::breaks(fmax[q], p.radius[q], strength_[q])) {
       const double sigma_ch = CrushCriterion::characteristic_stress(fmax[q], p.radius[q]);
       candidates_.push_back(Candidate::of(p, q, sigma_ch, fmax[q], sigma_ch / strength_[q]));
