@@ -125,12 +125,12 @@ void ParallelBonds::add_forces(World& w) {
   std::size_t broken = 0;  // shared: the judging loop's reduction
   parallel_region(static_cast<std::ptrdiff_t>(list_.size()), [&] {
     update_bonds(p, list_, stiffness(), settings_.radius_ratio, w.dt, sigma_bound, settings_.shear_strength);
-    // Each suspect judged on its own (the same verdict on any thread), after the sweep's barrier.
+    // Each suspect judged on its own (the same verdict on any thread), after the sweep's barrier;
+    // every other bond is intact this step.
 #pragma omp for schedule(static) reduction(+ : broken)
     for (std::size_t k = 0; k < list_.size(); ++k) {
-      if (!list_.suspect[k]) continue;
       double stress = 0;
-      list_.failure[k] = judge(p, k, stress);
+      list_.failure[k] = list_.suspect[k] ? judge(p, k, stress) : BondFailure::none;
       broken += list_.failure[k] != BondFailure::none;
     }
   });
@@ -181,24 +181,26 @@ void ParallelBonds::apply_intact(Particles& p) {
   const std::uint32_t* __restrict first = by_grain_first_.data();
   const std::uint32_t* __restrict entry = by_grain_entry_.data();
   parallel_region(np, [&] {
-    const auto [begin, end] = share_by_pairs(first, np);
-    for (std::ptrdiff_t q = begin; q < end; ++q) {
-      Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-      for (std::uint32_t e = first[q]; e < first[q + 1]; ++e) {
-        const std::uint32_t k = entry[e] >> 1;
-        if (failed[k] != BondFailure::none) continue;
-        if (entry[e] & 1u) {  // q is b: +f and tb
-          f += bf[k];
-          t += tb[k];
-        } else {  // q is a: -f, and the moments about the two centres differ by (x_b - x_a) x f
-          f -= bf[k];
-          t -= tb[k] + (p.x[other[k]] - p.x[q]).cross(bf[k]);
+    balanced_gather(balance_, first, np, [&](std::ptrdiff_t begin, std::ptrdiff_t end) {
+      for (std::ptrdiff_t q = begin; q < end; ++q) {
+        Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+        for (std::uint32_t e = first[q]; e < first[q + 1]; ++e) {
+          const std::uint32_t k = entry[e] >> 1;
+          if (failed[k] != BondFailure::none) continue;
+          if (entry[e] & 1u) {  // q is b: +f and tb
+            f += bf[k];
+            t += tb[k];
+          } else {  // q is a: -f, and the moments about the two centres differ by (x_b - x_a) x f
+            f -= bf[k];
+            t -= tb[k] + (p.x[other[k]] - p.x[q]).cross(bf[k]);
+          }
         }
+        p.f[q] += f;
+        p.torque[q] += t;
       }
-      p.f[q] += f;
-      p.torque[q] += t;
-    }
+    });
   });
+  balance_.rebalance();
 }
 
 double ParallelBonds::memory_bytes() const {

@@ -30,6 +30,7 @@
 #include "effects/bonds/bond_settings.h"
 #include "effects/bonds/parallel_bond.h"
 #include "core/effect.h"
+#include "core/parallel.h"
 
 namespace dem {
 
@@ -57,9 +58,9 @@ struct BondList {
   std::vector<Vec3> f;           // [N] force on b (on a: -f)
   std::vector<Vec3> tb;          // [N m] total moment on b (bond moment + lever of f); a's is
                                  // -tb - (x_b - x_a) x f, formed where it is summed (24 B a bond less)
-  // 1 where the sweep's cheap bound could not clear the bond (judge decides). Eight
-  // bytes, not one: a byte-wide store in the SIMD sweep had the compiler run 64 bonds a pass,
-  // their doubles spilled to an 18 KB stack frame (1.7x the time of 8 a pass).
+  // 1 where the sweep's cheap bound could not clear the bond (judge decides). Eight bytes, not
+  // one: a byte-wide store in the SIMD sweep had GCC run 64 bonds a pass, their doubles spilled
+  // to an 18 KB stack frame (2.9 KB with this; the bond stage a fifth quicker, bench/README.md).
   std::vector<std::uint64_t> suspect;
 
   std::size_t size() const { return a.size(); }
@@ -167,6 +168,7 @@ class ParallelBonds final : public Effect {
   // (bond << 1) | (q is b). Derived from the list, so not part of a checkpoint.
   std::vector<std::uint32_t> by_grain_first_, by_grain_entry_;
   bool index_stale_ = true;
+  GatherBalance balance_;  // apply_intact's split between threads
   std::vector<events::Event> pending_;
   BondInstallReport installed_;  // the last install()
 };
