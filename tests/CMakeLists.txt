@@ -21,7 +21,7 @@ dem_add_test(NAME dem_tests_log_schema SOURCES test_log_schema.cpp LIBS dem_even
 target_compile_definitions(dem_tests_log_schema PRIVATE DEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 dem_add_test(NAME dem_tests_contact SOURCES test_contact_law.cpp LIBS dem_sim)
 dem_add_test(NAME dem_tests_damping_energy SOURCES test_damping_energy.cpp LIBS dem_sim)
-dem_add_test(NAME dem_tests_neighbour SOURCES test_neighbour.cpp test_gather_balance.cpp LIBS dem_sim)
+dem_add_test(NAME dem_tests_neighbour SOURCES test_neighbour.cpp LIBS dem_sim)
 dem_add_test(NAME dem_tests_run_log SOURCES test_run_log.cpp LIBS dem_sim)
 
 dem_add_test(NAME dem_tests_analysis

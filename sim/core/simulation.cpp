@@ -73,14 +73,14 @@ void sweep_pairs(const Particles& p, ContactList& c, double dt) {
   }
 }
 
-// Each particle of [begin, end) sums its pairs' forces in the fixed order of the per-particle
-// index, then its wall pairs' in list order. With
+// Each particle sums its pairs' forces in the fixed order of the per-particle index, then its
+// wall pairs' in list order (the owned ones: a ghost's forces are its owner's to sum). With
 // Largest, it also keeps the largest normal force among its pairs and wall pairs
 // (ContactList::largest_fn): reading it here costs one load a pair, where a pass of its own
 // read the whole index again.
 template <bool Largest>
-void gather_pairs(Particles& p, ContactList& c, const WallContactList& wc, std::ptrdiff_t begin,
-                  std::ptrdiff_t end) {
+void gather_pairs(Particles& p, ContactList& c, const WallContactList& wc) {
+  const std::ptrdiff_t np = static_cast<std::ptrdiff_t>(p.owned());
   const Vec3* __restrict cf = c.f.data();
   const Vec3* __restrict cm = c.nxfs.data();
   const double* __restrict ch = c.half_overlap.data();
@@ -88,6 +88,7 @@ void gather_pairs(Particles& p, ContactList& c, const WallContactList& wc, std::
   double* __restrict largest = c.largest_fn.data();
   const std::uint32_t* __restrict first = c.first.data();
   const std::uint32_t* __restrict entry = c.entry.data();
+  const auto [begin, end] = share_by_pairs(first, np);
   for (std::ptrdiff_t q = begin; q < end; ++q) {
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
     double most = 0;
@@ -383,15 +384,11 @@ void Simulation::contact_and_wall_forces(double dt) {
       const WallContactList& c = w.wall_contacts;
       for (std::size_t k = 0; k < c.size(); ++k) w.wall_force[c.wall[k]] -= c.f[k];
     }
-    const auto owned = static_cast<std::ptrdiff_t>(w.particles.owned());  // a ghost's are its owner's to sum
-    balanced_gather(contact_balance_, w.contacts.first.data(), owned, [&](std::ptrdiff_t begin, std::ptrdiff_t end) {
-      if (largest)
-        gather_pairs<true>(w.particles, w.contacts, w.wall_contacts, begin, end);
-      else
-        gather_pairs<false>(w.particles, w.contacts, w.wall_contacts, begin, end);
-    });
+    if (largest)
+      gather_pairs<true>(w.particles, w.contacts, w.wall_contacts);
+    else
+      gather_pairs<false>(w.particles, w.contacts, w.wall_contacts);
   });
-  contact_balance_.rebalance();
   if (domain_) domain_->keep_wall_forces(w);
 }
 

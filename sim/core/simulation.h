@@ -19,7 +19,6 @@
 
 #include "core/domain.h"
 #include "core/effect.h"
-#include "core/parallel.h"
 #include "core/step_phases.h"
 #include "core/world.h"
 #include "integrate/time_step.h"
@@ -182,7 +181,6 @@ class Simulation {
   std::uint32_t contact_slots_ = 0;  // the effects' per-contact history vectors, per pair
   bool largest_fn_read_ = false;     // some effect reads ContactList::largest_fn: the contact stage fills it
   std::vector<std::uint32_t> wall_of_pair_;  // the wall pairs' walls, widened for the wall sweep (each step)
-  GatherBalance contact_balance_;  // the contact gather's split between threads
   double max_disp2_ = 0;  // [m^2] largest squared displacement since the last rebuild
   // [m] the smallest radius, taken at every rebuild (radii change only with the particle set,
   // and every change rebuilds): the per-step guard's scale.

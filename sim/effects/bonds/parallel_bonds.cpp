@@ -181,26 +181,24 @@ void ParallelBonds::apply_intact(Particles& p) {
   const std::uint32_t* __restrict first = by_grain_first_.data();
   const std::uint32_t* __restrict entry = by_grain_entry_.data();
   parallel_region(np, [&] {
-    balanced_gather(balance_, first, np, [&](std::ptrdiff_t begin, std::ptrdiff_t end) {
-      for (std::ptrdiff_t q = begin; q < end; ++q) {
-        Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-        for (std::uint32_t e = first[q]; e < first[q + 1]; ++e) {
-          const std::uint32_t k = entry[e] >> 1;
-          if (failed[k] != BondFailure::none) continue;
-          if (entry[e] & 1u) {  // q is b: +f and tb
-            f += bf[k];
-            t += tb[k];
-          } else {  // q is a: -f, and the moments about the two centres differ by (x_b - x_a) x f
-            f -= bf[k];
-            t -= tb[k] + (p.x[other[k]] - p.x[q]).cross(bf[k]);
-          }
+    const auto [begin, end] = share_by_pairs(first, np);
+    for (std::ptrdiff_t q = begin; q < end; ++q) {
+      Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+      for (std::uint32_t e = first[q]; e < first[q + 1]; ++e) {
+        const std::uint32_t k = entry[e] >> 1;
+        if (failed[k] != BondFailure::none) continue;
+        if (entry[e] & 1u) {  // q is b: +f and tb
+          f += bf[k];
+          t += tb[k];
+        } else {  // q is a: -f, and the moments about the two centres differ by (x_b - x_a) x f
+          f -= bf[k];
+          t -= tb[k] + (p.x[other[k]] - p.x[q]).cross(bf[k]);
         }
-        p.f[q] += f;
-        p.torque[q] += t;
       }
-    });
+      p.f[q] += f;
+      p.torque[q] += t;
+    }
   });
-  balance_.rebalance();
 }
 
 double ParallelBonds::memory_bytes() const {

@@ -30,7 +30,6 @@
 #include "effects/bonds/bond_settings.h"
 #include "effects/bonds/parallel_bond.h"
 #include "core/effect.h"
-#include "core/parallel.h"
 
 namespace dem {
 
@@ -168,7 +167,6 @@ class ParallelBonds final : public Effect {
   // (bond << 1) | (q is b). Derived from the list, so not part of a checkpoint.
   std::vector<std::uint32_t> by_grain_first_, by_grain_entry_;
   bool index_stale_ = true;
-  GatherBalance balance_;  // apply_intact's split between threads
   std::vector<events::Event> pending_;
   BondInstallReport installed_;  // the last install()
 };
