@@ -118,8 +118,8 @@ void gather_pairs(Particles& p, ContactList& c, const WallContactList& wc) {
 
 // Sweep over particle-wall pairs, in the same SIMD-friendly form as sweep_pairs. The walls are
 // axis-aligned planes: the normal from the particle towards wall w is -side e_axis. WI: each
-// pair's wall, 4 bytes wide (the list's byte-wide one, loaded in this loop, kept GCC from
-// running it in SIMD lanes at all).
+// pair's wall, 4 bytes wide: the narrowest type a SIMD loop touches sets how many lanes GCC
+// runs (a byte: 64, as the bond sweep's failure code once did).
 constexpr std::size_t kMaxWalls = 16;
 template <class Law>
 void sweep_walls(const Particles& p, const std::vector<Wall>& walls, WallContactList& c,
