@@ -159,9 +159,9 @@ void Crushing::after_step(World& w, StepChanges& changes, std::vector<events::Ev
 #pragma omp simd reduction(| : any)
   for (std::size_t q = 0; q < owned; ++q) any |= CrushCriterion::breaks(f[q], r[q], strength[q]);
   for (std::size_t q = 0; any && q < owned; ++q)
-    if (CrushCriterion::breaks(fmax[q], p.radius[q], strength_[q])) {
-      const double sigma_ch = CrushCriterion::characteristic_stress(fmax[q], p.radius[q]);
-      candidates_.push_back(Candidate::of(p, q, sigma_ch, fmax[q], sigma_ch / strength_[q]));
+    if (CrushCriterion::breaks(f[q], r[q], strength[q])) {
+      const double sigma_ch = CrushCriterion::characteristic_stress(f[q], r[q]);
+      candidates_.push_back(Candidate::of(p, q, sigma_ch, f[q], sigma_ch / strength[q]));
     }
   if (domain_) candidates_ = everyones(candidates_);
   if (candidates_.empty()) return;
