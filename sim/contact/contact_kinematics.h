@@ -29,6 +29,14 @@ enum class CentreDistance { by_inverse, by_root };
 // Two spheres i, j from flat arrays (x, v, w: 3 doubles a particle; r: radii). The contact point
 // lies on the line of centres and splits the overlap (or the gap) evenly; the relative velocity
 // there is v_j - v_i - (li w_i + lj w_j) x n.
+// Whether spheres i and j overlap: sphere_pair's `touching`, by the same operations.
+inline bool spheres_touch(const double* x, const double* r, std::size_t i, std::size_t j) {
+  const std::size_t a = 3 * i, b = 3 * j;
+  const double dx = x[b] - x[a], dy = x[b + 1] - x[a + 1], dz = x[b + 2] - x[a + 2];
+  const double rsum = r[i] + r[j];
+  return dx * dx + dy * dy + dz * dz < rsum * rsum;
+}
+
 template <CentreDistance D>
 inline ContactKinematics sphere_pair(const double* x, const double* v, const double* w, const double* r,
                                      std::size_t i, std::size_t j) {
@@ -37,7 +45,7 @@ inline ContactKinematics sphere_pair(const double* x, const double* v, const dou
   const double ri = r[i], rj = r[j], rsum = ri + rj;
   const double dist2 = dx * dx + dy * dy + dz * dz;
   ContactKinematics k;
-  k.touching = dist2 < rsum * rsum;
+  k.touching = dist2 < rsum * rsum;  // as spheres_touch
   // Coincident centres (a fragment at its sibling's centre): pushed apart along z.
   const bool apart_centres = dist2 > 0;
   const double root = std::sqrt(dist2);

@@ -22,6 +22,9 @@ namespace {
 // one thread). Static splits: the same thread count splits them the same way, and every sum
 // runs in a fixed order, so runs repeat bit for bit.
 
+// Thread s's static share [pair_share(n, s, team), pair_share(n, s + 1, team)) of n pairs.
+inline std::ptrdiff_t pair_share(std::ptrdiff_t n, int s, int team) { return n * s / team; }
+
 // A contact's new history and its force on i, -fn n + fs, into the list's arrays at k.
 inline void store_contact(const ContactKinematics& kin, double fn, const ShearHistory& h, std::ptrdiff_t k,
                           double* __restrict FS, double* __restrict SLIP, double* __restrict FN,
@@ -36,14 +39,14 @@ inline void store_contact(const ContactKinematics& kin, double fn, const ShearHi
   F[3 * k + 2] = h.fz - fn * kin.nz;
 }
 
-// Sweep over all Verlet pairs: each writes only its own entry, so the loop is parallel, and it
-// is written on plain scalars without branches so that the compiler runs several pairs at once
-// in SIMD lanes (omp simd). Per pair it stores the force on i and n x Fs with the half overlap,
-// not the two moments: the moment on each side is (R - overlap/2) n x Fs, which the gather forms
-// from the particle's own radius. A pair that is apart gets zero force and history.
-template <class Law>
-void sweep_pairs(const Particles& p, ContactList& c, double dt) {
-  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(c.size());
+// The contact law over pairs k = at(m), m in [begin, end): each writes only its own entry, so
+// the pairs split freely between threads, and the loop is written on plain scalars without
+// branches so that the compiler runs several pairs at once in SIMD lanes (omp simd). Per pair
+// it stores the force on i and n x Fs with the half overlap, not the two moments: the moment on
+// each side is (R - overlap/2) n x Fs, which the gather forms from the particle's own radius. A
+// pair that is apart gets zero force and history.
+template <class Law, class At>
+void sweep_pairs(const Particles& p, ContactList& c, double dt, std::ptrdiff_t begin, std::ptrdiff_t end, At at) {
   const double* __restrict X = flat(p.x);
   const double* __restrict V = flat(p.v);
   const double* __restrict W = flat(p.w);
@@ -59,9 +62,9 @@ void sweep_pairs(const Particles& p, ContactList& c, double dt) {
   double* __restrict F = flat(c.f);
   double* __restrict M = flat(c.nxfs);
   double* __restrict H = c.half_overlap.data();
-  // No barrier after it: the wall sweep is independent of it.
-#pragma omp for simd schedule(static) nowait
-  for (std::ptrdiff_t k = 0; k < n; ++k) {
+#pragma omp simd
+  for (std::ptrdiff_t m = begin; m < end; ++m) {
+    const std::ptrdiff_t k = at(m);
     const ContactKinematics kin = sphere_pair<CentreDistance::by_inverse>(X, V, W, R, I[k], J[k]);
     ShearHistory h{FS[3 * k], FS[3 * k + 1], FS[3 * k + 2], SLIP[k]};
     const double fn = Law::force(kin, {KN[k], KS[k], MU[k]}, dt, h);
@@ -73,11 +76,70 @@ void sweep_pairs(const Particles& p, ContactList& c, double dt) {
   }
 }
 
-// Each particle sums its pairs' forces in the fixed order of the per-particle index, then its
-// wall pairs' in list order (the owned ones: a ghost's forces are its owner's to sum). With
-// Largest, it also keeps the largest normal force among its pairs and wall pairs
-// (ContactList::largest_fn): reading it here costs one load a pair, where a pass of its own
-// read the whole index again.
+// This thread's pairs of the contact stage; no barrier after it (the wall sweep is independent
+// of it). Dense: its static share of the list, every pair. Sparse, for a list whose pairs are
+// mostly apart (loose fragments in a skin wider than themselves): the pairs the law must
+// visit, those touching now or left with a normal force or overlap by the last step, are
+// picked first, and the threads split those evenly. The rest the law would leave as they are:
+// apart, no force, no history (with fn = 0 the shear force is 0 too: |fs| <= mu fn), no
+// overlap. `visit` holds a place per pair, `visits` one count per thread.
+template <class Law>
+void sweep_contact_pairs(const Particles& p, ContactList& c, double dt, bool sparse, std::uint32_t* visit,
+                         std::ptrdiff_t* visits) {
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(c.size());
+  const int t = omp_get_thread_num(), team = omp_get_num_threads();
+  const auto share = [n, team](int s) { return pair_share(n, s, team); };
+  if (!sparse) {
+    sweep_pairs<Law>(p, c, dt, share(t), share(t + 1), [](std::ptrdiff_t m) { return m; });
+    return;
+  }
+  const double* __restrict X = flat(p.x);
+  const double* __restrict R = p.radius.data();
+  const std::uint32_t* __restrict I = c.i.data();
+  const std::uint32_t* __restrict J = c.j.data();
+  const double* __restrict FN = c.fn.data();
+  const double* __restrict H = c.half_overlap.data();
+  std::uint32_t* __restrict mine = visit + share(t);
+  std::ptrdiff_t found = 0;
+  for (std::ptrdiff_t k = share(t); k < share(t + 1); ++k) {  // kept by advancing the count: no branch
+    mine[found] = static_cast<std::uint32_t>(k);
+    found += spheres_touch(X, R, I[k], J[k]) | (FN[k] != 0) | (H[k] != 0);
+  }
+  visits[t] = found;
+#pragma omp barrier
+  std::ptrdiff_t total = 0;
+  for (int s = 0; s < team; ++s) total += visits[s];
+  // This thread's equal share [from, to) of the picked pairs, in the threads' order.
+  const std::ptrdiff_t from = total * t / team, to = total * (t + 1) / team;
+  std::ptrdiff_t before = 0;  // picked pairs of the threads before s
+  for (int s = 0; s < team; ++s) {
+    const std::ptrdiff_t lo = std::max(from - before, std::ptrdiff_t{0}), hi = std::min(to - before, visits[s]);
+    const std::uint32_t* __restrict theirs = visit + share(s);
+    if (lo < hi) sweep_pairs<Law>(p, c, dt, lo, hi, [theirs](std::ptrdiff_t m) -> std::ptrdiff_t { return theirs[m]; });
+    before += visits[s];
+  }
+}
+
+// The wall pairs are few: every thread scans them all and adds those of its own particles
+// [begin, end) (in list order, as a serial sum after the pairs would: the same forces to the
+// bit), so the other thread does not wait for one to add them all.
+template <bool Largest>
+void add_wall_pairs(Particles& p, const WallContactList& wc, double* __restrict largest, std::ptrdiff_t begin,
+                    std::ptrdiff_t end) {
+  for (std::size_t k = 0; k < wc.size(); ++k) {
+    const std::ptrdiff_t q = wc.particle[k];
+    if (q < begin || q >= end) continue;
+    p.f[q] += wc.f[k];
+    p.torque[q] += wc.t[k];
+    if constexpr (Largest) largest[q] = std::max(largest[q], wc.fn[k]);
+  }
+}
+
+// Each particle sums its pairs' forces in the fixed order of the per-particle index (the
+// list's order), then its wall pairs'. With Largest, it also keeps the largest normal force
+// among its pairs and wall pairs (ContactList::largest_fn): reading it here costs one load a
+// pair, where a pass of its own read the whole index again. The owned particles only: a ghost's
+// forces are its owner's to sum.
 template <bool Largest>
 void gather_pairs(Particles& p, ContactList& c, const WallContactList& wc) {
   const std::ptrdiff_t np = static_cast<std::ptrdiff_t>(p.owned());
@@ -104,16 +166,50 @@ void gather_pairs(Particles& p, ContactList& c, const WallContactList& wc) {
     p.torque[q] = t;
     if constexpr (Largest) largest[q] = most;
   }
-  // The wall pairs are few: every thread scans them all and adds those of its own particles
-  // (in list order, as a serial sum after the pairs would: the same forces to the bit), so the
-  // other thread does not wait for one to add them all.
-  for (std::size_t k = 0; k < wc.size(); ++k) {
-    const std::ptrdiff_t q = wc.particle[k];
-    if (q < begin || q >= end) continue;
-    p.f[q] += wc.f[k];
-    p.torque[q] += wc.t[k];
-    if constexpr (Largest) largest[q] = std::max(largest[q], wc.fn[k]);
+  add_wall_pairs<Largest>(p, wc, largest, begin, end);
+}
+
+// gather_pairs after a sparse sweep: only the pairs it visited can hold a force, so each thread
+// reads those (every thread all of them, in list order) and adds the ones of its own particles.
+// A particle's terms come in the order gather_pairs takes them, less the zeros: the same sums
+// to the bit. `visit` and `visits` as sweep_contact_pairs left them.
+template <bool Largest>
+void gather_visited(Particles& p, ContactList& c, const WallContactList& wc, const std::uint32_t* visit,
+                    const std::ptrdiff_t* visits) {
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(c.size()), np = static_cast<std::ptrdiff_t>(p.owned());
+  const Vec3* __restrict cf = c.f.data();
+  const Vec3* __restrict cm = c.nxfs.data();
+  const double* __restrict ch = c.half_overlap.data();
+  const double* __restrict fn = c.fn.data();
+  const double* __restrict R = p.radius.data();
+  const std::uint32_t* __restrict I = c.i.data();
+  const std::uint32_t* __restrict J = c.j.data();
+  double* __restrict largest = c.largest_fn.data();
+  const int team = omp_get_num_threads();
+  const auto [begin, end] = share_by_pairs(c.first.data(), np);
+  for (std::ptrdiff_t q = begin; q < end; ++q) {
+    p.f[q] = Vec3::Zero();
+    p.torque[q] = Vec3::Zero();
+    if constexpr (Largest) largest[q] = 0;
   }
+  const auto mine = [begin, end](std::uint32_t q) { return q >= begin && q < end; };
+  for (int s = 0; s < team; ++s) {
+    const std::uint32_t* theirs = visit + pair_share(n, s, team);  // where sweep_contact_pairs put thread s's
+    for (std::ptrdiff_t m = 0; m < visits[s]; ++m) {
+      const std::uint32_t k = theirs[m], a = I[k], b = J[k];
+      if (mine(a)) {
+        p.f[a] += cf[k];
+        p.torque[a] += (R[a] - ch[k]) * cm[k];
+        if constexpr (Largest) largest[a] = std::max(largest[a], fn[k]);
+      }
+      if (mine(b)) {
+        p.f[b] -= cf[k];
+        p.torque[b] += (R[b] - ch[k]) * cm[k];
+        if constexpr (Largest) largest[b] = std::max(largest[b], fn[k]);
+      }
+    }
+  }
+  add_wall_pairs<Largest>(p, wc, largest, begin, end);
 }
 
 // Sweep over particle-wall pairs, in the same SIMD-friendly form as sweep_pairs. The walls are
@@ -212,8 +308,29 @@ void Simulation::rebuild(const std::vector<std::int64_t>& remap) {
     builder_.rebuild(world_.particles, world_.walls, world_.contacts, world_.wall_contacts, remap);
   }
   max_disp2_ = 0;
+  choose_contact_sweep();
   take_min_radius();
   update_time_step();
+}
+
+void Simulation::set_contact_sweep(ContactSweep s) {
+  contact_sweep_ = s;
+  choose_contact_sweep();
+}
+
+void Simulation::choose_contact_sweep() {
+  if (contact_sweep_ != ContactSweep::automatic) {
+    sparse_sweep_ = contact_sweep_ == ContactSweep::sparse;
+    return;
+  }
+  // Picking the pairs first pays when most of them are apart (loose fragments in a skin wider
+  // than themselves: 6 % of scene 2's pairs touch late in the run, 60 % of scene 1's).
+  const ContactList& c = world_.contacts;
+  const double* x = flat(world_.particles.x);
+  const double* r = world_.particles.radius.data();
+  std::size_t touching = 0;
+  for (std::size_t k = 0; k < c.size(); ++k) touching += spheres_touch(x, r, c.i[k], c.j[k]);
+  sparse_sweep_ = 2 * touching < c.size();
 }
 
 void Simulation::take_min_radius() {
@@ -374,8 +491,13 @@ void Simulation::contact_and_wall_forces(double dt) {
   }
   std::fill(w.wall_force.begin(), w.wall_force.end(), Vec3::Zero());
   wall_of_pair_.assign(w.wall_contacts.wall.begin(), w.wall_contacts.wall.end());
+  if (sparse_sweep_) {
+    pair_visits_.resize(w.contacts.size());
+    thread_visits_.resize(static_cast<std::size_t>(omp_get_max_threads()));
+  }
   parallel_region(items, [&] {
-    sweep_pairs<LinearContact>(w.particles, w.contacts, dt);
+    sweep_contact_pairs<LinearContact>(w.particles, w.contacts, dt, sparse_sweep_, pair_visits_.data(),
+                                       thread_visits_.data());
     sweep_walls<LinearContact>(w.particles, w.walls, w.wall_contacts, wall_of_pair_.data(), dt);
     // The walls' reactions, in list order, by the first thread past the sweeps' barrier; this
     // process's share, split across processes (core/domain.h).
@@ -384,10 +506,12 @@ void Simulation::contact_and_wall_forces(double dt) {
       const WallContactList& c = w.wall_contacts;
       for (std::size_t k = 0; k < c.size(); ++k) w.wall_force[c.wall[k]] -= c.f[k];
     }
-    if (largest)
-      gather_pairs<true>(w.particles, w.contacts, w.wall_contacts);
+    if (sparse_sweep_)
+      largest ? gather_visited<true>(w.particles, w.contacts, w.wall_contacts, pair_visits_.data(), thread_visits_.data())
+              : gather_visited<false>(w.particles, w.contacts, w.wall_contacts, pair_visits_.data(), thread_visits_.data());
     else
-      gather_pairs<false>(w.particles, w.contacts, w.wall_contacts);
+      largest ? gather_pairs<true>(w.particles, w.contacts, w.wall_contacts)
+              : gather_pairs<false>(w.particles, w.contacts, w.wall_contacts);
   });
   if (domain_) domain_->keep_wall_forces(w);
 }

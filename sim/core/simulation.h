@@ -68,6 +68,11 @@ class InstabilityError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// How the contact stage visits the Verlet pairs (sweep_contact_pairs in simulation.cpp): every
+// pair, or first those near touching and then only those. The results are the same to the bit;
+// only the time differs. Automatic: sparse when fewer than half the pairs touch at a rebuild.
+enum class ContactSweep { automatic, dense, sparse };
+
 class Simulation {
  public:
   Simulation(World world, SolverSettings settings);
@@ -130,6 +135,9 @@ class Simulation {
   // Events the checks produced since the last take_events().
   std::vector<events::Event> take_events();
   int neighbour_builds() const { return builder_.builds(); }
+  // For tests and benchmarks: the contact sweep fixed (or automatic again), from the next step.
+  void set_contact_sweep(ContactSweep s);
+  bool sparse_contact_sweep() const { return sparse_sweep_; }
   // Sums each stage's wall time into `times` from now on (nullptr: off, the default).
   void time_phases(PhaseTimes* times) { phase_times_ = times; }
   // Positions at the last neighbour rebuild (one per particle; memory accounting, tests).
@@ -181,6 +189,12 @@ class Simulation {
   std::uint32_t contact_slots_ = 0;  // the effects' per-contact history vectors, per pair
   bool largest_fn_read_ = false;     // some effect reads ContactList::largest_fn: the contact stage fills it
   std::vector<std::uint32_t> wall_of_pair_;  // the wall pairs' walls, widened for the wall sweep (each step)
+  // The contact sweep's choice and scratch (sweep_contact_pairs in simulation.cpp).
+  void choose_contact_sweep();
+  ContactSweep contact_sweep_ = ContactSweep::automatic;
+  bool sparse_sweep_ = false;
+  std::vector<std::uint32_t> pair_visits_;
+  std::vector<std::ptrdiff_t> thread_visits_;
   double max_disp2_ = 0;  // [m^2] largest squared displacement since the last rebuild
   // [m] the smallest radius, taken at every rebuild (radii change only with the particle set,
   // and every change rebuilds): the per-step guard's scale.
