@@ -76,13 +76,13 @@ void sweep_pairs(const Particles& p, ContactList& c, double dt, std::ptrdiff_t b
   }
 }
 
-// This thread's pairs of the contact stage; no barrier after it (the wall sweep is independent
-// of it). Dense: its static share of the list, every pair. Sparse, for a list whose pairs are
-// mostly apart (loose fragments in a skin wider than themselves): the pairs the law must
-// visit, those touching now or left with a normal force or overlap by the last step, are
-// picked first, and the threads split those evenly. The rest the law would leave as they are:
-// apart, no force, no history (with fn = 0 the shear force is 0 too: |fs| <= mu fn), no
-// overlap. `visit` holds a place per pair, `visits` one count per thread.
+// This thread's pairs of the contact stage; no barrier at its end (the wall sweep is
+// independent of it; the sparse way has one inside). Dense: its static share of the list, every
+// pair. Sparse, for a list whose pairs are mostly apart (loose fragments in a skin wider than
+// themselves): the pairs the law must visit, those touching now or left with a normal force or
+// overlap by the last step, are picked first, and the threads split those evenly. The rest the
+// law would leave as they are: apart, no force, no history (with fn = 0 the shear force is 0
+// too: |fs| <= mu fn), no overlap. `visit` holds a place per pair, `visits` one count per thread.
 template <class Law>
 void sweep_contact_pairs(const Particles& p, ContactList& c, double dt, bool sparse, std::uint32_t* visit,
                          std::ptrdiff_t* visits) {
