@@ -67,6 +67,13 @@ TEST_CASE("the sparse contact sweep gives the dense sweep's run to the bit", "[c
     REQUIRE(dense.sim->world().contacts.largest_fn == sparse.sim->world().contacts.largest_fn);
     const std::vector<Event> ea = dense.sim->take_events(), eb = sparse.sim->take_events();
     REQUIRE(ea.size() == eb.size());
+    for (std::size_t e = 0; e < ea.size(); ++e) {
+      REQUIRE(ea[e].kind == eb[e].kind);
+      REQUIRE(ea[e].particle == eb[e].particle);
+      REQUIRE(ea[e].other == eb[e].other);
+      REQUIRE(Vec3(ea[e].x, ea[e].y, ea[e].z) == Vec3(eb[e].x, eb[e].y, eb[e].z));
+      REQUIRE(ea[e].force == eb[e].force);
+    }
     crushes += of_kind(ea, EventKind::crush).size();
     std::size_t touching = 0;
     for (double fn : sparse.sim->world().contacts.fn) touching += fn > 0;
