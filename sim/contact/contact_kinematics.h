@@ -26,10 +26,8 @@ struct ContactKinematics {
 // before this header existed are reproduced bit for bit.
 enum class CentreDistance { by_inverse, by_root };
 
-// Two spheres i, j from flat arrays (x, v, w: 3 doubles a particle; r: radii). The contact point
-// lies on the line of centres and splits the overlap (or the gap) evenly; the relative velocity
-// there is v_j - v_i - (li w_i + lj w_j) x n.
-// Whether spheres i and j overlap: sphere_pair's `touching`, by the same operations.
+// Whether spheres i and j (flat arrays as below) overlap: sphere_pair's `touching`, by the
+// same operations.
 inline bool spheres_touch(const double* x, const double* r, std::size_t i, std::size_t j) {
   const std::size_t a = 3 * i, b = 3 * j;
   const double dx = x[b] - x[a], dy = x[b + 1] - x[a + 1], dz = x[b + 2] - x[a + 2];
@@ -37,6 +35,9 @@ inline bool spheres_touch(const double* x, const double* r, std::size_t i, std::
   return dx * dx + dy * dy + dz * dz < rsum * rsum;
 }
 
+// Two spheres i, j from flat arrays (x, v, w: 3 doubles a particle; r: radii). The contact point
+// lies on the line of centres and splits the overlap (or the gap) evenly; the relative velocity
+// there is v_j - v_i - (li w_i + lj w_j) x n.
 template <CentreDistance D>
 inline ContactKinematics sphere_pair(const double* x, const double* v, const double* w, const double* r,
                                      std::size_t i, std::size_t j) {
