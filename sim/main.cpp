@@ -1,6 +1,6 @@
 // dem-sim: run a scene into an SQLite log, or check a scene and print what it resolves to.
-//   dem-sim run SCENE.toml --out RUN.db [--set KEY=VALUE ...] [--threads N] [--seed S] [--force] [--progress PCT | --quiet]
-//   dem-sim resume RUN.db [--threads N] [--progress PCT | --quiet]
+//   dem-sim run SCENE.toml --out RUN.db [--set KEY=VALUE ...] [--threads N] [--seed S] [--force] [--progress PCT | --quiet] [--phases]
+//   dem-sim resume RUN.db [--threads N] [--progress PCT | --quiet] [--phases]
 //   dem-sim check SCENE.toml [--set KEY=VALUE ...]
 //   dem-sim make-sample SCENE.toml [--out PACKING.txt] [--set KEY=VALUE ...] [--threads N] [--seed S] [--force]
 //   dem-sim export RUN.db --format packing|lammps-dump|vtp --out FILE [--step S|last | --strain E] [--force]
@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -100,6 +101,21 @@ int make_sample(const dem::Scene& scene, const std::string& out, bool force) {
 
 namespace {
 
+// --phases: the stages of the step (core/step_phases.h; "changes" holds the rebuilds a change of
+// the particle set makes, "rebuild" those the displacements call for) and the rest of the wall
+// time: the log, the checks, the progress lines.
+void print_phases(const dem::RunOutcome& r) {
+  const double step_time = r.phases.total();
+  std::printf("phases (wall s, share):");
+  for (int k = 0; k < static_cast<int>(dem::StepPhase::count); ++k)
+    std::printf(" %s %.3g (%.0f %%)", dem::kStepPhaseNames[k], r.phases.seconds[k],
+                100 * r.phases.seconds[k] / r.wall_seconds);
+  std::printf(", outside the step %.3g (%.0f %%)\n", r.wall_seconds - step_time,
+              100 * (r.wall_seconds - step_time) / r.wall_seconds);
+  std::printf("neighbour builds: %d, one every %.1f steps\n", r.neighbour_builds,
+              static_cast<double>(r.steps) / std::max(r.neighbour_builds, 1));
+}
+
 // The MPI ranks this dem-sim runs on (1 without mpirun, or in a build without MPI).
 struct Ranks {
 #ifdef DEM_WITH_MPI
@@ -166,7 +182,14 @@ int main(int argc, char** argv) {
                   ->check(dem::events::within(0.1, 100));
     cmd->add_flag("--quiet", quiet, "no progress lines")->excludes(p);
   };
+  bool phases = false;
+  auto phases_option = [&](CLI::App* cmd) {
+    cmd->add_flag("--phases", phases,
+                  "at the end, the wall time of each stage of the step (summed over the steps) and the neighbour "
+                  "builds: where a scene's time goes");
+  };
   progress_options(run);
+  phases_option(run);
 
   std::string resume_path;
   int resume_threads = 0;
@@ -176,6 +199,7 @@ int main(int argc, char** argv) {
                      "OpenMP threads (default: the run's own; any count gives the same motion and events)")
       ->check(dem::events::within(1, kInf));
   progress_options(resume);
+  phases_option(resume);
 
   CLI::App* check = app.add_subcommand("check", "validate a scene and print the resolved parameters");
   check->add_option("scene", scene_path, "scene file (TOML)")->required();
@@ -223,14 +247,16 @@ int main(int argc, char** argv) {
     using P = dem::RunOptions::Progress;
     o.progress = quiet ? P::none : progress_pct > 0 ? P::lines : isatty(STDERR_FILENO) ? P::live : P::lines;
     if (progress_pct > 0) o.progress_every = progress_pct / 100;
+    o.time_phases = phases;
   };
   // The rate counts each step's live particles (a fragments run grows 8x), not the final count
   // times the steps.
-  auto report = [&ranks](const std::string& log, const dem::RunOutcome& r) {
+  auto report = [&ranks, &phases](const std::string& log, const dem::RunOutcome& r) {
     if (ranks.rank > 0) return r.ok() ? 0 : 1;  // the root reports for all
     std::cout << "log: " << log << "\nstatus: " << r.status << "\nsteps: " << r.steps
               << "  wall: " << r.wall_seconds << " s  (" << r.particle_steps / r.wall_seconds
               << " particle-steps/s, each step's live particles; " << r.final_particles << " particles at the end)\n";
+    if (phases) print_phases(r);
     if (r.ok()) return 0;
     std::cerr << "dem-sim: " << r.status << "\n";
     if (r.log_failed)

@@ -4,6 +4,8 @@
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
+#include <regex>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -96,4 +98,32 @@ TEST_CASE("dem-bench throughput on a sample it cannot grow is an error that name
   CHECK(r.status == 2);
   CHECK_THAT(r.err, Catch::Matchers::StartsWith("dem-bench: throughput --variant unbonded with --grains 300 grown in the paper's 60 x 60 mm base: "));
   CHECK_THAT(r.err, Catch::Matchers::Contains("lower than one grain"));
+}
+
+TEST_CASE("a run with --phases ends with each stage's wall time and the neighbour builds", "[cli][phases]") {
+  const fs::path scene = scratch("phases.toml");
+  {
+    std::ofstream(scene) << dem::test::grown_sample(3, 150, 0.015, 0.42) << dem::test::kPaperMaterialAndWalls
+                         << "[loading]\nplaten_velocity_m_s = 0.1\nend_strain = 0.002\n[output]\nmacro_every_steps = 100\n";
+  }
+  const fs::path db = scratch("phases.db");
+  const std::string out =
+      stdout_of(std::string(DEM_SIM_EXE) + " run " + scene.string() + " --out " + db.string() + " --force --quiet --phases");
+  INFO(out);
+  std::smatch m;
+  REQUIRE(std::regex_search(out, m, std::regex(R"(steps: (\d+)  wall: ([0-9.e+-]+) s)")));
+  const long steps = std::stol(m[1]);
+  const double wall = std::stod(m[2]);
+  double staged = 0;
+  for (const char* stage : {"contacts", "forces", "integrate", "checks", "changes", "rebuild"}) {
+    INFO(stage);
+    REQUIRE(std::regex_search(out, m, std::regex(std::string(" ") + stage + R"( ([0-9.e+-]+) \()")));
+    staged += std::stod(m[1]);
+  }
+  CHECK(staged > 0);
+  CHECK(staged <= 1.01 * wall);  // each printed to 3 digits
+  REQUIRE(std::regex_search(out, m, std::regex(R"(neighbour builds: (\d+), one every ([0-9.]+) steps)")));
+  const long builds = std::stol(m[1]);
+  CHECK(builds >= 1);  // the platen alone moves the skin's worth in these steps
+  CHECK(std::stod(m[2]) == Approx(static_cast<double>(steps) / builds).epsilon(0.01));
 }

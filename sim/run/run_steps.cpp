@@ -206,6 +206,8 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter* writer, const RunOptio
   };
   double progress_share = next_share(w.time);
   const std::int64_t first_step = w.step;
+  const int first_build = sim.neighbour_builds();
+  if (opt.time_phases) sim.time_phases(&outcome.phases);
   // The checks, with one verdict for every rank. Split across ranks, each first checks its own
   // share (its particles and pairs are real ones; the energy and the volume are every rank's
   // added up, the energy limit a hair stricter): only when a rank finds something is the whole
@@ -310,6 +312,8 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter* writer, const RunOptio
   std::signal(SIGTERM, SIG_DFL);
   if (writer && opt.progress == RunOptions::Progress::live) std::fprintf(stderr, "\n");
   outcome.steps = w.step - first_step;
+  outcome.neighbour_builds = sim.neighbour_builds() - first_build;
+  sim.time_phases(nullptr);
   outcome.final_particles = dom ? dom->total_particles() : w.particles.size();
   outcome.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 

@@ -43,6 +43,7 @@ struct RunOptions {
   // state with what the log says.
   std::function<void(const Simulation&)> on_step;
   std::int64_t log_max_pages = 0;  // > 0: cap the log at this many pages, a full disk (tests)
+  bool time_phases = false;        // --phases: sum each stage's wall time (RunOutcome::phases)
 };
 
 struct RunOutcome {
@@ -54,6 +55,10 @@ struct RunOutcome {
   std::int64_t committed_step = 0;  // the log holds every row up to this step
   bool log_failed = false;          // stopped because the log could not be written
   std::string log_remedy;           // then: what to fix before resuming (LogError::remedy)
+  // With RunOptions::time_phases: the step's stages (this process's), and the neighbour builds
+  // of these steps.
+  PhaseTimes phases;
+  int neighbour_builds = 0;
   bool ok() const { return status == "completed"; }
 };
 
