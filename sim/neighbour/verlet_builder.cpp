@@ -199,16 +199,15 @@ std::vector<std::uint64_t> in_order(const std::vector<std::uint64_t>& pairs, con
   return out;
 }
 
-}  // namespace
+// A pair's springs from its two particles': the stiffnesses in series, the lesser friction.
+inline void set_pair_springs(const Particles& p, ContactList& c, std::size_t k) {
+  const std::uint32_t a = c.i[k], b = c.j[k];
+  c.kn[k] = in_series(p.kn[a], p.kn[b]);
+  c.ks[k] = in_series(p.ks[a], p.ks[b]);
+  c.mu[k] = std::min(p.friction[a], p.friction[b]);
+}
 
-void VerletBuilder::refresh_springs(const Particles& p, const std::vector<Wall>& walls,
-                                    ContactList& c, WallContactList& wc) {
-  for (std::size_t k = 0; k < c.size(); ++k) {
-    const std::uint32_t a = c.i[k], b = c.j[k];
-    c.kn[k] = in_series(p.kn[a], p.kn[b]);
-    c.ks[k] = in_series(p.ks[a], p.ks[b]);
-    c.mu[k] = std::min(p.friction[a], p.friction[b]);
-  }
+void set_wall_springs(const Particles& p, const std::vector<Wall>& walls, WallContactList& wc) {
   for (std::size_t k = 0; k < wc.size(); ++k) {
     const std::uint32_t a = wc.particle[k];
     const Wall& w = walls[wc.wall[k]];
@@ -216,6 +215,31 @@ void VerletBuilder::refresh_springs(const Particles& p, const std::vector<Wall>&
     wc.ks[k] = in_series(p.ks[a], w.ks);
     wc.mu[k] = std::min(p.friction[a], w.friction);
   }
+}
+
+// v sized n, with room to grow by an eighth when it must grow: a sample that compacts or
+// crushes adds pairs at nearly every rebuild, and a fresh allocation each time costs its page
+// faults and a copy (a ninth of the rebuild in late scene 2). Old entries are left for the
+// caller to overwrite.
+template <class T>
+void size_with_room(std::vector<T>& v, std::size_t n) {
+  if (n > v.capacity()) {
+    v.clear();
+    v.reserve(n + n / 8);
+  }
+  v.resize(n);
+}
+
+}  // namespace
+
+void VerletBuilder::refresh_springs(const Particles& p, const std::vector<Wall>& walls,
+                                    ContactList& c, WallContactList& wc) {
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(c.size());
+  parallel_region(n, [&] {
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t k = 0; k < n; ++k) set_pair_springs(p, c, static_cast<std::size_t>(k));
+  });
+  set_wall_springs(p, walls, wc);
 }
 
 void VerletBuilder::rebuild(const Particles& p, const std::vector<Wall>& walls, ContactList& c,
@@ -285,32 +309,39 @@ void VerletBuilder::rebuild(const Particles& p, const std::vector<Wall>& walls, 
   const std::vector<std::uint64_t> pairs =
       order.empty() ? find_pairs(p, skin_) : in_order(find_pairs(p, skin_), order, p.owned());
   const std::size_t n = pairs.size();
-  // assign, not resize: a vector that grows by resize doubles its capacity, and pair counts
-  // creep up at every rebuild while a sample compacts (up to twice the list's memory held).
-  c.i.assign(n, 0);
-  c.j.assign(n, 0);
-  c.kn.assign(n, 0.0);
-  c.ks.assign(n, 0.0);
-  c.mu.assign(n, 0.0);
-  c.fs.assign(n, Vec3::Zero());
-  c.slip_work.assign(n, 0.0);
-  c.fn.assign(n, 0.0);
-  c.f.assign(n, Vec3::Zero());
-  c.nxfs.assign(n, Vec3::Zero());
-  c.half_overlap.assign(n, 0.0);
-  c.slots.assign(n * c.slots_per_pair, Vec3::Zero());
-  std::size_t o = 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::uint32_t pi = static_cast<std::uint32_t>(pairs[k] >> 32), pj = static_cast<std::uint32_t>(pairs[k] & 0xffffffffu);
-    c.i[k] = order.empty() ? pi : at_place[pi];
-    c.j[k] = order.empty() ? pj : at_place[pj];
-    while (o < old_pairs.size() && old_pairs[o].key < pairs[k]) ++o;
-    if (o < old_pairs.size() && old_pairs[o].key == pairs[k]) {
-      c.fs[k] = old_pairs[o].fs;
-      c.fn[k] = old_pairs[o].fn;
-      carry_slots(old_slots, c.slots, c.slots_per_pair, k, old_pairs[o]);
+  const std::uint32_t S = c.slots_per_pair;
+  for (auto* v : {&c.i, &c.j}) size_with_room(*v, n);
+  for (auto* v : {&c.kn, &c.ks, &c.mu, &c.slip_work, &c.fn, &c.half_overlap}) size_with_room(*v, n);
+  for (auto* v : {&c.fs, &c.f, &c.nxfs}) size_with_room(*v, n);
+  size_with_room(c.slots, n * S);
+  // Every entry of every array written once, the threads splitting the pairs: the pair, its
+  // springs, the history of a pair that survives (the old pairs are sorted by key like the new
+  // ones: each thread finds its first by bisection), zero for the rest.
+  parallel_region(static_cast<std::ptrdiff_t>(n), [&] {
+    const int t = omp_get_thread_num(), team = omp_get_num_threads();
+    const std::size_t begin = n * t / team, end = n * (t + 1) / team;
+    if (begin == end) return;
+    auto o = std::lower_bound(old_pairs.begin(), old_pairs.end(), pairs[begin],
+                              [](const Carried& x, std::uint64_t k) { return x.key < k; });
+    for (std::size_t k = begin; k < end; ++k) {
+      const std::uint32_t pi = static_cast<std::uint32_t>(pairs[k] >> 32), pj = static_cast<std::uint32_t>(pairs[k] & 0xffffffffu);
+      c.i[k] = order.empty() ? pi : at_place[pi];
+      c.j[k] = order.empty() ? pj : at_place[pj];
+      set_pair_springs(p, c, k);
+      while (o != old_pairs.end() && o->key < pairs[k]) ++o;
+      const bool kept = o != old_pairs.end() && o->key == pairs[k];
+      c.fs[k] = kept ? o->fs : Vec3::Zero();
+      c.fn[k] = kept ? o->fn : 0.0;
+      if (kept)
+        carry_slots(old_slots, c.slots, S, k, *o);
+      else
+        std::fill_n(c.slots.begin() + static_cast<std::ptrdiff_t>(k * S), S, Vec3::Zero());
+      c.slip_work[k] = 0;
+      c.f[k] = Vec3::Zero();
+      c.nxfs[k] = Vec3::Zero();
+      c.half_overlap[k] = 0;
     }
-  }
+  });
 
   index_pairs_by_particle(np, c.i, c.j, c.first, c.entry);
 
@@ -333,7 +364,7 @@ void VerletBuilder::rebuild(const Particles& p, const std::vector<Wall>& walls, 
   wc.f.assign(nw, Vec3::Zero());
   wc.t.assign(nw, Vec3::Zero());
   wc.slots.assign(nw * wc.slots_per_pair, Vec3::Zero());
-  o = 0;
+  std::size_t o = 0;
   for (std::size_t k = 0; k < nw; ++k) {
     const std::uint64_t kk = key(wc.particle[k], wc.wall[k]);
     while (o < old_walls.size() && old_walls[o].key < kk) ++o;
@@ -344,7 +375,7 @@ void VerletBuilder::rebuild(const Particles& p, const std::vector<Wall>& walls, 
     }
   }
 
-  refresh_springs(p, walls, c, wc);
+  set_wall_springs(p, walls, wc);
   x_ref_ = p.x;
   wall_ref_.resize(walls.size());
   for (std::size_t w = 0; w < walls.size(); ++w) wall_ref_[w] = walls[w].position;
