@@ -138,6 +138,27 @@ TEST_CASE("the spatial order is a permutation that brings lattice neighbours clo
   }());
 }
 
+TEST_CASE("the spatial order is the particles sorted by their cell's Morton code, ties by index", "[neighbour]") {
+  // Cells far apart (keys of up to 54 bits: five radix passes) and crowded ones (many ties).
+  Random rng(7);
+  Particles p;
+  for (int q = 0; q < 3000; ++q) {
+    const double spread = q % 3 == 0 ? 1e3 : 1e-2;  // [m]: 2e5 or 2 cells of 2.5 mm along each axis
+    p.add(test::ball(Vec3(rng.uniform(0, spread), rng.uniform(0, spread), rng.uniform(0, spread)), kR, Vec3::Zero(),
+                     4e6, 0.5, 2650));
+  }
+  Vec3 lo = p.x[0];
+  for (const Vec3& x : p.x) lo = lo.cwiseMin(x);
+  const MortonCells cells = MortonCells::of(lo, kR);
+  std::vector<std::uint32_t> expected(p.size());
+  std::iota(expected.begin(), expected.end(), 0u);
+  std::sort(expected.begin(), expected.end(), [&](std::uint32_t a, std::uint32_t b) {
+    const std::uint64_t ka = cells.code(p.x[a]), kb = cells.code(p.x[b]);
+    return ka != kb ? ka < kb : a < b;
+  });
+  CHECK(spatial_order(p) == expected);
+}
+
 TEST_CASE("reordering the particles mid-run, with loaded contacts and bonds, changes no result",
           "[neighbour][bonds][crushing]") {
   const Outcome plain = shake(false, -1);

@@ -18,6 +18,31 @@ std::uint64_t spread_bits(std::uint64_t v) {
   return v;
 }
 
+struct Keyed {
+  std::uint64_t key;
+  std::uint32_t index;
+};
+
+// Sorted by key, ties by index: a least-significant-digit radix sort, stable from the index
+// order it is given in, one pass per 11 bits of the largest key (two or three for a sample's
+// cells). std::sort took 7 ms of every rebuild after a crush in late scene 2 (100,000
+// particles), for this same order.
+void sort_by_key(std::vector<Keyed>& keyed) {
+  constexpr int kBits = 11;
+  constexpr std::uint64_t kMask = (std::uint64_t{1} << kBits) - 1;
+  std::uint64_t all = 0;
+  for (const Keyed& k : keyed) all |= k.key;
+  std::vector<Keyed> other(keyed.size());
+  std::vector<std::uint32_t> start(kMask + 2);
+  for (int shift = 0; shift < 64 && (all >> shift) != 0; shift += kBits) {
+    std::fill(start.begin(), start.end(), 0u);
+    for (const Keyed& k : keyed) ++start[((k.key >> shift) & kMask) + 1];
+    for (std::size_t d = 0; d <= kMask; ++d) start[d + 1] += start[d];
+    for (const Keyed& k : keyed) other[start[(k.key >> shift) & kMask]++] = k;
+    keyed.swap(other);
+  }
+}
+
 }  // namespace
 
 std::uint64_t MortonCells::code(const Vec3& x) const {
@@ -40,14 +65,9 @@ std::vector<std::uint32_t> spatial_order(const Particles& p) {
     r_max = std::max(r_max, p.radius[q]);
   }
   const MortonCells cells = MortonCells::of(lo, r_max);
-  struct Keyed {
-    std::uint64_t key;
-    std::uint32_t index;
-  };
   std::vector<Keyed> keyed(n);
   for (std::size_t q = 0; q < n; ++q) keyed[q] = {cells.code(p.x[q]), static_cast<std::uint32_t>(q)};
-  std::sort(keyed.begin(), keyed.end(),
-            [](const Keyed& a, const Keyed& b) { return a.key != b.key ? a.key < b.key : a.index < b.index; });
+  sort_by_key(keyed);
   for (std::size_t k = 0; k < n; ++k) order[k] = keyed[k].index;
   return order;
 }
