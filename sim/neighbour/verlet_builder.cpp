@@ -144,13 +144,14 @@ std::size_t pairs_of(const CellGrid& g, const double* __restrict X, const double
 // Candidate pairs (i < j, gap below the skin), sorted by (i, j). Each pair is found by its larger
 // particle (ties: the lower index), which need look only as far as its own diameter plus the
 // skin: a fragment searches a fragment's reach, not an intact grain's.
-std::vector<std::uint64_t> find_pairs(const Particles& p, double skin) {
+std::vector<std::uint64_t> find_pairs(const Particles& p, double skin, VerletBuilder::SearchBuffers& buf) {
   const std::size_t np = p.size();
   if (np < 2) return {};
   CellGrid grid;
   grid.build(p, skin);
-  const int threads = omp_get_max_threads();
-  std::vector<std::vector<std::uint64_t>> found(threads);
+  const std::size_t lists = static_cast<std::size_t>(omp_get_max_threads());
+  buf.found.resize(lists);
+  buf.used.assign(lists, 0);
   // A packing of many coincident grains has pairs beyond any memory: the allocation fails
   // inside the region, where an exception must not leave it. It is rethrown after.
   bool out_of_memory = false;
@@ -161,26 +162,50 @@ std::vector<std::uint64_t> find_pairs(const Particles& p, double skin) {
       // Chunked by the team actually running (one thread for small lists).
       const int t = omp_get_thread_num(), team = omp_get_num_threads();
       const std::size_t begin = np * t / team, end = np * (t + 1) / team;
-      std::vector<std::uint64_t>& out = found[t];
       std::size_t used = 0;
-      for (std::size_t a = begin; a < end; ++a) used = pairs_of(grid, X, R, static_cast<std::uint32_t>(a), skin, out, used);
-      out.resize(used);
+      for (std::size_t a = begin; a < end; ++a)
+        used = pairs_of(grid, X, R, static_cast<std::uint32_t>(a), skin, buf.found[t], used);
+      buf.used[t] = used;
     } catch (const std::bad_alloc&) {
 #pragma omp atomic write
       out_of_memory = true;
     }
   });
   if (out_of_memory) throw std::bad_alloc();
-  // Sorted by (i, j): counted into place by i, then each i's few partners sorted.
-  std::vector<std::uint32_t> first(np + 1, 0);
-  for (const auto& v : found)
-    for (std::uint64_t k : v) ++first[(k >> 32) + 1];
-  for (std::size_t q = 0; q < np; ++q) first[q + 1] += first[q];
-  std::vector<std::uint64_t> all(first[np]);
-  std::vector<std::uint32_t> fill(first.begin(), first.end() - 1);
-  for (const auto& v : found)
-    for (std::uint64_t k : v) all[fill[k >> 32]++] = k;
-  for (std::size_t q = 0; q < np; ++q) std::sort(all.begin() + first[q], all.begin() + first[q + 1]);
+  // Sorted by (i, j): counted into place by i, each thread placing its own pairs (after those
+  // the threads before it found for the same i), then each i's few partners sorted.
+  buf.slot.resize(lists);
+  std::size_t total = 0;
+  for (std::size_t s = 0; s < lists; ++s) {
+    buf.slot[s].assign(np, 0);
+    total += buf.used[s];
+  }
+  std::vector<std::uint64_t> all(total);
+  std::vector<std::uint32_t> first(np + 1);
+  const auto lists_n = static_cast<std::ptrdiff_t>(lists), np_n = static_cast<std::ptrdiff_t>(np);
+  parallel_region(static_cast<std::ptrdiff_t>(total), [&] {
+#pragma omp for schedule(static, 1)
+    for (std::ptrdiff_t s = 0; s < lists_n; ++s)
+      for (std::size_t k = 0; k < buf.used[s]; ++k) ++buf.slot[s][buf.found[s][k] >> 32];
+#pragma omp single
+    {
+      std::uint32_t at = 0;
+      for (std::size_t q = 0; q < np; ++q) {
+        first[q] = at;
+        for (std::size_t s = 0; s < lists; ++s) {
+          const std::uint32_t here = buf.slot[s][q];
+          buf.slot[s][q] = at;
+          at += here;
+        }
+      }
+      first[np] = at;
+    }
+#pragma omp for schedule(static, 1)
+    for (std::ptrdiff_t s = 0; s < lists_n; ++s)
+      for (std::size_t k = 0; k < buf.used[s]; ++k) all[buf.slot[s][buf.found[s][k] >> 32]++] = buf.found[s][k];
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t q = 0; q < np_n; ++q) std::sort(all.begin() + first[q], all.begin() + first[q + 1]);
+  });
   return all;
 }
 
@@ -307,7 +332,7 @@ void VerletBuilder::rebuild(const Particles& p, const std::vector<Wall>& walls, 
 
   // Ball-ball pairs, with the history of those that survive.
   const std::vector<std::uint64_t> pairs =
-      order.empty() ? find_pairs(p, skin_) : in_order(find_pairs(p, skin_), order, p.owned());
+      order.empty() ? find_pairs(p, skin_, search_) : in_order(find_pairs(p, skin_, search_), order, p.owned());
   const std::size_t n = pairs.size();
   const std::uint32_t S = c.slots_per_pair;
   for (auto* v : {&c.i, &c.j}) size_with_room(*v, n);

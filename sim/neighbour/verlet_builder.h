@@ -50,11 +50,20 @@ class VerletBuilder {
   }
   int builds() const { return builds_; }
 
+  // The pair search's buffers, per thread, kept at their grown size from one rebuild to the
+  // next (a fresh allocation each time grew by doubling, zero-filled and copied). Not state.
+  struct SearchBuffers {
+    std::vector<std::vector<std::uint64_t>> found;  // each thread's pairs, found[t][0 .. used[t])
+    std::vector<std::size_t> used;
+    std::vector<std::vector<std::uint32_t>> slot;   // per thread and particle i: where its next pair goes
+  };
+
  private:
   double skin_;
   std::vector<Vec3> x_ref_;           // positions at the last rebuild
   std::vector<double> wall_ref_;      // wall positions at the last rebuild
   int builds_ = 0;
+  SearchBuffers search_;
 };
 
 }  // namespace dem
