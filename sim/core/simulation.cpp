@@ -328,9 +328,13 @@ void Simulation::choose_contact_sweep() {
   const ContactList& c = world_.contacts;
   const double* x = flat(world_.particles.x);
   const double* r = world_.particles.radius.data();
-  std::size_t touching = 0;
-  for (std::size_t k = 0; k < c.size(); ++k) touching += spheres_touch(x, r, c.i[k], c.j[k]);
-  sparse_sweep_ = 2 * touching < c.size();
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(c.size());
+  std::ptrdiff_t touching = 0;
+  parallel_region(n, [&] {
+#pragma omp for schedule(static) reduction(+ : touching)
+    for (std::ptrdiff_t k = 0; k < n; ++k) touching += spheres_touch(x, r, c.i[k], c.j[k]);
+  });
+  sparse_sweep_ = 2 * touching < n;
 }
 
 void Simulation::take_min_radius() {

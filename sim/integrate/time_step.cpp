@@ -4,6 +4,9 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
+
+#include "core/parallel.h"
 
 namespace dem {
 
@@ -26,13 +29,24 @@ void stiffness_sums(const World& w, const std::vector<Effect*>& effects, std::ve
   kt.assign(p.size(), 0.0);
   kr.assign(p.size(), 0.0);
   const ContactList& c = w.contacts;
-  for (std::size_t k = 0; k < c.size(); ++k) {
-    const double kmax = std::max(c.kn[k], c.ks[k]);
-    kt[c.i[k]] += kmax;
-    kt[c.j[k]] += kmax;
-    kr[c.i[k]] += c.ks[k] * p.radius[c.i[k]] * p.radius[c.i[k]];
-    kr[c.j[k]] += c.ks[k] * p.radius[c.j[k]] * p.radius[c.j[k]];
-  }
+  if (c.first.size() != p.size() + 1) throw std::logic_error("stiffness_sums: the contact list is not indexed by particle");
+  // Each particle sums its pairs through the per-particle index, in list order: the order a
+  // serial pass over the list adds them in, so the sums are the same on any thread count.
+  const std::ptrdiff_t np = static_cast<std::ptrdiff_t>(p.size());
+  parallel_region(static_cast<std::ptrdiff_t>(c.size()), [&] {
+    const auto [begin, end] = share_by_pairs(c.first.data(), np);
+    for (std::ptrdiff_t q = begin; q < end; ++q) {
+      const double rq = p.radius[q];
+      double t = 0, r = 0;
+      for (std::uint32_t e = c.first[q]; e < c.first[q + 1]; ++e) {
+        const std::uint32_t k = c.entry[e] >> 1;
+        t += std::max(c.kn[k], c.ks[k]);
+        r += c.ks[k] * rq * rq;
+      }
+      kt[q] = t;
+      kr[q] = r;
+    }
+  });
   const WallContactList& wc = w.wall_contacts;
   for (std::size_t k = 0; k < wc.size(); ++k) {
     const std::uint32_t q = wc.particle[k];
