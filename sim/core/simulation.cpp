@@ -77,47 +77,79 @@ void sweep_pairs(const Particles& p, ContactList& c, double dt, std::ptrdiff_t b
 }
 
 // This thread's pairs of the contact stage; no barrier at its end (the wall sweep is
-// independent of it; the sparse way has one inside). Dense: its static share of the list, every
-// pair. Sparse, for a list whose pairs are mostly apart (loose fragments in a skin wider than
-// themselves): the pairs the law must visit, those touching now or left with a normal force or
-// overlap by the last step, are picked first, and the threads split those evenly. The rest the
-// law would leave as they are: apart, no force, no history (with fn = 0 the shear force is 0
-// too: |fs| <= mu fn), no overlap. `visit` holds a place per pair, `visits` one count per thread.
+// independent of it). Dense (picked null): its static share of the list, every pair. Sparse,
+// for a list whose pairs are mostly apart (loose fragments in a skin wider than themselves):
+// from its share of the list (PickedPairs::split), the pairs the law must visit, those touching
+// now or left with a normal force or overlap by the last step, are picked first, and the law
+// runs over those. The rest the law would leave as they are: apart, no force, no history (with
+// fn = 0 the shear force is 0 too: |fs| <= mu fn), no overlap. Each thread runs the law over its
+// own picks: their pairs and particles are in its cache from the pass just made (late in scene 2
+// a thread took 1.7 times as long over picks from the other's share).
 template <class Law>
-void sweep_contact_pairs(const Particles& p, ContactList& c, double dt, bool sparse, std::uint32_t* visit,
-                         std::ptrdiff_t* visits) {
+void sweep_contact_pairs(const Particles& p, ContactList& c, double dt, PickedPairs* picked) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(c.size());
   const int t = omp_get_thread_num(), team = omp_get_num_threads();
-  const auto share = [n, team](int s) { return pair_share(n, s, team); };
-  if (!sparse) {
-    sweep_pairs<Law>(p, c, dt, share(t), share(t + 1), [](std::ptrdiff_t m) { return m; });
+  if (!picked) {
+    sweep_pairs<Law>(p, c, dt, pair_share(n, t, team), pair_share(n, t + 1, team), [](std::ptrdiff_t m) { return m; });
     return;
   }
+  // The planned shares, or equal ones if another team runs (a short list runs on one thread).
+  const bool planned = picked->split.size() == static_cast<std::size_t>(team) + 1;
+  const std::ptrdiff_t begin = planned ? picked->split[t] : pair_share(n, t, team);
+  const std::ptrdiff_t end = planned ? picked->split[t + 1] : pair_share(n, t + 1, team);
   const double* __restrict X = flat(p.x);
   const double* __restrict R = p.radius.data();
   const std::uint32_t* __restrict I = c.i.data();
   const std::uint32_t* __restrict J = c.j.data();
   const double* __restrict FN = c.fn.data();
   const double* __restrict H = c.half_overlap.data();
-  std::uint32_t* __restrict mine = visit + share(t);
+  std::uint32_t* __restrict mine = picked->visit.data() + begin;
   std::ptrdiff_t found = 0;
-  for (std::ptrdiff_t k = share(t); k < share(t + 1); ++k) {  // kept by advancing the count: no branch
+  for (std::ptrdiff_t k = begin; k < end; ++k) {  // kept by advancing the count: no branch
     mine[found] = static_cast<std::uint32_t>(k);
     found += spheres_touch(X, R, I[k], J[k]) | (FN[k] != 0) | (H[k] != 0);
   }
-  visits[t] = found;
-#pragma omp barrier
-  std::ptrdiff_t total = 0;
-  for (int s = 0; s < team; ++s) total += visits[s];
-  // This thread's equal share [from, to) of the picked pairs, in the threads' order.
-  const std::ptrdiff_t from = total * t / team, to = total * (t + 1) / team;
-  std::ptrdiff_t before = 0;  // picked pairs of the threads before s
-  for (int s = 0; s < team; ++s) {
-    const std::ptrdiff_t lo = std::max(from - before, std::ptrdiff_t{0}), hi = std::min(to - before, visits[s]);
-    const std::uint32_t* __restrict theirs = visit + share(s);
-    if (lo < hi) sweep_pairs<Law>(p, c, dt, lo, hi, [theirs](std::ptrdiff_t m) -> std::ptrdiff_t { return theirs[m]; });
-    before += visits[s];
+  picked->from[t] = begin;
+  picked->count[t] = found;
+  if (t == 0) picked->team = team;
+  sweep_pairs<Law>(p, c, dt, 0, found, [mine](std::ptrdiff_t m) -> std::ptrdiff_t { return mine[m]; });
+}
+
+// Between steps: the next sparse sweep's shares of the list, from this one's picks, so that
+// each thread's pass over its share plus the law over its picks weigh the same. A picked pair
+// counts as kPickWeight listed pairs (the law over a pick against the test of a pair; late
+// scene 2 ran fastest with 4-16, by 3 % over 0, equal shares of the list).
+void balance_picks(PickedPairs& picked, std::ptrdiff_t n) {
+  constexpr std::ptrdiff_t kPickWeight = 8;
+  const int team = picked.team;
+  picked.split.resize(static_cast<std::size_t>(team) + 1);
+  // The picks before list place k: those of the shares before k's, and of its own below k.
+  const auto picks_before = [&](std::ptrdiff_t k) {
+    std::ptrdiff_t before = 0;
+    for (int s = 0; s < team; ++s) {
+      const std::uint32_t* first = picked.visit.data() + picked.from[s];
+      const std::ptrdiff_t share_end = s + 1 < team ? picked.from[s + 1] : n;
+      if (k >= share_end) {
+        before += picked.count[s];
+        continue;
+      }
+      return before + (std::lower_bound(first, first + picked.count[s], static_cast<std::uint32_t>(k)) - first);
+    }
+    return before;
+  };
+  const auto weight = [&](std::ptrdiff_t k) { return k + kPickWeight * picks_before(k); };
+  const std::ptrdiff_t whole = weight(n);
+  picked.split[0] = 0;
+  for (int s = 1; s < team; ++s) {  // the first place whose weight reaches s / team of the whole
+    std::ptrdiff_t lo = picked.split[s - 1], hi = n;
+    while (lo < hi) {
+      const std::ptrdiff_t mid = lo + (hi - lo) / 2;
+      if (weight(mid) * team < whole * s) lo = mid + 1;
+      else hi = mid;
+    }
+    picked.split[s] = lo;
   }
+  picked.split[team] = n;
 }
 
 // The wall pairs are few: every thread scans them all and adds those of its own particles
@@ -172,11 +204,10 @@ void gather_pairs(Particles& p, ContactList& c, const WallContactList& wc) {
 // gather_pairs after a sparse sweep: only the pairs it visited can hold a force, so each thread
 // reads those (every thread all of them, in list order) and adds the ones of its own particles.
 // A particle's terms come in the order gather_pairs takes them, less the zeros: the same sums
-// to the bit. `visit` and `visits` as sweep_contact_pairs left them.
+// to the bit. `picked` as sweep_contact_pairs left it.
 template <bool Largest>
-void gather_visited(Particles& p, ContactList& c, const WallContactList& wc, const std::uint32_t* visit,
-                    const std::ptrdiff_t* visits) {
-  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(c.size()), np = static_cast<std::ptrdiff_t>(p.owned());
+void gather_visited(Particles& p, ContactList& c, const WallContactList& wc, const PickedPairs& picked) {
+  const std::ptrdiff_t np = static_cast<std::ptrdiff_t>(p.owned());
   const Vec3* __restrict cf = c.f.data();
   const Vec3* __restrict cm = c.nxfs.data();
   const double* __restrict ch = c.half_overlap.data();
@@ -185,7 +216,6 @@ void gather_visited(Particles& p, ContactList& c, const WallContactList& wc, con
   const std::uint32_t* __restrict I = c.i.data();
   const std::uint32_t* __restrict J = c.j.data();
   double* __restrict largest = c.largest_fn.data();
-  const int team = omp_get_num_threads();
   const auto [begin, end] = share_by_pairs(c.first.data(), np);
   for (std::ptrdiff_t q = begin; q < end; ++q) {
     p.f[q] = Vec3::Zero();
@@ -193,9 +223,9 @@ void gather_visited(Particles& p, ContactList& c, const WallContactList& wc, con
     if constexpr (Largest) largest[q] = 0;
   }
   const auto mine = [begin, end](std::uint32_t q) { return q >= begin && q < end; };
-  for (int s = 0; s < team; ++s) {
-    const std::uint32_t* theirs = visit + pair_share(n, s, team);  // where sweep_contact_pairs put thread s's
-    for (std::ptrdiff_t m = 0; m < visits[s]; ++m) {
+  for (int s = 0; s < picked.team; ++s) {
+    const std::uint32_t* theirs = picked.visit.data() + picked.from[s];  // where sweep_contact_pairs put thread s's
+    for (std::ptrdiff_t m = 0; m < picked.count[s]; ++m) {
       const std::uint32_t k = theirs[m], a = I[k], b = J[k];
       if (mine(a)) {
         p.f[a] += cf[k];
@@ -495,13 +525,17 @@ void Simulation::contact_and_wall_forces(double dt) {
   }
   std::fill(w.wall_force.begin(), w.wall_force.end(), Vec3::Zero());
   wall_of_pair_.assign(w.wall_contacts.wall.begin(), w.wall_contacts.wall.end());
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(w.contacts.size());
   if (sparse_sweep_) {
-    pair_visits_.resize(w.contacts.size());
-    thread_visits_.resize(static_cast<std::size_t>(omp_get_max_threads()));
+    const std::size_t most = static_cast<std::size_t>(omp_get_max_threads());
+    picked_.visit.resize(w.contacts.size());
+    picked_.from.resize(most);
+    picked_.count.resize(most);
+    if (picked_.split.empty() || picked_.split.back() != n) picked_.split.clear();  // another list: equal shares
   }
+  PickedPairs* picked = sparse_sweep_ ? &picked_ : nullptr;
   parallel_region(items, [&] {
-    sweep_contact_pairs<LinearContact>(w.particles, w.contacts, dt, sparse_sweep_, pair_visits_.data(),
-                                       thread_visits_.data());
+    sweep_contact_pairs<LinearContact>(w.particles, w.contacts, dt, picked);
     sweep_walls<LinearContact>(w.particles, w.walls, w.wall_contacts, wall_of_pair_.data(), dt);
     // The walls' reactions, in list order, by the first thread past the sweeps' barrier; this
     // process's share, split across processes (core/domain.h).
@@ -510,13 +544,14 @@ void Simulation::contact_and_wall_forces(double dt) {
       const WallContactList& c = w.wall_contacts;
       for (std::size_t k = 0; k < c.size(); ++k) w.wall_force[c.wall[k]] -= c.f[k];
     }
-    if (sparse_sweep_)
-      largest ? gather_visited<true>(w.particles, w.contacts, w.wall_contacts, pair_visits_.data(), thread_visits_.data())
-              : gather_visited<false>(w.particles, w.contacts, w.wall_contacts, pair_visits_.data(), thread_visits_.data());
+    if (picked)
+      largest ? gather_visited<true>(w.particles, w.contacts, w.wall_contacts, *picked)
+              : gather_visited<false>(w.particles, w.contacts, w.wall_contacts, *picked);
     else
       largest ? gather_pairs<true>(w.particles, w.contacts, w.wall_contacts)
               : gather_pairs<false>(w.particles, w.contacts, w.wall_contacts);
   });
+  if (picked) balance_picks(*picked, n);
   if (domain_) domain_->keep_wall_forces(w);
 }
 

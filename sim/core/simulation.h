@@ -73,6 +73,16 @@ class InstabilityError : public std::runtime_error {
 // only the time differs. Automatic: sparse when fewer than half the pairs touch at a rebuild.
 enum class ContactSweep { automatic, dense, sparse };
 
+// The sparse sweep's picks (sweep_contact_pairs in simulation.cpp), kept from step to step: each
+// thread picks from its share of the list and runs the law over its own picks, and the shares
+// follow the picks (balance_picks) so that the threads' loads stay even.
+struct PickedPairs {
+  std::vector<std::uint32_t> visit;        // a place per pair: thread s's picks at visit[from[s] ..)
+  std::vector<std::ptrdiff_t> from, count;  // per thread of the last sweep: its share's first pair, its picks
+  int team = 0;                            // the threads of the last sweep
+  std::vector<std::ptrdiff_t> split;       // the next sweep's shares: thread s's [split[s], split[s + 1])
+};
+
 class Simulation {
  public:
   Simulation(World world, SolverSettings settings);
@@ -193,8 +203,7 @@ class Simulation {
   void choose_contact_sweep();
   ContactSweep contact_sweep_ = ContactSweep::automatic;
   bool sparse_sweep_ = false;
-  std::vector<std::uint32_t> pair_visits_;
-  std::vector<std::ptrdiff_t> thread_visits_;
+  PickedPairs picked_;
   double max_disp2_ = 0;  // [m^2] largest squared displacement since the last rebuild
   // [m] the smallest radius, taken at every rebuild (radii change only with the particle set,
   // and every change rebuilds): the per-step guard's scale.
