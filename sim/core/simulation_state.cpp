@@ -216,6 +216,7 @@ void Simulation::load_state(std::string_view state) {
   step_floor_ = step_floor;
   max_disp2_ = max_disp2;
   take_min_radius();
+  choose_contact_sweep();  // for the list just restored (the choice changes no result, only the time)
   events_.clear();
   for (std::size_t k = 0; k < effect_ptrs_.size(); ++k) {
     StateReader er(blocks[k], "checkpoint of effect " + effect_ptrs_[k]->name());
