@@ -18,7 +18,10 @@ namespace {
 // particles' x, y, z and r in that order: a scan reads memory in sequence. The cell is the
 // median grain's reach (its diameter plus the skin), not the largest's: once crushing has made
 // most particles small fragments, cells sized for the intact grains hold hundreds of fragments
-// each.
+// each. Twice that reach: a particle then scans 1-4 rows of cells instead of 9, each longer.
+// The rows' own cost is most of the search (late in scene 2, 1.1 million rows of 3.7
+// candidates each a rebuild): that scene ran 4 % faster with cells twice as wide (2.5 and 3
+// times: the same), a rebuild of the peers' packing (near one size) 5 % slower.
 struct CellGrid {
   Vec3 origin;
   double h = 0;
@@ -50,7 +53,7 @@ struct CellGrid {
     std::vector<double> r(p.radius.begin(), p.radius.end());
     std::nth_element(r.begin(), r.begin() + static_cast<std::ptrdiff_t>(np / 2), r.end());
     origin = lo;
-    h = 2 * r[np / 2] + skin;
+    h = 2 * (2 * r[np / 2] + skin);
     // Keep the grid within a few cells per particle even if one particle strays far.
     const double max_cells = 8.0 * static_cast<double>(np) + 64;
     for (;;) {
