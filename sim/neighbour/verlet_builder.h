@@ -1,8 +1,9 @@
 // Linked cells + Verlet list. Builds the pair lists of contact/contact_list.h from positions,
 // carrying every surviving pair's history over, and says when a rebuild is due: only when some
 // particle has moved more than half the skin (or a wall and a particle together by the skin).
-// Cells are sized for the large grains; each particle scans the cells its own reach covers, so
-// a 0.08 mm fragment beside 2 mm grains costs no more than a grain does (radius ratios to 25+).
+// Cells are sized from the median grain's reach; each particle scans the cells its own reach
+// covers, so a 0.08 mm fragment beside 2 mm grains costs no more than a grain does (radius
+// ratios to 25+).
 #pragma once
 #include <type_traits>
 #include <vector>
