@@ -20,8 +20,9 @@ namespace {
 // most particles small fragments, cells sized for the intact grains hold hundreds of fragments
 // each. Twice that reach: a particle then scans 1-4 rows of cells instead of 9, each longer.
 // The rows' own cost is most of the search (late in scene 2, 1.1 million rows of 3.7
-// candidates each a rebuild): that scene ran 4 % faster with cells twice as wide (2.5 and 3
-// times: the same), a rebuild of the peers' packing (near one size) 5 % slower.
+// candidates each a rebuild): its late steps ran 4 % faster with cells twice as wide (2.5 and
+// 3 times: the same; the whole run 1.5 %), a rebuild of the peers' packing (near one size) 5 %
+// slower.
 struct CellGrid {
   Vec3 origin;
   double h = 0;
@@ -247,8 +248,8 @@ void set_wall_springs(const Particles& p, const std::vector<Wall>& walls, WallCo
 
 // v sized n, with room to grow by an eighth when it must grow: a sample that compacts or
 // crushes adds pairs at nearly every rebuild, and a fresh allocation each time costs its page
-// faults and a copy (a ninth of the rebuild in late scene 2). Old entries are left for the
-// caller to overwrite.
+// faults (with the zero fill and the serial writes after it, 12 of a rebuild's 28 ms late in
+// scene 2). Old entries are left for the caller to overwrite.
 template <class T>
 void size_with_room(std::vector<T>& v, std::size_t n) {
   if (n > v.capacity()) {
