@@ -124,6 +124,6 @@ TEST_CASE("a run with --phases ends with each stage's wall time and the neighbou
   CHECK(staged <= 1.01 * wall);  // each printed to 3 digits
   REQUIRE(std::regex_search(out, m, std::regex(R"(neighbour builds: (\d+), one every ([0-9.]+) steps)")));
   const long builds = std::stol(m[1]);
-  CHECK(builds >= 1);  // the platen alone moves the skin's worth in these steps
+  CHECK(builds >= 1);  // the grown sample settles under the moving platen: the list is rebuilt (3 times here)
   CHECK(std::stod(m[2]) == Approx(static_cast<double>(steps) / builds).epsilon(0.01));
 }

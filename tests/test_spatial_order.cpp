@@ -139,11 +139,12 @@ TEST_CASE("the spatial order is a permutation that brings lattice neighbours clo
 }
 
 TEST_CASE("the spatial order is the particles sorted by their cell's Morton code, ties by index", "[neighbour]") {
-  // Cells far apart (keys of up to 54 bits: five radix passes) and crowded ones (many ties).
+  // Cells far apart (5e5 cells of 2 mm along each axis: keys of up to 57 bits, six radix
+  // passes) and crowded ones (5 cells along each axis: many ties).
   Random rng(7);
   Particles p;
   for (int q = 0; q < 3000; ++q) {
-    const double spread = q % 3 == 0 ? 1e3 : 1e-2;  // [m]: 2e5 or 2 cells of 2.5 mm along each axis
+    const double spread = q % 3 == 0 ? 1e3 : 1e-2;  // [m]
     p.add(test::ball(Vec3(rng.uniform(0, spread), rng.uniform(0, spread), rng.uniform(0, spread)), kR, Vec3::Zero(),
                      4e6, 0.5, 2650));
   }
