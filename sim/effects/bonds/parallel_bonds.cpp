@@ -69,7 +69,7 @@ namespace {
 // force and the two moments, and marks it suspect unless surely intact. A worksharing loop of
 // the caller's parallel region; l.f, l.tb and l.suspect are sized for every bond.
 void update_bonds(const Particles& p, BondList& l, const BondStiffness& kb, double radius_ratio, double dt,
-                  double sigma, double tau) {
+                  double sigma, double tau, std::size_t& suspects) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(l.size());
   const double* __restrict X = flat(p.x);
   const double* __restrict V = flat(p.v);
@@ -85,7 +85,7 @@ void update_bonds(const Particles& p, BondList& l, const BondStiffness& kb, doub
   double* __restrict F = flat(l.f);
   double* __restrict TB = flat(l.tb);
   std::uint64_t* __restrict SUSPECT = l.suspect.data();
-#pragma omp for simd schedule(static)
+#pragma omp for simd schedule(static) reduction(+ : suspects)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     // The bond sits where the contact point would (contact/contact_kinematics.h).
     const ContactKinematics kin = sphere_pair<CentreDistance::by_root>(X, V, W, R, IA[k], IB[k]);
@@ -109,6 +109,7 @@ void update_bonds(const Particles& p, BondList& l, const BondStiffness& kb, doub
     const double fs1 = std::abs(fsx) + std::abs(fsy) + std::abs(fsz);
     const double ms1 = std::abs(msx) + std::abs(msy) + std::abs(msz);
     SUSPECT[k] = !ParallelBond::surely_intact(s, sigma, tau, fn, fs1, mn, ms1);
+    suspects += SUSPECT[k];
   }
 }
 
@@ -122,11 +123,13 @@ void ParallelBonds::add_forces(World& w) {
   list_.f.resize(list_.size());
   list_.tb.resize(list_.size());
   list_.suspect.resize(list_.size());
-  std::size_t broken = 0;  // shared: the judging loop's reduction
+  std::size_t suspects = 0, broken = 0;  // shared: the loops' reductions
   parallel_region(static_cast<std::ptrdiff_t>(list_.size()), [&] {
-    update_bonds(p, list_, stiffness(), settings_.radius_ratio, w.dt, sigma_bound, settings_.shear_strength);
+    update_bonds(p, list_, stiffness(), settings_.radius_ratio, w.dt, sigma_bound, settings_.shear_strength, suspects);
     // Each suspect judged on its own (the same verdict on any thread), after the sweep's barrier;
-    // every other bond is intact this step.
+    // every other bond is intact this step. Nearly every step has none: every bond's failure
+    // is then none already (a broken bond leaves the list at the step's end).
+    if (suspects == 0) return;
 #pragma omp for schedule(static) reduction(+ : broken)
     for (std::size_t k = 0; k < list_.size(); ++k) {
       double stress = 0;
@@ -169,6 +172,14 @@ void ParallelBonds::log_breaks(const Particles& p) {
 
 void ParallelBonds::index_by_grain(std::size_t np) {
   index_pairs_by_particle(np, list_.a, list_.b, by_grain_first_, by_grain_entry_);
+  bonded_grain_.clear();
+  bonded_first_.clear();
+  for (std::size_t q = 0; q < np; ++q)
+    if (by_grain_first_[q] < by_grain_first_[q + 1]) {
+      bonded_grain_.push_back(static_cast<std::uint32_t>(q));
+      bonded_first_.push_back(by_grain_first_[q]);
+    }
+  bonded_first_.push_back(by_grain_first_[np]);
   index_stale_ = false;
 }
 
@@ -178,13 +189,18 @@ void ParallelBonds::apply_intact(Particles& p) {
   const Vec3* __restrict tb = list_.tb.data();
   const std::uint32_t* __restrict other = list_.b.data();
   const BondFailure* __restrict failed = list_.failure.data();
-  const std::uint32_t* __restrict first = by_grain_first_.data();
   const std::uint32_t* __restrict entry = by_grain_entry_.data();
-  parallel_region(np, [&] {
-    const auto [begin, end] = share_by_pairs(first, np);
-    for (std::ptrdiff_t q = begin; q < end; ++q) {
+  // A grain without bonds would add zeros: skipped, its forces are the same (a contact sum is
+  // never -0, so adding +0 changed no bit).
+  const std::uint32_t* __restrict grain = bonded_grain_.data();
+  const std::uint32_t* __restrict first = bonded_first_.data();
+  const std::ptrdiff_t nb = std::lower_bound(bonded_grain_.begin(), bonded_grain_.end(), np) - bonded_grain_.begin();
+  parallel_region(nb, [&] {
+    const auto [begin, end] = share_by_pairs(first, nb);
+    for (std::ptrdiff_t m = begin; m < end; ++m) {
+      const std::uint32_t q = grain[m];
       Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-      for (std::uint32_t e = first[q]; e < first[q + 1]; ++e) {
+      for (std::uint32_t e = first[m]; e < first[m + 1]; ++e) {
         const std::uint32_t k = entry[e] >> 1;
         if (failed[k] != BondFailure::none) continue;
         if (entry[e] & 1u) {  // q is b: +f and tb
@@ -212,6 +228,8 @@ double ParallelBonds::memory_bytes() const {
   count(list_.suspect);
   count(by_grain_first_);
   count(by_grain_entry_);
+  count(bonded_grain_);
+  count(bonded_first_);
   return bytes;
 }
 
@@ -354,6 +372,7 @@ void ParallelBonds::load_state(StateReader& in, const World& w) {
     in.require(l.a[k] < l.b[k] && l.b[k] < np, "a bond between particles out of range");
     in.require(k == 0 || l.a[k - 1] < l.a[k] || (l.a[k - 1] == l.a[k] && l.b[k - 1] < l.b[k]),
                "bonds out of order");
+    in.require(l.failure[k] == BondFailure::none, "a broken bond still listed");  // add_forces relies on it
   }
   std::uint64_t pending = 0;
   in(pending);

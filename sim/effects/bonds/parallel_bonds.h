@@ -166,6 +166,9 @@ class ParallelBonds final : public Effect {
   // Per grain q its bonds are by_grain_entry_[by_grain_first_[q] .. by_grain_first_[q+1]), each
   // (bond << 1) | (q is b). Derived from the list, so not part of a checkpoint.
   std::vector<std::uint32_t> by_grain_first_, by_grain_entry_;
+  // The grains with a bond, in index order, and where each one's entries begin (then the end):
+  // step 3 visits only these (late in scene 2, 5390 of 98,550 grains: fragments carry no bonds).
+  std::vector<std::uint32_t> bonded_grain_, bonded_first_;
   bool index_stale_ = true;
   std::vector<events::Event> pending_;
   BondInstallReport installed_;  // the last install()
