@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "accuracy.h"
+#include "cores.h"
 #include "effects/bonds/parallel_bonds.h"
 #include "core/effect_settings.h"
 #include "cli_checks.h"
@@ -320,6 +321,8 @@ int main(int argc, char** argv) {
   rb->add_option("--rebuilds", rebuilds, "rebuilds timed")->check(dem::events::within(1, kInf));
   rb->add_option("--threads", threads, "OpenMP thread counts");
   rb->add_flag("--json", json, "one JSON object per thread count");
+  CLI::App* co = app.add_subcommand("cores", "what a second thread adds here: SIMD arithmetic, dependent loads, memory");
+  co->add_flag("--json", json, "one JSON object per loop");
   CLI::App* ac = app.add_subcommand("accuracy", "error against the finest setting versus wall time");
   dem::bench::AccuracyOptions acc;
   acc.sweeps = dem::bench::accuracy_sweep_names();
@@ -339,6 +342,7 @@ int main(int argc, char** argv) {
       return scaling(sizes, steps, threads, variants, json);
     }
     if (rb->parsed()) return rebuild_bench(packing, grains, rebuilds, threads, json);
+    if (co->parsed()) return dem::bench::cores(json);
     if (ac->parsed()) {
       omp_set_num_threads(threads.front());
       acc.json = json;

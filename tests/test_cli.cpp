@@ -100,6 +100,21 @@ TEST_CASE("dem-bench throughput on a sample it cannot grow is an error that name
   CHECK_THAT(r.err, Catch::Matchers::Contains("lower than one grain"));
 }
 
+TEST_CASE("dem-bench cores times each kind of work on one thread and on two at once", "[cli][bench]") {
+  const std::string out = stdout_of(std::string(DEM_BENCH_EXE) + " cores --json");
+  INFO(out);
+  for (const char* loop : {"simd", "loads", "memory"}) {
+    INFO(loop);
+    std::smatch m;
+    REQUIRE(std::regex_search(out, m, std::regex(std::string(R"(\{"bench":"cores","loop":")") + loop +
+                                                 R"(","one_thread_s":([0-9.e+-]+),"two_threads_s":([0-9.e+-]+),"gain":([0-9.e+-]+)\})")));
+    const double one = std::stod(m[1]), two = std::stod(m[2]), gain = std::stod(m[3]);
+    CHECK(one > 0);
+    CHECK(two > 0);
+    CHECK(gain == Approx(2 * one / two).epsilon(0.01));  // printed to 3 and 4 digits
+  }
+}
+
 TEST_CASE("a run with --phases ends with each stage's wall time and the neighbour builds", "[cli][phases]") {
   const fs::path scene = scratch("phases.toml");
   {
