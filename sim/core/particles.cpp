@@ -1,6 +1,7 @@
 #include "core/particles.h"
 
 #include <algorithm>
+#include <utility>
 
 #include "core/sphere.h"
 
@@ -36,11 +37,26 @@ void Particles::set_radius(std::size_t p, double r, double density) {
 }
 
 namespace {
+// The kept entries as runs [begin, end): a crush removes a few particles of 100,000, and each
+// array then moves a few long runs (memmove) instead of testing every entry.
+std::vector<std::pair<std::size_t, std::size_t>> kept_runs(const std::vector<bool>& keep) {
+  std::vector<std::pair<std::size_t, std::size_t>> runs;
+  for (std::size_t p = 0; p < keep.size();) {
+    const std::size_t begin = p;
+    while (p < keep.size() && keep[p]) ++p;
+    if (p > begin) runs.emplace_back(begin, p);
+    while (p < keep.size() && !keep[p]) ++p;
+  }
+  return runs;
+}
 template <class T>
-void compact_vector(std::vector<T>& vec, const std::vector<bool>& keep) {
+void compact_vector(std::vector<T>& vec, const std::vector<std::pair<std::size_t, std::size_t>>& runs) {
   std::size_t out = 0;
-  for (std::size_t p = 0; p < vec.size(); ++p)
-    if (keep[p]) vec[out++] = vec[p];
+  for (const auto& [begin, end] : runs) {
+    if (out != begin) std::move(vec.begin() + static_cast<std::ptrdiff_t>(begin), vec.begin() + static_cast<std::ptrdiff_t>(end),
+                                vec.begin() + static_cast<std::ptrdiff_t>(out));
+    out += end - begin;
+  }
   vec.resize(out);
 }
 template <class T>
@@ -67,7 +83,8 @@ std::vector<std::int64_t> Particles::compact(const std::vector<bool>& keep) {
   std::int64_t next = 0;
   for (std::size_t p = 0; p < size(); ++p)
     if (keep[p]) remap[p] = next++;
-  visit_arrays(*this, [&](auto& vec) { compact_vector(vec, keep); });
+  const auto runs = kept_runs(keep);
+  visit_arrays(*this, [&](auto& vec) { compact_vector(vec, runs); });
   return remap;
 }
 
