@@ -229,8 +229,10 @@ inline constexpr Index kIndexes[] = {{"events_kind_step", &kEventsTable, "kind, 
   X(steps, "end", "the last step of the run")                                                                     \
   X(neighbour_builds, "end",                                                                                      \
     "Verlet list builds over the run (one whenever a particle gets half the skin from where the list was "      \
-    "built, and at every change of the particle set); a count near `steps` means the skin is small for the "    \
-    "particles' speeds")                                                                                          \
+    "built, and at a change of the particle set that is not a local update); a count near `steps` means the "  \
+    "skin is small for the particles' speeds")                                                                                          \
+  X(neighbour_local_updates, "end",                                                                               \
+    "Verlet list updates around crushed grains instead of a build (neighbour.local_updates), over the run")       \
   X(crushing_crushes, "end (crushing)", "crushes over the run")                                                   \
   X(crushing_fragments_inserted, "end (crushing)", "fragments inserted")                                          \
   X(crushing_dust_mass_kg, "end (crushing)", "mass that left as dust [kg]")                                       \

@@ -112,8 +112,8 @@ void print_phases(const dem::RunOutcome& r) {
                 100 * r.phases.seconds[k] / r.wall_seconds);
   std::printf(", outside the step %.3g (%.0f %%)\n", r.wall_seconds - step_time,
               100 * (r.wall_seconds - step_time) / r.wall_seconds);
-  std::printf("neighbour builds: %d, one every %.1f steps\n", r.neighbour_builds,
-              static_cast<double>(r.steps) / std::max(r.neighbour_builds, 1));
+  std::printf("neighbour builds: %d, one every %.1f steps; local updates after crushes: %d\n", r.neighbour_builds,
+              static_cast<double>(r.steps) / std::max(r.neighbour_builds, 1), r.neighbour_local_updates);
 }
 
 // The MPI ranks this dem-sim runs on (1 without mpirun, or in a build without MPI).

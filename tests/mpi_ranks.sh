@@ -28,6 +28,17 @@ if [ "$status" -ne 2 ] || ! grep -q "bonds and crushing so far.*has gravity" "$d
   echo "a scene with gravity on 2 ranks: exit $status (wanted 2, with the refusal); stderr:"; cat "$dir/refused.err"; exit 1
 fi
 echo "a scene with gravity on 2 ranks: refused (exit 2)"
+# A crushing scene with neighbour.local_updates is refused likewise: the ranks build the list at
+# every crush, so they could not give the one process's log.
+if grep -Eq '^mode = "(fragments|remove)"' "$scene"; then
+  status=0
+  timeout 120 mpirun -np 2 "$@" "$dem_sim" run "$scene" --out "$dir/refused-local.db" --threads 1 --quiet \
+    --set neighbour.local_updates=true 2>"$dir/refused-local.err" || status=$?
+  if [ "$status" -ne 2 ] || ! grep -q "neighbour.local_updates = true, and a run across MPI ranks" "$dir/refused-local.err"; then
+    echo "local updates on 2 ranks: exit $status (wanted 2, with the refusal); stderr:"; cat "$dir/refused-local.err"; exit 1
+  fi
+  echo "local updates with crushing on 2 ranks: refused (exit 2)"
+fi
 # A log cut at its checkpoint of step 2000, as a kill leaves it (rows after it gone, status still
 # running), resumed on another rank count: the one-process log cut and resumed on 3 ranks, the
 # 4-rank log cut and resumed in one process and on 2 ranks.

@@ -234,3 +234,62 @@ TEST_CASE("a dense sample under load stays bounded when fragments go in", "[crus
   CHECK(late == 0);
 }
 
+
+TEST_CASE("after crushes into fragments, a locally updated Verlet list holds every pair a build would", "[crushing][neighbour]") {
+  // The dense sample crushing under load, with neighbour.local_updates: after each crush the
+  // list is updated around the crushed grains (VerletBuilder::update_locally), not built. At
+  // every step its pairs must be exactly those within the skin of each other at the reference
+  // positions, the set a build at those positions gives (brute force over all pairs, the
+  // builder's test: centre distance squared below (ra + rb + skin)^2); and every touching pair
+  // and every particle touching a wall must be listed.
+  SolverSettings s;
+  s.skin = kSkin;
+  s.local_damping = 0.7;
+  s.spatial_sort = true;
+  s.local_updates = true;
+  Simulation sim(dense_sample(0.1), s);
+  sim.add_effect(std::make_unique<Crushing>(crushing(CrushMode::fragments, 40e6), 11, sim.world()));
+  sim.initialise();
+  const World& w = sim.world();
+  const Particles& p = w.particles;
+  using PairSet = std::set<std::pair<std::int64_t, std::int64_t>>;
+  const auto id_pair = [&p](std::size_t a, std::size_t b) { return std::minmax(p.id[a], p.id[b]); };
+  int crushes = 0, checked = 0;
+  for (int n = 1; n <= 200000 && crushes < 12; ++n) {
+    sim.step();
+    const std::vector<Event> ev = sim.take_events();
+    const bool crushed = !of_kind(ev, EventKind::crush).empty();
+    crushes += static_cast<int>(of_kind(ev, EventKind::crush).size());
+    if (crushes == 0 || !(crushed || n % 97 == 0)) continue;
+    ++checked;
+    const std::vector<Vec3>& ref = sim.reference_positions();
+    REQUIRE(ref.size() == p.size());
+    PairSet listed, within_skin, touching;
+    for (std::size_t k = 0; k < w.contacts.size(); ++k) {
+      REQUIRE(w.contacts.i[k] < w.contacts.j[k]);
+      listed.insert(id_pair(w.contacts.i[k], w.contacts.j[k]));
+    }
+    for (std::size_t a = 0; a < p.size(); ++a)
+      for (std::size_t b = a + 1; b < p.size(); ++b) {
+        const Vec3 d = ref[b] - ref[a];
+        const double cut = p.radius[a] + p.radius[b] + kSkin;
+        if (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < cut * cut) within_skin.insert(id_pair(a, b));
+        if ((p.x[a] - p.x[b]).norm() < p.radius[a] + p.radius[b]) touching.insert(id_pair(a, b));
+      }
+    REQUIRE(listed.size() == w.contacts.size());  // no pair twice
+    REQUIRE(listed == within_skin);
+    REQUIRE(std::includes(listed.begin(), listed.end(), touching.begin(), touching.end()));
+    std::set<std::pair<std::int64_t, int>> wall_listed;
+    for (std::size_t k = 0; k < w.wall_contacts.size(); ++k) {
+      if (k > 0) REQUIRE(w.wall_contacts.particle[k - 1] <= w.wall_contacts.particle[k]);  // the reactions' order
+      wall_listed.insert({p.id[w.wall_contacts.particle[k]], w.wall_contacts.wall[k]});
+    }
+    for (std::size_t q = 0; q < p.size(); ++q)
+      for (std::size_t m = 0; m < w.walls.size(); ++m)
+        if (w.walls[m].distance(p.x[q]) < p.radius[q]) REQUIRE(wall_listed.count({p.id[q], static_cast<int>(m)}));
+  }
+  INFO("crushes " << crushes << ", lists checked " << checked);
+  CHECK(crushes >= 12);
+  CHECK(sim.neighbour_local_updates() >= 6);  // some steps crush more than one grain
+  CHECK(checked > 20);
+}

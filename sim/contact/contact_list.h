@@ -11,8 +11,11 @@
 namespace dem {
 
 struct ContactList {
-  // Pairs sorted by (i, j), i < j: by particle index, or, split across processes, by the
-  // particles' global keys (core/domain.h), i the lower.
+  // Pairs i < j, sorted by (i, j) when the list is built: by particle index, or, split across
+  // processes, by the particles' global keys (core/domain.h), i the lower. A local update after
+  // a crush (VerletBuilder::update_locally) keeps no order: a new pair takes the place of one
+  // that left, or goes at the end. Every sum over the pairs runs in the list's order, which
+  // depends on neither the thread count nor the run's interruptions (checkpoints keep it).
   std::vector<std::uint32_t> i, j;
   std::vector<double> kn, ks, mu;  // [N/m] series stiffness of the two balls; min friction
   std::vector<Vec3> fs;            // [N] shear force on i (history); zero while not touching
@@ -70,6 +73,19 @@ template <class V, class C>
 void visit_state(V& v, C& c) {
   v(c.particle), v(c.wall), v(c.kn), v(c.ks), v(c.mu), v(c.fs), v(c.slip_work);
   v(c.retired_slip_work), v(c.slots_per_pair), v(c.slots), v(c.fn), v(c.f), v(c.t);
+}
+
+// Every per-pair array but the slots (slots_per_pair vectors a pair): what moves when a pair
+// moves within its list. A per-pair field added above goes here too.
+template <class V, class C>
+  requires std::is_same_v<std::remove_const_t<C>, ContactList>
+void visit_pair_arrays(V& v, C& c) {
+  v(c.i), v(c.j), v(c.kn), v(c.ks), v(c.mu), v(c.fs), v(c.slip_work), v(c.fn), v(c.f), v(c.nxfs), v(c.half_overlap);
+}
+template <class V, class C>
+  requires std::is_same_v<std::remove_const_t<C>, WallContactList>
+void visit_pair_arrays(V& v, C& c) {
+  v(c.particle), v(c.wall), v(c.kn), v(c.ks), v(c.mu), v(c.fs), v(c.slip_work), v(c.fn), v(c.f), v(c.t);
 }
 
 // Series stiffness of two springs (PFC: a contact's stiffness from its two bodies').

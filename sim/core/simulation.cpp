@@ -394,6 +394,7 @@ void Simulation::particles_changed(const std::vector<std::int64_t>& remap) {
 
 std::vector<std::int64_t> Simulation::sort_particles(const std::vector<std::int64_t>& remap) {
   if (!settings_.spatial_sort) return remap;
+  unsorted_ = 0;
   const std::vector<std::uint32_t> order = spatial_order(world_.particles);
   bool identity = true;
   for (std::size_t k = 0; k < order.size() && identity; ++k) identity = order[k] == k;
@@ -435,6 +436,11 @@ void Simulation::apply(const StepChanges& ch, std::vector<events::Event>& events
     return;
   }
   Particles& p = world_.particles;
+  // Where the particles that leave were: a new particle inside one of them is paired locally.
+  std::vector<Vec3> removed_x;
+  std::vector<double> removed_r;
+  if (settings_.local_updates)
+    for (std::size_t q : ch.removed) removed_x.push_back(p.x[q]), removed_r.push_back(p.radius[q]);
   std::vector<std::int64_t> remap;
   if (!ch.removed.empty()) {
     std::vector<bool> keep(p.size(), true);
@@ -447,7 +453,30 @@ void Simulation::apply(const StepChanges& ch, std::vector<events::Event>& events
   for (const ParticleSpec& s : ch.added) p.add(s);
   // Lists, contact histories (carried over for the survivors), every effect's per-particle data
   // (the new particles' crushing strengths among them) and the time step.
-  particles_changed(remap);
+  if (!(settings_.local_updates && update_locally(ch, remap, removed_x, removed_r))) particles_changed(remap);
+}
+
+bool Simulation::update_locally(const StepChanges& ch, const std::vector<std::int64_t>& remap,
+                                const std::vector<Vec3>& removed_x, const std::vector<double>& removed_r) {
+  // Each new particle's holder: the first particle that left whose sphere holds it (a fragment
+  // touches its parent's surface: the tolerance is the rounding of its offset).
+  std::vector<std::uint32_t> holder(ch.added.size());
+  std::vector<Vec3> holder_x(ch.added.size());
+  for (std::size_t k = 0; k < ch.added.size(); ++k) {
+    const ParticleSpec& s = ch.added[k];
+    std::size_t m = 0;
+    while (m < ch.removed.size() && !((s.position - removed_x[m]).norm() + s.radius <= removed_r[m] * (1 + 1e-12))) ++m;
+    if (m == ch.removed.size()) return false;
+    holder[k] = static_cast<std::uint32_t>(ch.removed[m]);
+    holder_x[k] = removed_x[m];
+  }
+  for (Effect* e : effect_ptrs_) e->on_particles_changed(world_, remap);
+  World& w = world_;
+  builder_.update_locally(w.particles, w.walls, w.contacts, w.wall_contacts, remap, holder, holder_x);
+  if (settings_.spatial_sort) unsorted_ += ch.added.size();
+  take_min_radius();
+  update_time_step();
+  return true;
 }
 
 void Simulation::springs_changed() {
@@ -615,7 +644,8 @@ void Simulation::step() {
   apply(changes, made);
   events_.insert(events_.end(), std::make_move_iterator(made.begin()), std::make_move_iterator(made.end()));
   clock.lap(StepPhase::changes);
-  if (builder_.rebuild_due(max_disp2_, w.walls)) rebuild({});
+  if (builder_.rebuild_due(max_disp2_, w.walls))
+    rebuild(32 * unsorted_ > w.particles.size() ? sort_particles({}) : std::vector<std::int64_t>{});
   clock.lap(StepPhase::rebuild);
 }
 

@@ -41,6 +41,10 @@ struct SolverSettings {
   // simulation starts and whenever the particle set changes. Off for the sample generators,
   // whose callers read grain q at index q.
   bool spatial_sort = false;
+  // After a crush, the Verlet list is updated around the grains that left instead of built
+  // again (VerletBuilder::update_locally), and the spatial sort waits for a later rebuild.
+  // Speed only, but another rounding than a build's (docs/CRUSHING.md: why it is off by default).
+  bool local_updates = false;
 };
 
 // The settings' one field list, each with the scene key it comes from: it serves the checkpoint
@@ -56,6 +60,7 @@ void visit_settings(V&& v, S&... s) {
   v("timestep.fixed_s", s.dt_fixed...);
   v("timestep.mass_scaling", s.mass_scaling...);
   v("neighbour.spatial_sort", s.spatial_sort...);
+  v("neighbour.local_updates", s.local_updates...);
 }
 
 // The first setting in which `saved` and `wanted` differ, as "key = saved value against wanted
@@ -145,6 +150,7 @@ class Simulation {
   // Events the checks produced since the last take_events().
   std::vector<events::Event> take_events();
   int neighbour_builds() const { return builder_.builds(); }
+  int neighbour_local_updates() const { return builder_.local_updates(); }
   // For tests and benchmarks: the contact sweep fixed (or automatic again), from the next step.
   void set_contact_sweep(ContactSweep s);
   bool sparse_contact_sweep() const { return sparse_sweep_; }
@@ -205,6 +211,15 @@ class Simulation {
   bool sparse_sweep_ = false;
   PickedPairs picked_;
   double max_disp2_ = 0;  // [m^2] largest squared displacement since the last rebuild
+  // With spatial_sort: the particles local updates appended since the last sort, at the end of
+  // the arrays, away from their neighbours. A rebuild sorts once they are a 32nd of all: a sort
+  // costs about a third of a build (late in scene 2, 5 of 18 ms), and a few fragments out of
+  // place cost the sweeps little.
+  std::size_t unsorted_ = 0;
+  // apply()'s change by a local update of the lists, when every new particle lies inside one
+  // that left; false, changing nothing, otherwise.
+  bool update_locally(const StepChanges& ch, const std::vector<std::int64_t>& remap,
+                      const std::vector<Vec3>& removed_x, const std::vector<double>& removed_r);
   // [m] the smallest radius, taken at every rebuild (radii change only with the particle set,
   // and every change rebuilds): the per-step guard's scale.
   double min_radius_ = 0;

@@ -22,7 +22,7 @@ namespace dem {
 namespace {
 
 constexpr std::array<char, 8> kMagic = {'D', 'E', 'M', 'C', 'K', 'P', 'T', '\0'};
-constexpr std::uint32_t kStateFormat = 7;  // 2: mass scaling (settings, step floor); 3: its energy; 4: spatial sort; 5: bonds by field, no radius or failure stress; 6: no bond force scratch; 7: checksum
+constexpr std::uint32_t kStateFormat = 8;  // 2: mass scaling (settings, step floor); 3: its energy; 4: spatial sort; 5: bonds by field, no radius or failure stress; 6: no bond force scratch; 7: checksum; 8: local updates (setting, count, unsorted particles)
 
 template <class V, class S>
   requires std::is_same_v<std::remove_const_t<S>, SolverSettings>
@@ -147,6 +147,7 @@ std::string Simulation::state_bytes(const World& w, const VerletBuilder& b) cons
   visit_state(out, estimate_);
   out(step_floor_);
   out(max_disp2_);
+  out(static_cast<std::uint64_t>(unsorted_));
   out(static_cast<std::uint64_t>(effects_.size()));
   for (const Effect* e : effect_ptrs_) {
     StateWriter block;
@@ -195,6 +196,8 @@ void Simulation::load_state(std::string_view state) {
   r.require(std::isfinite(step_floor) && step_floor >= 0, "a bad mass-scaling step floor");
   double max_disp2 = 0;
   r(max_disp2);
+  std::uint64_t unsorted = 0;
+  r(unsorted);
   std::uint64_t n_effects = 0;
   r(n_effects);
   if (n_effects != effects_.size())
@@ -215,6 +218,7 @@ void Simulation::load_state(std::string_view state) {
   estimate_ = est;
   step_floor_ = step_floor;
   max_disp2_ = max_disp2;
+  unsorted_ = static_cast<std::size_t>(unsorted);
   take_min_radius();
   choose_contact_sweep();  // for the list just restored (the choice changes no result, only the time)
   events_.clear();

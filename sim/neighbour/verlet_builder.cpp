@@ -410,6 +410,146 @@ void VerletBuilder::rebuild(const Particles& p, const std::vector<Wall>& walls, 
   for (std::size_t w = 0; w < walls.size(); ++w) wall_ref_[w] = walls[w].position;
 }
 
+namespace {
+
+// Pair k of a list moved to place `to` (within the list's size), slots with it.
+template <class L>
+void move_pair(L& c, std::size_t from, std::size_t to) {
+  auto move = [&](auto& vec) { vec[to] = vec[from]; };
+  visit_pair_arrays(move, c);
+  const std::uint32_t S = c.slots_per_pair;
+  std::copy_n(c.slots.begin() + static_cast<std::ptrdiff_t>(from * S), S, c.slots.begin() + static_cast<std::ptrdiff_t>(to * S));
+}
+
+template <class L>
+void resize_pairs(L& c, std::size_t n) {
+  auto resize = [n](auto& vec) { vec.resize(n); };
+  visit_pair_arrays(resize, c);
+  c.slots.resize(n * c.slots_per_pair);
+}
+
+// A new pair at place k: no history, no results yet (the springs are the caller's to set).
+void clear_pair(ContactList& c, std::size_t k) {
+  c.fs[k] = c.f[k] = c.nxfs[k] = Vec3::Zero();
+  c.slip_work[k] = c.fn[k] = c.half_overlap[k] = 0;
+  std::fill_n(c.slots.begin() + static_cast<std::ptrdiff_t>(k * c.slots_per_pair), c.slots_per_pair, Vec3::Zero());
+}
+void clear_pair(WallContactList& c, std::size_t k) {
+  c.fs[k] = c.f[k] = c.t[k] = Vec3::Zero();
+  c.slip_work[k] = c.fn[k] = 0;
+  std::fill_n(c.slots.begin() + static_cast<std::ptrdiff_t>(k * c.slots_per_pair), c.slots_per_pair, Vec3::Zero());
+}
+
+}  // namespace
+
+void VerletBuilder::update_locally(const Particles& p, const std::vector<Wall>& walls, ContactList& c,
+                                   WallContactList& wc, const std::vector<std::int64_t>& remap,
+                                   const std::vector<std::uint32_t>& holder, const std::vector<Vec3>& holder_x) {
+  const std::size_t np = p.size(), added = holder.size(), kept = np - added;
+  const std::size_t old_np = remap.empty() ? kept : remap.size();
+  const auto now = [&remap](std::size_t q) { return remap.empty() ? static_cast<std::int64_t>(q) : remap[q]; };
+  ++local_updates_;
+
+  std::vector<Vec3> ref(np);
+  for (std::size_t q = 0; q < old_np; ++q)
+    if (now(q) >= 0) ref[static_cast<std::size_t>(now(q))] = x_ref_[q];
+  for (std::size_t k = 0; k < added; ++k) ref[kept + k] = p.x[kept + k] - (holder_x[k] - x_ref_[holder[k]]);
+
+  // The new particles' pairs, found through their holders' pairs (the old index, in c.first).
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> held(added);  // (holder, new index), by holder
+  for (std::size_t k = 0; k < added; ++k) held[k] = {holder[k], static_cast<std::uint32_t>(kept + k)};
+  std::sort(held.begin(), held.end());
+  const auto held_by = [&held](std::uint32_t h) {
+    return std::equal_range(held.begin(), held.end(), std::pair<std::uint32_t, std::uint32_t>{h, 0},
+                            [](const auto& x, const auto& y) { return x.first < y.first; });
+  };
+  std::vector<std::uint64_t> found;
+  const auto try_pair = [&](std::uint32_t a, std::uint32_t b) {  // the test of a built list, at the references
+    const Vec3 d = ref[b] - ref[a];
+    const double cut = p.radius[a] + p.radius[b] + skin_;
+    if (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < cut * cut) found.push_back(key(std::min(a, b), std::max(a, b)));
+  };
+  for (const auto& [h, f] : held) {
+    for (auto [s, e] = held_by(h); s != e; ++s)  // its siblings, each pair once
+      if (s->second > f) try_pair(f, s->second);
+    for (std::uint32_t e = c.first[h]; e < c.first[h + 1]; ++e) {
+      const std::uint32_t k = c.entry[e] >> 1, other = (c.entry[e] & 1u) ? c.i[k] : c.j[k];
+      if (now(other) >= 0) {
+        try_pair(f, static_cast<std::uint32_t>(now(other)));
+      } else {  // a partner that left: its new particles, each pair once
+        for (auto [s, t] = held_by(other); s != t; ++s)
+          if (s->second > f) try_pair(f, s->second);
+      }
+    }
+  }
+  std::sort(found.begin(), found.end());
+
+  // The pairs of the particles that left, in place order; their slip work retires with them.
+  std::vector<std::uint32_t> gone;
+  for (std::size_t q = 0; q < old_np; ++q)
+    if (now(q) < 0)
+      for (std::uint32_t e = c.first[q]; e < c.first[q + 1]; ++e) gone.push_back(c.entry[e] >> 1);
+  std::sort(gone.begin(), gone.end());
+  gone.erase(std::unique(gone.begin(), gone.end()), gone.end());
+  for (std::uint32_t k : gone) c.retired_slip_work += c.slip_work[k];
+  if (!remap.empty()) {
+    const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(c.size());
+    parallel_region(n, [&] {
+#pragma omp for schedule(static)
+      for (std::ptrdiff_t k = 0; k < n; ++k) {  // a pair that left gets -1 cast, overwritten below
+        c.i[k] = static_cast<std::uint32_t>(remap[c.i[k]]);
+        c.j[k] = static_cast<std::uint32_t>(remap[c.j[k]]);
+      }
+    });
+  }
+
+  // The new pairs into the places of those that left, then at the end; places still open take
+  // the last pairs (highest place first, so that a moved pair is never one that left).
+  const std::size_t reused = std::min(gone.size(), found.size());
+  std::size_t n = c.size();
+  for (std::size_t g = gone.size(); g-- > reused;) {
+    --n;
+    if (gone[g] != n) move_pair(c, n, gone[g]);
+  }
+  const std::size_t first_appended = n;
+  resize_pairs(c, n + found.size() - reused);
+  for (std::size_t m = 0; m < found.size(); ++m) {
+    const std::size_t k = m < reused ? gone[m] : first_appended + (m - reused);
+    c.i[k] = static_cast<std::uint32_t>(found[m] >> 32);
+    c.j[k] = static_cast<std::uint32_t>(found[m] & 0xffffffffu);
+    set_pair_springs(p, c, k);
+    clear_pair(c, k);
+  }
+  index_pairs_by_particle(np, c.i, c.j, c.first, c.entry);
+
+  // Wall pairs, in (particle, wall) order: the survivors', then each new particle's holder's.
+  std::size_t w_out = 0;
+  std::vector<std::pair<std::uint32_t, std::uint8_t>> holder_walls;  // (old particle, wall) of those that left
+  for (std::size_t k = 0; k < wc.size(); ++k) {
+    const std::int64_t q = now(wc.particle[k]);
+    if (q < 0) {
+      holder_walls.emplace_back(wc.particle[k], wc.wall[k]);
+      wc.retired_slip_work += wc.slip_work[k];
+      continue;
+    }
+    if (w_out != k) move_pair(wc, k, w_out);
+    wc.particle[w_out++] = static_cast<std::uint32_t>(q);
+  }
+  std::size_t w_new = w_out;
+  for (std::size_t k = 0; k < added; ++k)
+    for (const auto& [h, wall] : holder_walls) w_new += h == holder[k];
+  resize_pairs(wc, w_new);
+  for (std::size_t k = 0; k < added; ++k)
+    for (const auto& [h, wall] : holder_walls) {
+      if (h != holder[k]) continue;
+      wc.particle[w_out] = static_cast<std::uint32_t>(kept + k);
+      wc.wall[w_out] = wall;
+      clear_pair(wc, w_out++);
+    }
+  set_wall_springs(p, walls, wc);
+  x_ref_.swap(ref);
+}
+
 bool VerletBuilder::rebuild_due(double max_disp2, const std::vector<Wall>& walls) const {
   const double d = std::sqrt(max_disp2);
   if (2 * d > skin_) return true;

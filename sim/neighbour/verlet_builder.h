@@ -29,6 +29,24 @@ class VerletBuilder {
                WallContactList& wall_contacts, const std::vector<std::int64_t>& remap = {},
                const std::vector<std::uint32_t>& order = {});
 
+  // After a change of the particle set that removed particles and appended new ones, each lying
+  // inside one that left (a crushed grain's fragments), brings both lists up to date without a
+  // search: the survivors keep their pairs, histories and reference positions; a new particle is
+  // paired with those of its holder's partners (the holder's other new particles, and the new
+  // ones of a partner that left too, among them) within the skin of it at the reference
+  // positions, and its reference position is its holder's, moved by its offset from the holder.
+  // Its sphere there lies inside the holder's, so every particle it can meet before the next
+  // rebuild was the holder's partner: the list holds, as a built one does, every pair that can
+  // touch before a particle moves half the skin from its reference (up to the rounding of the
+  // containment, a part in 1e12 of the holder's radius). A left pair's place takes a new pair,
+  // the others go at the end (ContactList: no order). Not split across processes.
+  //   remap: old index -> new index or -1 (empty: nothing left); holder[k], holder_x[k]: the old
+  //   index of the particle that held appended particle k (index p.size() - holder.size() + k)
+  //   and its position when it left.
+  void update_locally(const Particles& p, const std::vector<Wall>& walls, ContactList& contacts,
+                      WallContactList& wall_contacts, const std::vector<std::int64_t>& remap,
+                      const std::vector<std::uint32_t>& holder, const std::vector<Vec3>& holder_x);
+
   // Contact stiffness and friction of each pair from the particles' current properties
   // (after a grain's stiffness changes, without a rebuild).
   static void refresh_springs(const Particles& p, const std::vector<Wall>& walls,
@@ -47,9 +65,10 @@ class VerletBuilder {
   template <class V, class B>
     requires std::is_same_v<std::remove_const_t<B>, VerletBuilder>
   friend void visit_state(V& v, B& b) {
-    v(b.x_ref_), v(b.wall_ref_), v(b.builds_);
+    v(b.x_ref_), v(b.wall_ref_), v(b.builds_), v(b.local_updates_);
   }
   int builds() const { return builds_; }
+  int local_updates() const { return local_updates_; }
 
   // The pair search's buffers, per thread, kept at their grown size from one rebuild to the
   // next (a fresh allocation each time grew by doubling, zero-filled and copied). Not state.
@@ -64,6 +83,7 @@ class VerletBuilder {
   std::vector<Vec3> x_ref_;           // positions at the last rebuild
   std::vector<double> wall_ref_;      // wall positions at the last rebuild
   int builds_ = 0;
+  int local_updates_ = 0;             // update_locally() calls
   SearchBuffers search_;
 };
 

@@ -57,9 +57,15 @@ std::string effects_not_split(const Simulation& sim) {
   std::string names;
   for (const Effect* e : sim.effects())
     if (e->name() != "bonds" && e->name().rfind("crushing(", 0) != 0) names += (names.empty() ? "" : ", ") + e->name();
-  if (names.empty()) return names;
-  return "a run across MPI ranks takes only contacts, damping, walls, the platen, bonds and crushing so far "
-         "(docs/MPI-PLAN.md); it has " + names;
+  if (!names.empty())
+    return "a run across MPI ranks takes only contacts, damping, walls, the platen, bonds and crushing so far "
+           "(docs/MPI-PLAN.md); it has " + names;
+  // Split across ranks, a crush changes the particle set through Domain::change_particles and a build.
+  for (const Effect* e : sim.effects())
+    if (sim.settings().local_updates && (e->name() == "crushing(remove)" || e->name() == "crushing(fragments)"))
+      return "neighbour.local_updates = true, and a run across MPI ranks builds the Verlet list anew after every "
+             "crush (with false, one process gives the same log as the ranks)";
+  return {};
 }
 
 double end_time(const Scene& sc, const BoxGeometry& box) {
@@ -74,6 +80,7 @@ SolverSettings solver_settings(const Scene& scene, double sample_skin) {
   s.dt_fixed = scene.timestep.fixed;
   s.mass_scaling = scene.timestep.mass_scaling;
   s.spatial_sort = scene.spatial_sort;
+  s.local_updates = scene.local_updates;
   return s;
 }
 

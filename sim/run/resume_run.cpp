@@ -146,7 +146,8 @@ RunOutcome resume_run(const std::string& path, const RunOptions& opt_in, ResumeR
   if (opt.threads != recorded_threads) writer->set_run(run_key::resumed_threads, std::to_string(opt.threads));
   const std::string ranks = run.sim->domain() ? std::to_string(run.sim->domain()->processes()) : "1";
   if (ranks != (keys.count(run_key::ranks) ? keys.at(run_key::ranks) : "1")) writer->set_run(run_key::resumed_ranks, ranks);
-  for (const char* k : {run_key::steps, run_key::neighbour_builds, run_key::ended_at, run_key::wall_seconds})
+  for (const char* k : {run_key::steps, run_key::neighbour_builds, run_key::neighbour_local_updates, run_key::ended_at,
+                        run_key::wall_seconds})
     writer->set_run(k, "");
   // Rows after the checkpoint go, in the same transaction that marks the log running again.
   writer->commit_truncating_after(from);

@@ -206,7 +206,7 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter* writer, const RunOptio
   };
   double progress_share = next_share(w.time);
   const std::int64_t first_step = w.step;
-  const int first_build = sim.neighbour_builds();
+  const int first_build = sim.neighbour_builds(), first_update = sim.neighbour_local_updates();
   if (opt.time_phases) sim.time_phases(&outcome.phases);
   // The checks, with one verdict for every rank. Split across ranks, each first checks its own
   // share (its particles and pairs are real ones; the energy and the volume are every rank's
@@ -313,6 +313,7 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter* writer, const RunOptio
   if (writer && opt.progress == RunOptions::Progress::live) std::fprintf(stderr, "\n");
   outcome.steps = w.step - first_step;
   outcome.neighbour_builds = sim.neighbour_builds() - first_build;
+  outcome.neighbour_local_updates = sim.neighbour_local_updates() - first_update;
   sim.time_phases(nullptr);
   outcome.final_particles = dom ? dom->total_particles() : w.particles.size();
   outcome.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -343,6 +344,7 @@ RunOutcome run_steps(PreparedRun& run, events::LogWriter* writer, const RunOptio
       }
       writer->set_run(run_key::steps, std::to_string(w.step));
       writer->set_run(run_key::neighbour_builds, std::to_string(sim.neighbour_builds()));
+      writer->set_run(run_key::neighbour_local_updates, std::to_string(sim.neighbour_local_updates()));
       for (const Effect* fx : sim.effects()) fx->end_facts(totals);
       for (const auto& [key, value] : totals) writer->set_run(key, value);
       if (run.scene.timestep.mass_scaling && !alone) {

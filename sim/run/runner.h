@@ -59,6 +59,7 @@ struct RunOutcome {
   // of these steps.
   PhaseTimes phases;
   int neighbour_builds = 0;
+  int neighbour_local_updates = 0;
   bool ok() const { return status == "completed"; }
 };
 

@@ -121,6 +121,7 @@ struct Scene {
   std::optional<double> duration;       // [run] duration_s: end time when there is no loading
   std::optional<double> skin;           // [m] Verlet skin; default 0.05 * the smallest initial radius
   bool spatial_sort = true;             // [neighbour] keep particles in Morton order (speed only)
+  bool local_updates = false;           // [neighbour] update the list around a crushed grain (speed only)
   TimeStepSettings timestep;
   OutputSettings output;
 

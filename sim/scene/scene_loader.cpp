@@ -288,6 +288,7 @@ Scene read_scene_document(const toml::table& root, const std::string& text, cons
   if (auto nb = top.section("neighbour")) {
     if (auto skin = nb->number("skin_m")) sc.skin = nb->positive("skin_m", *skin);
     if (auto sort = nb->boolean("spatial_sort")) sc.spatial_sort = *sort;
+    if (auto local = nb->boolean("local_updates")) sc.local_updates = *local;
     nb->reject_unknown();
   }
   if (auto ts = top.section("timestep")) {
