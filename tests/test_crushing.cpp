@@ -315,6 +315,8 @@ no_crush_end_zone_m = 0.009
 }
 
 TEST_CASE("a crushing run's log: its snapshots are rebuilt from the first one plus the events", "[crushing]") {
+  // With the list built at every crush, and updated around the crushed grains instead.
+  const bool local = GENERATE(false, true);
   const Scene sc = parse_scene(std::string(kSceneHead) + R"(
 [crushing]
 mode = "fragments"
@@ -323,7 +325,7 @@ weibull_modulus = 3.0
 weibull_reference_diameter_m = 3e-3
 comminution_radius_m = 0.25e-3
 no_crush_end_zone_m = 0.003
-)", "test.toml");
+)" + (local ? "[neighbour]\nlocal_updates = true\n" : ""), "test.toml");
   const std::filesystem::path dir(DEM_TEST_SCRATCH);
   std::filesystem::create_directories(dir);
   const std::string db = (dir / "crushing_run.db").string();
@@ -348,6 +350,11 @@ no_crush_end_zone_m = 0.003
   }
   REQUIRE(crushes >= 3);
   CHECK(log.run_value("crushing_crushes") == std::to_string(crushes));
+  // Every fragment lies inside its parent: with local updates every crush step is one.
+  std::set<std::int64_t> crush_steps;
+  for (const Event& e : ev)
+    if (e.kind == EventKind::crush) crush_steps.insert(e.step);
+  CHECK(log.run_value("neighbour_local_updates") == std::to_string(local ? crush_steps.size() : 0));
   // Dust: what left minus what came back, 19/36 of each crushed grain.
   CHECK(std::stod(*log.run_value("crushing_dust_mass_kg")) == Approx(removed - inserted).epsilon(1e-9));
   CHECK(removed - inserted == Approx(19.0 / 36.0 * removed).epsilon(1e-9));
