@@ -127,44 +127,19 @@ TEST_CASE("a ball moving ten times half the skin per step still meets its neighb
   CHECK(sim->neighbour_builds() > 300);  // about one a step
 }
 
-namespace {
-// The reason the first step stops on, or "" if it does not.
-std::string first_step_stop(World w) {
+TEST_CASE("one step of more than half the smallest radius stops the run", "[neighbour][stability]") {
+  // 6 km/s and dt 1e-7 s: 0.6 mm in one step, more than half of r = 1 mm. Such a particle could
+  // pass through a neighbour between two force evaluations.
+  World w;
+  w.particles.add(ball({0, 0, 0}, 1e-3, {6e3, 0, 0}));
+  w.particles.add(ball({0, 0, 1e-2}, 2e-3));
   auto sim = make_sim(std::move(w), 1e-4, 0.0, 1e-7);
+  std::string reason;
   try {
     sim->step();
   } catch (const InstabilityError& e) {
-    return e.what();
+    reason = e.what();
   }
-  return "";
-}
-}  // namespace
-
-TEST_CASE("one step of more than half the radius of a particle or of one it may touch stops the run",
-          "[neighbour][stability]") {
-  // dt 1e-7 s. Such a step could carry the particle through a neighbour between two force
-  // evaluations; a fast particle with only large neighbours, or none, goes on.
-  SECTION("6 km/s, 0.6 mm in one step, more than half its own r = 1 mm: stops") {
-    World w;
-    w.particles.add(ball({0, 0, 0}, 1e-3, {6e3, 0, 0}));
-    w.particles.add(ball({0, 0, 1e-2}, 2e-3));
-    CHECK_THAT(first_step_stop(std::move(w)),
-               Catch::Matchers::StartsWith("unstable: a particle moved 0.0006 m in one step at step 1") &&
-                   Catch::Matchers::Contains("more than half the smallest radius of it and the particles it may touch (0.001 m)"));
-  }
-  // 3 km/s: 0.3 mm in one step, less than half its own radius, six times half of r = 0.1 mm.
-  SECTION("0.3 mm a step with a 0.1 mm grain 10 mm away, not a listed partner: goes on") {
-    World w;
-    w.particles.add(ball({0, 0, 0}, 1e-3, {3e3, 0, 0}));
-    w.particles.add(ball({0, 0, 1e-2}, 1e-4));
-    CHECK(first_step_stop(std::move(w)).empty());
-  }
-  SECTION("0.3 mm a step with a 0.1 mm grain within the skin (gap 0.05 mm): stops") {
-    World w;
-    w.particles.add(ball({0, 0, 0}, 1e-3, {3e3, 0, 0}));
-    w.particles.add(ball({0, 0, 1.15e-3}, 1e-4));
-    CHECK_THAT(first_step_stop(std::move(w)),
-               Catch::Matchers::StartsWith("unstable: a particle moved 0.0003 m in one step at step 1") &&
-                   Catch::Matchers::Contains("of it and the particles it may touch (0.0001 m)"));
-  }
+  CHECK_THAT(reason, Catch::Matchers::StartsWith("unstable: a particle moved 0.0006 m in one step at step 1") &&
+                         Catch::Matchers::Contains("more than half the smallest radius (0.001 m)"));
 }

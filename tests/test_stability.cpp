@@ -273,7 +273,7 @@ TEST_CASE("a blow-up is stopped by the energy balance before the per-step guard 
   // A too-large step (10 x the estimate, which a 1 cm skin lowers: it counts every spring that
   // may act before the next rebuild) with local damping. The integrator makes energy that
   // damping and friction spend at once; the books (held + dissipated - supplied), read at every
-  // macro row (here every 10 steps), show it before any particle moves half the smallest radius near it
+  // macro row (here every 10 steps), show it before any particle moves half the smallest radius
   // in one step (the per-step guard; that came at step 48 with the books read every 100 steps).
   Scene s = small_scene(60, 0.1, 0.7);
   s.timestep.safety_factor = 10.0;

@@ -584,47 +584,6 @@ void Simulation::contact_and_wall_forces(double dt) {
   if (domain_) domain_->keep_wall_forces(w);
 }
 
-void Simulation::judge_fast_steps(double max_step2) {
-  const World& w = world_;
-  if (std::isnan(max_step2))
-    throw InstabilityError("unstable: a particle's position or velocity is not finite at step " + std::to_string(w.step));
-  // The neighbour list needs no bound on the step: a particle that moves half the skin, in one
-  // step or many, triggers a rebuild before the next force evaluation (rebuild_due). What one
-  // step must not do is carry a particle through a neighbour between two evaluations: half the
-  // radius of the particle, and of every particle it may touch before the next rebuild (its
-  // listed partners), bounds it. A step that large means the integration has blown up (or is
-  // about to); slower blow-ups are caught by the runner's energy balance. (Half the smallest
-  // radius of all, the bound until session 19, stopped scene 2 on fragments of 0.15 mm squeezed
-  // out at 120 m/s with no particle of the smallest size near: docs/CRUSHING.md.)
-  const Particles& p = w.particles;
-  const ContactList& c = w.contacts;
-  double worst[3] = {0, 0, 0};  // step over its bound, the step [m], the bound [m]
-  for (std::size_t q = 0; q < p.owned(); ++q) {
-    double step2 = 0;
-    for (int a = 0; a < 3; ++a) step2 += (p.v[q][a] * w.dt) * (p.v[q][a] * w.dt);  // as integrate() takes it
-    if (step2 <= 0.25 * min_radius_ * min_radius_) continue;
-    double r = p.radius[q];
-    for (std::uint32_t e = c.first[q]; e < c.first[q + 1]; ++e) {
-      const std::uint32_t k = c.entry[e] >> 1;
-      r = std::min(r, p.radius[(c.entry[e] & 1u) ? c.i[k] : c.j[k]]);
-    }
-    const double step = std::sqrt(step2), ratio = step / (0.5 * r);
-    if (ratio > worst[0]) worst[0] = ratio, worst[1] = step, worst[2] = 0.5 * r;
-  }
-  if (domain_) {  // every process decides alike, and names the same particle's figures
-    const double mine = worst[0];
-    domain_->max_over_processes(worst, 1);
-    if (mine != worst[0]) worst[1] = worst[2] = 0;
-    domain_->max_over_processes(worst + 1, 2);
-  }
-  if (worst[0] <= 1) return;
-  std::ostringstream s;
-  s << "unstable: a particle moved " << worst[1] << " m in one step at step " << w.step
-    << ", more than half the smallest radius of it and the particles it may touch (" << 2 * worst[2]
-    << " m), so it may pass through a neighbour unseen; the time step " << w.dt << " s is too large for this scene";
-  throw InstabilityError(s.str());
-}
-
 void Simulation::step() {
   World& w = world_;
   PhaseClock clock(phase_times_);
@@ -653,10 +612,23 @@ void Simulation::step() {
   ++w.step;
   clock.lap(StepPhase::integrate);
 
-  // Half the smallest radius bounds every step cheaply; a faster particle is judged by its own
-  // neighbourhood (judge_fast_steps).
+  // The neighbour list needs no bound here: a particle that moves half the skin, in one step or
+  // many, triggers a rebuild before the next force evaluation (rebuild_due below). What one step
+  // must not do is carry a particle through a neighbour between two evaluations: half the
+  // smallest radius is the bound. A step that large means the integration has blown up (or
+  // is about to); slower blow-ups are caught by the runner's energy balance.
   const double limit = 0.5 * min_radius_;
-  if (!(r.max_step2 <= limit * limit)) judge_fast_steps(r.max_step2);
+  if (!(r.max_step2 <= limit * limit)) {
+    std::ostringstream s;
+    if (std::isnan(r.max_step2))
+      s << "unstable: a particle's position or velocity is not finite at step " << w.step;
+    else
+      s << "unstable: a particle moved " << std::sqrt(r.max_step2) << " m in one step at step "
+        << w.step << ", more than half the smallest radius (" << min_radius_
+        << " m), so it may pass through a neighbour unseen; the time step " << w.dt
+        << " s is too large for this scene";
+    throw InstabilityError(s.str());
+  }
   max_disp2_ = r.max_disp2;
 
   StepChanges changes;

@@ -185,10 +185,6 @@ class Simulation {
   // and per wall.
   void contact_and_wall_forces(double dt);
   void take_min_radius();
-  // Some particle moved more than half the smallest radius this step (max_step2, squared; NaN
-  // if some state is not finite): throws InstabilityError unless every such particle moved less
-  // than half the smallest radius of it and its listed partners.
-  void judge_fast_steps(double max_step2);
   // Split across processes, every process: the whole world's links and values per particle
   // (Domain::gather_links, gather_particle_data) to the root, whose effects take them (after
   // Domain::gather); on the root, what they held of their own, for give_back().
