@@ -212,16 +212,16 @@ class Simulation {
   PickedPairs picked_;
   double max_disp2_ = 0;  // [m^2] largest squared displacement since the last rebuild
   // With spatial_sort: the particles local updates appended since the last sort, at the end of
-  // the arrays, away from their neighbours. A rebuild sorts once they are a 32nd of all: a sort
-  // costs about a third of a build (late in scene 2, 5 of 18 ms), and a few fragments out of
-  // place cost the sweeps little.
+  // the arrays, away from their neighbours. A rebuild sorts once they are a 32nd of all: scene 2's
+  // builds took 18 ms with a sort and 13 without (session 19), and a few fragments out of place
+  // cost the sweeps little.
   std::size_t unsorted_ = 0;
   // apply()'s change by a local update of the lists, when every new particle lies inside one
   // that left; false, changing nothing, otherwise.
   bool update_locally(const StepChanges& ch, const std::vector<std::int64_t>& remap,
                       const std::vector<Vec3>& removed_x, const std::vector<double>& removed_r);
-  // [m] the smallest radius, taken at every rebuild (radii change only with the particle set,
-  // and every change rebuilds): the per-step guard's scale.
+  // [m] the smallest radius, taken at every rebuild and local update (radii change only with the
+  // particle set, and every change does one of them): the per-step guard's scale.
   double min_radius_ = 0;
   PhaseTimes* phase_times_ = nullptr;
 };
