@@ -127,6 +127,43 @@ TEST_CASE("a ball moving ten times half the skin per step still meets its neighb
   CHECK(sim->neighbour_builds() > 300);  // about one a step
 }
 
+TEST_CASE("a step past half the smallest radius of all goes on while the particle's neighbours are larger", "[neighbour][stability]") {
+  // 3 km/s and dt 1e-7 s: 0.3 mm a step, below half its own radius (1 mm) and half the skin
+  // (1 mm), above half the smallest radius (a 0.2 mm ball 20 mm off its path, never its
+  // neighbour): free flight, x = v t.
+  World w;
+  w.particles.add(ball({0, 0, 0}, 1e-3, {3e3, 0, 0}));
+  w.particles.add(ball({0, 2e-2, 0}, 2e-4));
+  auto sim = make_sim(std::move(w), 1e-3, 0.0, 1e-7);
+  for (int s = 0; s < 20; ++s) sim->step();
+  const Particles& p = sim->world().particles;
+  CHECK(p.x[0][0] == Approx(6e-3).epsilon(1e-12));
+  CHECK(p.x[1].norm() == Approx(2e-2).epsilon(1e-15));
+  CHECK(sim->neighbour_builds() >= 10);  // a rebuild every second step: 0.6 mm past half the skin
+}
+
+TEST_CASE("a fast particle stops the run before it reaches a neighbour smaller than twice its step", "[neighbour][stability]") {
+  // As above, the 0.2 mm ball on the path, 8.8 mm ahead: it joins the fast ball's partners at a
+  // rebuild within the skin of it, and the run stops there, before the two touch (step 30).
+  World w;
+  w.particles.add(ball({0, 0, 0}, 1e-3, {3e3, 0, 0}));
+  w.particles.add(ball({1e-2, 0, 0}, 2e-4));
+  auto sim = make_sim(std::move(w), 1e-3, 0.0, 1e-7);
+  std::string reason;
+  try {
+    for (int s = 0; s < 40; ++s) sim->step();
+  } catch (const InstabilityError& e) {
+    reason = e.what();
+  }
+  const World& v = sim->world();
+  INFO(reason);
+  CHECK(v.step >= 20);
+  CHECK(v.step < 30);
+  CHECK((v.particles.x[1] - v.particles.x[0]).norm() > 1.2e-3);  // still apart
+  CHECK_THAT(reason, Catch::Matchers::StartsWith("unstable: a particle moved 0.0003 m in one step at step " + std::to_string(v.step)) &&
+                         Catch::Matchers::Contains("more than half the smallest radius of it and the particles it may touch (0.0002 m)"));
+}
+
 TEST_CASE("one step of more than half the smallest radius stops the run", "[neighbour][stability]") {
   // 6 km/s and dt 1e-7 s: 0.6 mm in one step, more than half of r = 1 mm. Such a particle could
   // pass through a neighbour between two force evaluations.
@@ -141,5 +178,5 @@ TEST_CASE("one step of more than half the smallest radius stops the run", "[neig
     reason = e.what();
   }
   CHECK_THAT(reason, Catch::Matchers::StartsWith("unstable: a particle moved 0.0006 m in one step at step 1") &&
-                         Catch::Matchers::Contains("more than half the smallest radius (0.001 m)"));
+                         Catch::Matchers::Contains("more than half the smallest radius (0.001 m) and half the Verlet skin (5e-05 m)"));
 }

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "contact/linear_contact.h"
+#include "core/number_text.h"
 #include "core/parallel.h"
 #include "integrate/integrator.h"
 #include "neighbour/spatial_order.h"
@@ -615,20 +616,19 @@ void Simulation::step() {
   // The neighbour list needs no bound here: a particle that moves half the skin, in one step or
   // many, triggers a rebuild before the next force evaluation (rebuild_due below). What one step
   // must not do is carry a particle through a neighbour between two evaluations: half the
-  // smallest radius is the bound. A step that large means the integration has blown up (or
-  // is about to); slower blow-ups are caught by the runner's energy balance.
-  const double limit = 0.5 * min_radius_;
-  if (!(r.max_step2 <= limit * limit)) {
+  // smallest radius of it and of the particles it may touch is the bound. A step that large
+  // means the integration has blown up (or is about to); slower blow-ups are caught by the
+  // runner's energy balance. Past half the smallest radius of all, the particles are judged by
+  // their partners at the end of the step (judge_fast_steps).
+  if (std::isnan(r.max_step2)) {
     std::ostringstream s;
-    if (std::isnan(r.max_step2))
-      s << "unstable: a particle's position or velocity is not finite at step " << w.step;
-    else
-      s << "unstable: a particle moved " << std::sqrt(r.max_step2) << " m in one step at step "
-        << w.step << ", more than half the smallest radius (" << min_radius_
-        << " m), so it may pass through a neighbour unseen; the time step " << w.dt
-        << " s is too large for this scene";
+    s << "unstable: a particle's position or velocity is not finite at step " << w.step;
     throw InstabilityError(s.str());
   }
+  const double limit = 0.5 * min_radius_;
+  const bool fast_step = !(r.max_step2 <= limit * limit);
+  std::vector<FastStep> fast;
+  if (fast_step) fast = fast_steps(std::sqrt(r.max_step2));
   max_disp2_ = r.max_disp2;
 
   StepChanges changes;
@@ -646,7 +646,57 @@ void Simulation::step() {
   clock.lap(StepPhase::changes);
   if (builder_.rebuild_due(max_disp2_, w.walls))
     rebuild(32 * unsorted_ > w.particles.size() ? sort_particles({}) : std::vector<std::int64_t>{});
+  if (fast_step) judge_fast_steps(fast);
   clock.lap(StepPhase::rebuild);
+}
+
+std::vector<Simulation::FastStep> Simulation::fast_steps(double largest) const {
+  const World& w = world_;
+  const double limit = 0.5 * min_radius_;
+  // Each particle's partners at the end of the step include every particle it may have passed
+  // in it only while the two steps together stay below the skin (judge_fast_steps): beyond that,
+  // the smallest radius of all is the bound. So it is split across processes too: a particle
+  // may move to another process at the rebuild.
+  if (!(largest < 0.5 * settings_.skin) || domain_) {
+    std::ostringstream s;
+    s << "unstable: a particle moved " << largest << " m in one step at step " << w.step
+      << ", more than half the smallest radius (" << min_radius_ << " m)"
+      << (domain_ ? "" : " and half the Verlet skin (" + short_text(0.5 * settings_.skin) + " m)")
+      << ", so it may pass through a neighbour unseen; the time step " << w.dt << " s is too large for this scene";
+    throw InstabilityError(s.str());
+  }
+  std::vector<FastStep> fast;
+  const Particles& p = w.particles;
+  for (std::size_t q = 0; q < p.owned(); ++q)  // the step just taken: x moved by v dt
+    if (const double step = p.v[q].norm() * w.dt; step > limit) fast.push_back({p.id[q], step});
+  return fast;
+}
+
+void Simulation::judge_fast_steps(const std::vector<FastStep>& fast) {
+  // The list now holds every particle a fast one may have passed in its step: rebuilt if the step
+  // took some particle half the skin from its reference, else still valid, so that nothing came
+  // within reach that it does not list; either way, with both steps below half the skin, a
+  // particle passed in the step ends within the skin. A crushed particle is judged no more.
+  const World& w = world_;
+  const Particles& p = w.particles;
+  const ContactList& c = w.contacts;
+  const auto owned_end = p.id.begin() + static_cast<std::ptrdiff_t>(p.owned());
+  for (const FastStep& f : fast) {
+    const auto at = std::find(p.id.begin(), owned_end, f.id);
+    if (at == owned_end) continue;
+    const std::size_t q = static_cast<std::size_t>(at - p.id.begin());
+    double smallest = p.radius[q];
+    for (std::uint32_t e = c.first[q]; e < c.first[q + 1]; ++e) {
+      const std::uint32_t k = c.entry[e] >> 1;
+      smallest = std::min(smallest, p.radius[(c.entry[e] & 1u) ? c.i[k] : c.j[k]]);
+    }
+    if (f.step <= 0.5 * smallest) continue;
+    std::ostringstream s;
+    s << "unstable: a particle moved " << f.step << " m in one step at step " << w.step
+      << ", more than half the smallest radius of it and the particles it may touch (" << smallest
+      << " m), so it may pass through a neighbour unseen; the time step " << w.dt << " s is too large for this scene";
+    throw InstabilityError(s.str());
+  }
 }
 
 }  // namespace dem

@@ -127,7 +127,9 @@ class Simulation {
   // Builds the neighbour lists and the time step; call once before stepping.
   void initialise();
   // One step. Throws InstabilityError when a particle's position or velocity is not finite or
-  // it moved so far in one step that contacts could be missed.
+  // it moved so far in one step that it could pass through a neighbour (half the smallest radius
+  // of it and its partners; of all particles when the step is half the skin too, or split
+  // across processes).
   void step();
 
   // Applies what the checks changed (StepChanges, core/effect.h): every effect drops its links
@@ -220,6 +222,15 @@ class Simulation {
   // that left; false, changing nothing, otherwise.
   bool update_locally(const StepChanges& ch, const std::vector<std::int64_t>& remap,
                       const std::vector<Vec3>& removed_x, const std::vector<double>& removed_r);
+  // A step past half the smallest radius of all: the particles that took one (their ids: the
+  // step's changes may renumber them), judged at the end of the step by the radii of their
+  // partners then. Throws when the step is past half the skin as well.
+  struct FastStep {
+    std::int64_t id;
+    double step;  // [m]
+  };
+  std::vector<FastStep> fast_steps(double largest) const;
+  void judge_fast_steps(const std::vector<FastStep>& fast);
   // [m] the smallest radius, taken at every rebuild and local update (radii change only with the
   // particle set, and every change does one of them): the per-step guard's scale.
   double min_radius_ = 0;
