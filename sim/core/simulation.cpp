@@ -40,14 +40,14 @@ inline void store_contact(const ContactKinematics& kin, double fn, const ShearHi
   F[3 * k + 2] = h.fz - fn * kin.nz;
 }
 
-// The contact law over pairs k = at(m), m in [begin, end): each writes only its own entry, so
-// the pairs split freely between threads, and the loop is written on plain scalars without
-// branches so that the compiler runs several pairs at once in SIMD lanes (omp simd). Per pair
-// it stores the force on i and n x Fs with the half overlap, not the two moments: the moment on
-// each side is (R - overlap/2) n x Fs, which the gather forms from the particle's own radius. A
-// pair that is apart gets zero force and history.
-template <class Law, class At>
-void sweep_pairs(const Particles& p, ContactList& c, double dt, std::ptrdiff_t begin, std::ptrdiff_t end, At at) {
+// The contact law over pairs [begin, end): each writes only its own entry, so the pairs split
+// freely between threads, and the loop is written on plain scalars without branches so that
+// the compiler runs several pairs at once in SIMD lanes (omp simd). Per pair it stores the force
+// on i and n x Fs with the half overlap, not the two moments: the moment on each side is
+// (R - overlap/2) n x Fs, which the gather forms from the particle's own radius. A pair that is
+// apart gets zero force and history.
+template <class Law>
+void sweep_pairs(const Particles& p, ContactList& c, double dt, std::ptrdiff_t begin, std::ptrdiff_t end) {
   const double* __restrict X = flat(p.x);
   const double* __restrict V = flat(p.v);
   const double* __restrict W = flat(p.w);
@@ -64,8 +64,7 @@ void sweep_pairs(const Particles& p, ContactList& c, double dt, std::ptrdiff_t b
   double* __restrict M = flat(c.nxfs);
   double* __restrict H = c.half_overlap.data();
 #pragma omp simd
-  for (std::ptrdiff_t m = begin; m < end; ++m) {
-    const std::ptrdiff_t k = at(m);
+  for (std::ptrdiff_t k = begin; k < end; ++k) {
     const ContactKinematics kin = sphere_pair<CentreDistance::by_inverse>(X, V, W, R, I[k], J[k]);
     ShearHistory h{FS[3 * k], FS[3 * k + 1], FS[3 * k + 2], SLIP[k]};
     const double fn = Law::force(kin, {KN[k], KS[k], MU[k]}, dt, h);
@@ -74,6 +73,32 @@ void sweep_pairs(const Particles& p, ContactList& c, double dt, std::ptrdiff_t b
     M[3 * k + 1] = kin.nz * h.fx - kin.nx * h.fz;
     M[3 * k + 2] = kin.nx * h.fy - kin.ny * h.fx;
     H[k] = kin.touching ? 0.5 * kin.overlap : 0.0;
+  }
+}
+
+// The law over the picked pairs k = picks[m], m in [0, count): run through the list's places,
+// it is scalar (GCC does not vectorize the stores through the picks) and waits on the chain of
+// roots and divisions of each pair in turn, 50 ns a pick late in scene 2. So the picks go in
+// chunks through `chunk` (PickedPairs::chunks: a few hundred consecutive entries, in cache), the
+// law runs over each chunk in SIMD lanes, and the results go back to their places.
+template <class Law>
+void sweep_picks(const Particles& p, ContactList& c, double dt, const std::uint32_t* __restrict picks,
+                 std::ptrdiff_t count, ContactList& chunk) {
+  const std::ptrdiff_t room = static_cast<std::ptrdiff_t>(chunk.size());
+  for (std::ptrdiff_t from = 0; from < count; from += room) {
+    const std::ptrdiff_t n = std::min(room, count - from);
+    for (std::ptrdiff_t m = 0; m < n; ++m) {
+      const std::uint32_t k = picks[from + m];
+      chunk.i[m] = c.i[k], chunk.j[m] = c.j[k];
+      chunk.kn[m] = c.kn[k], chunk.ks[m] = c.ks[k], chunk.mu[m] = c.mu[k];
+      chunk.fs[m] = c.fs[k], chunk.slip_work[m] = c.slip_work[k];
+    }
+    sweep_pairs<Law>(p, chunk, dt, 0, n);
+    for (std::ptrdiff_t m = 0; m < n; ++m) {
+      const std::uint32_t k = picks[from + m];
+      c.fs[k] = chunk.fs[m], c.slip_work[k] = chunk.slip_work[m], c.fn[k] = chunk.fn[m];
+      c.f[k] = chunk.f[m], c.nxfs[k] = chunk.nxfs[m], c.half_overlap[k] = chunk.half_overlap[m];
+    }
   }
 }
 
@@ -91,7 +116,7 @@ void sweep_contact_pairs(const Particles& p, ContactList& c, double dt, PickedPa
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(c.size());
   const int t = omp_get_thread_num(), team = omp_get_num_threads();
   if (!picked) {
-    sweep_pairs<Law>(p, c, dt, pair_share(n, t, team), pair_share(n, t + 1, team), [](std::ptrdiff_t m) { return m; });
+    sweep_pairs<Law>(p, c, dt, pair_share(n, t, team), pair_share(n, t + 1, team));
     return;
   }
   // The planned shares, or equal ones if another team runs (a short list runs on one thread).
@@ -113,7 +138,7 @@ void sweep_contact_pairs(const Particles& p, ContactList& c, double dt, PickedPa
   picked->from[t] = begin;
   picked->count[t] = found;
   if (t == 0) picked->team = team;
-  sweep_pairs<Law>(p, c, dt, 0, found, [mine](std::ptrdiff_t m) -> std::ptrdiff_t { return mine[m]; });
+  sweep_picks<Law>(p, c, dt, mine, found, picked->chunks[t]);
 }
 
 // Between steps: the next sparse sweep's shares of the list, from this one's picks, so that
@@ -561,6 +586,11 @@ void Simulation::contact_and_wall_forces(double dt) {
     picked_.visit.resize(w.contacts.size());
     picked_.from.resize(most);
     picked_.count.resize(most);
+    if (picked_.chunks.size() < most) {
+      picked_.chunks.resize(most);
+      auto room = [](auto& v) { v.resize(kPickChunk); };
+      for (ContactList& chunk : picked_.chunks) visit_pair_arrays(room, chunk);
+    }
     if (picked_.split.empty() || picked_.split.back() != n) picked_.split.clear();  // another list: equal shares
   }
   PickedPairs* picked = sparse_sweep_ ? &picked_ : nullptr;

@@ -86,7 +86,10 @@ struct PickedPairs {
   std::vector<std::ptrdiff_t> from, count;  // per thread of the last sweep: its share's first pair, its picks
   int team = 0;                            // the threads of the last sweep
   std::vector<std::ptrdiff_t> split;       // the next sweep's shares: thread s's [split[s], split[s + 1])
+  std::vector<ContactList> chunks;         // per thread, kPickChunk entries: the law's consecutive copy of picks
 };
+// The picks a chunk holds: its entries (about 150 bytes each) stay in cache between the copies.
+inline constexpr std::size_t kPickChunk = 512;
 
 class Simulation {
  public:
