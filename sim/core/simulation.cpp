@@ -687,11 +687,12 @@ std::vector<Simulation::FastStep> Simulation::fast_steps(double largest) const {
   // in it only while the two steps together stay below the skin (judge_fast_steps): beyond that,
   // the smallest radius of all is the bound. So it is split across processes too: a particle
   // may move to another process at the rebuild.
-  if (!(largest < 0.5 * settings_.skin) || domain_) {
+  const bool past_skin = !(largest < 0.5 * settings_.skin);
+  if (past_skin || domain_) {
     std::ostringstream s;
     s << "unstable: a particle moved " << largest << " m in one step at step " << w.step
       << ", more than half the smallest radius (" << min_radius_ << " m)"
-      << (domain_ ? "" : " and half the Verlet skin (" + short_text(0.5 * settings_.skin) + " m)")
+      << (past_skin ? " and half the Verlet skin (" + short_text(0.5 * settings_.skin) + " m)" : "")
       << ", so it may pass through a neighbour unseen; the time step " << w.dt << " s is too large for this scene";
     throw InstabilityError(s.str());
   }
