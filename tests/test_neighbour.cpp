@@ -128,8 +128,8 @@ TEST_CASE("a ball moving ten times half the skin per step still meets its neighb
 }
 
 TEST_CASE("a step past half the smallest radius of all goes on while the particle's neighbours are larger", "[neighbour][stability]") {
-  // 3 km/s and dt 1e-7 s: 0.3 mm a step, below half its own radius (1 mm) and half the skin
-  // (1 mm), above half the smallest radius (a 0.2 mm ball 20 mm off its path, never its
+  // 3 km/s and dt 1e-7 s: 0.3 mm a step, below half its own radius (0.5 mm) and half the skin
+  // (0.5 mm), above half the smallest radius (0.1 mm: a 0.2 mm ball 20 mm off its path, never its
   // neighbour): free flight, x = v t.
   World w;
   w.particles.add(ball({0, 0, 0}, 1e-3, {3e3, 0, 0}));
@@ -139,7 +139,7 @@ TEST_CASE("a step past half the smallest radius of all goes on while the particl
   const Particles& p = sim->world().particles;
   CHECK(p.x[0][0] == Approx(6e-3).epsilon(1e-12));
   CHECK(p.x[1].norm() == Approx(2e-2).epsilon(1e-15));
-  CHECK(sim->neighbour_builds() >= 10);  // a rebuild every second step: 0.6 mm past half the skin
+  CHECK(sim->neighbour_builds() >= 10);  // a rebuild every second step: 0.6 mm, past half the skin
 }
 
 TEST_CASE("a fast particle stops the run before it reaches a neighbour smaller than twice its step", "[neighbour][stability]") {

@@ -78,9 +78,9 @@ void sweep_pairs(const Particles& p, ContactList& c, double dt, std::ptrdiff_t b
 
 // The law over the picked pairs k = picks[m], m in [0, count): run through the list's places,
 // it is scalar (GCC does not vectorize the stores through the picks) and waits on the chain of
-// roots and divisions of each pair in turn, 50 ns a pick late in scene 2. So the picks go in
-// chunks through `chunk` (PickedPairs::chunks: a few hundred consecutive entries, in cache), the
-// law runs over each chunk in SIMD lanes, and the results go back to their places.
+// roots and divisions of each pair in turn (perf: about 50 ns a pick late in scene 2). So the
+// picks go in chunks through `chunk` (PickedPairs::chunks: a few hundred consecutive entries, in
+// cache), the law runs over each chunk in SIMD lanes, and the results go back to their places.
 template <class Law>
 void sweep_picks(const Particles& p, ContactList& c, double dt, const std::uint32_t* __restrict picks,
                  std::ptrdiff_t count, ContactList& chunk) {

@@ -227,7 +227,8 @@ class Simulation {
                       const std::vector<Vec3>& removed_x, const std::vector<double>& removed_r);
   // A step past half the smallest radius of all: the particles that took one (their ids: the
   // step's changes may renumber them), judged at the end of the step by the radii of their
-  // partners then. Throws when the step is past half the skin as well.
+  // partners then. fast_steps throws at once when the step is past half the skin as well, or
+  // the run is split across processes.
   struct FastStep {
     std::int64_t id;
     double step;  // [m]
