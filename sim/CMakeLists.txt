@@ -77,6 +77,18 @@ else()
   set(dem_march "${DEM_MARCH}")
 endif()
 target_compile_options(dem_sim PUBLIC -march=${dem_march})
+# The SIMD sweeps load each pair's particles from scattered places. GCC 12's generic tuning packs
+# such operands from scalar loads; the processor's gather instructions ran the peers' scene 13 %
+# faster here (bench/README.md, session 21) and late scene 2 as fast, to the same bits. Off on
+# Intel processors whose Downfall (GDS) microcode mitigation slows gathers, and for other compilers.
+option(DEM_GATHER "SIMD gather instructions in the sweeps (GCC: -mtune-ctrl=use_gather)" ON)
+if(DEM_GATHER AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-mtune-ctrl=use_gather dem_has_use_gather)
+  if(dem_has_use_gather)
+    target_compile_options(dem_sim PUBLIC -mtune-ctrl=use_gather)
+  endif()
+endif()
 # sqrt without errno and no trap semantics: lets the pair sweep run in SIMD lanes (omp simd).
 # Neither changes a computed value (IEEE results are the same; only errno and FP flags differ).
 # No fused multiply-adds: GCC fuses differently in a loop's SIMD body and its scalar remainder,
