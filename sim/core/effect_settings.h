@@ -19,6 +19,12 @@ struct SampleFacts {
   double radius_max = 0;  // [m] its largest grain radius
 };
 
+// What an effect is built for: a new run, on whose world it sets itself up (the bonds
+// installed), or a resumed one, whose checkpoint then replaces that state (Effect::load_state):
+// setting up is skipped there (on a late checkpoint of scene 2, the bonds' search over 98,000
+// particles listed 8 million candidate pairs, 1.2 GB, to be thrown away).
+enum class EffectStart { fresh, resumed };
+
 class EffectSettings {
  public:
   virtual ~EffectSettings() = default;
@@ -27,9 +33,9 @@ class EffectSettings {
   // Throws SceneError (prefixed with `scene_path`, naming the key) for settings that only
   // conflict once the sample is known.
   virtual void check_sample(const SampleFacts&, const std::string& /*scene_path*/) const {}
-  // The runtime effect on this world (installing what it installs, e.g. the bonds); `seed` is
-  // the scene's, for effects that draw random numbers.
-  virtual std::unique_ptr<Effect> build(const World& world, std::uint64_t seed) const = 0;
+  // The runtime effect on this world (installing what it installs, e.g. the bonds, when
+  // `start` is fresh); `seed` is the scene's, for effects that draw random numbers.
+  virtual std::unique_ptr<Effect> build(const World& world, std::uint64_t seed, EffectStart start) const = 0;
 };
 
 // A scene names an effect this dem-sim was built without (DEM_WITH_...=OFF): the scene is

@@ -86,13 +86,14 @@ SolverSettings solver_settings(const Scene& scene, double sample_skin) {
 
 // The scene's effects, in the registry's order (effects/registry.h): a checkpoint stores their
 // states in this order. Built before initialise(), so that the first time step counts their
-// springs (the bonds'); on a resume the checkpoint's state then replaces what building made.
-// `fresh`: a new run, whose run table records what building the effects found.
+// springs (the bonds'); on a resume they are built empty of what they would install, and the
+// checkpoint's state fills them. `fresh`: a new run, whose run table records what building the
+// effects found.
 void add_scene_effects(PreparedRun& run, const Scene& scene, bool fresh) {
   for (const auto& settings : scene.effects) {
     std::unique_ptr<Effect> fx;
     try {
-      fx = settings->build(run.sim->world(), scene.seed);
+      fx = settings->build(run.sim->world(), scene.seed, fresh ? EffectStart::fresh : EffectStart::resumed);
     } catch (const EffectNotBuilt& e) {
       throw EffectNotBuilt(scene.path + ": " + e.what());
     } catch (const SceneError& e) {  // e.g. more target_bonds than the sample has pairs

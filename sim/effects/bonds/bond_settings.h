@@ -28,9 +28,10 @@ struct BondSettings final : EffectSettings {
 
   std::string log_name() const override { return "bonds"; }
   void check_sample(const SampleFacts& sample, const std::string& scene_path) const override;
-  // The bonds installed on the world's sample between its "bottom" and "top" walls (bonds/
-  // make_bonds.cpp; in a build without bonds, bonds_off.cpp refuses with EffectNotBuilt).
-  std::unique_ptr<Effect> build(const World& world, std::uint64_t seed) const override;
+  // The bonds installed on the world's sample between its "bottom" and "top" walls, on a fresh
+  // start (bonds/make_bonds.cpp; in a build without bonds, bonds_off.cpp refuses with
+  // EffectNotBuilt).
+  std::unique_ptr<Effect> build(const World& world, std::uint64_t seed, EffectStart start) const override;
 };
 
 // Parses and validates the [bonds] section (effects/registry.cpp).

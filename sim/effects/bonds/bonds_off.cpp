@@ -4,7 +4,7 @@
 
 namespace dem {
 
-std::unique_ptr<Effect> BondSettings::build(const World&, std::uint64_t) const {
+std::unique_ptr<Effect> BondSettings::build(const World&, std::uint64_t, EffectStart) const {
   throw EffectNotBuilt("[bonds]: this dem-sim was built without bonds (DEM_WITH_BONDS=OFF); rebuild with "
                        "-DDEM_WITH_BONDS=ON");
 }

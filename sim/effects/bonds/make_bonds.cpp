@@ -5,9 +5,10 @@
 
 namespace dem {
 
-std::unique_ptr<Effect> BondSettings::build(const World& w, std::uint64_t) const {
+std::unique_ptr<Effect> BondSettings::build(const World& w, std::uint64_t, EffectStart start) const {
   auto bonds = std::make_unique<ParallelBonds>(*this);
-  bonds->install(w.particles, w.walls[BoxWalls::bottom].position, w.walls[BoxWalls::top].position);
+  if (start == EffectStart::fresh)
+    bonds->install(w.particles, w.walls[BoxWalls::bottom].position, w.walls[BoxWalls::top].position);
   return bonds;
 }
 

@@ -4,7 +4,7 @@
 
 namespace dem {
 
-std::unique_ptr<Effect> CrushingSettings::build(const World&, std::uint64_t) const {
+std::unique_ptr<Effect> CrushingSettings::build(const World&, std::uint64_t, EffectStart) const {
   throw EffectNotBuilt("[crushing]: this dem-sim was built without crushing (DEM_WITH_CRUSHING=OFF); rebuild "
                        "with -DDEM_WITH_CRUSHING=ON");
 }

@@ -39,7 +39,7 @@ struct CrushingSettings final : EffectSettings {
   void check_sample(const SampleFacts& sample, const std::string& scene_path) const override;
   // The effect, its grains' strengths drawn from `seed` (effects/crushing/make_crushing.cpp; in a
   // build without crushing, crushing_off.cpp refuses with EffectNotBuilt).
-  std::unique_ptr<Effect> build(const World& world, std::uint64_t seed) const override;
+  std::unique_ptr<Effect> build(const World& world, std::uint64_t seed, EffectStart start) const override;
 };
 
 // Parses and validates the [crushing] section (effects/registry.cpp).

@@ -3,7 +3,7 @@
 
 namespace dem {
 
-std::unique_ptr<Effect> CrushingSettings::build(const World& world, std::uint64_t seed) const {
+std::unique_ptr<Effect> CrushingSettings::build(const World& world, std::uint64_t seed, EffectStart) const {
   return std::make_unique<Crushing>(*this, seed, world);
 }
 

@@ -33,7 +33,7 @@ class Gravity final : public Effect {
 struct GravitySettings final : EffectSettings {
   Vec3 acceleration = Vec3::Zero();  // [m/s^2]
   std::string log_name() const override { return "gravity"; }
-  std::unique_ptr<Effect> build(const World&, std::uint64_t) const override {
+  std::unique_ptr<Effect> build(const World&, std::uint64_t, EffectStart) const override {
     return std::make_unique<Gravity>(acceleration);
   }
 };

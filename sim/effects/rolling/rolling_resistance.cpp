@@ -17,7 +17,7 @@ std::shared_ptr<const EffectSettings> parse_rolling_resistance(TomlReader& t) {
   return s;
 }
 
-std::unique_ptr<Effect> RollingSettings::build(const World&, std::uint64_t) const {
+std::unique_ptr<Effect> RollingSettings::build(const World&, std::uint64_t, EffectStart) const {
   return std::make_unique<RollingResistance>(coefficient);
 }
 

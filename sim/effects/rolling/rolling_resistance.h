@@ -15,7 +15,7 @@ class TomlReader;
 struct RollingSettings final : EffectSettings {
   double coefficient = 0;  // mu_r: the moment is at most mu_r R* Fn
   std::string log_name() const override { return "rolling_resistance"; }
-  std::unique_ptr<Effect> build(const World& world, std::uint64_t seed) const override;
+  std::unique_ptr<Effect> build(const World& world, std::uint64_t seed, EffectStart start) const override;
 };
 
 // Parses the [rolling_resistance] section (effects/registry.cpp).

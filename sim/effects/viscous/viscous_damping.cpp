@@ -18,7 +18,7 @@ std::shared_ptr<const EffectSettings> parse_viscous_damping(TomlReader& t) {
   return s;
 }
 
-std::unique_ptr<Effect> ViscousDampingSettings::build(const World&, std::uint64_t) const {
+std::unique_ptr<Effect> ViscousDampingSettings::build(const World&, std::uint64_t, EffectStart) const {
   return std::make_unique<ViscousDamping>(restitution);
 }
 

@@ -15,7 +15,7 @@ class TomlReader;
 struct ViscousDampingSettings final : EffectSettings {
   double restitution = 1;  // e in (0, 1]
   std::string log_name() const override { return "viscous_damping"; }
-  std::unique_ptr<Effect> build(const World& world, std::uint64_t seed) const override;
+  std::unique_ptr<Effect> build(const World& world, std::uint64_t seed, EffectStart start) const override;
 };
 
 // Parses the [viscous_damping] section (effects/registry.cpp).
