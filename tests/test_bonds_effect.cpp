@@ -138,6 +138,14 @@ TEST_CASE("bonds are installed at every contact of a lattice and at none in the 
       CHECK((b.bonds().a[k - 1] < b.bonds().a[k] ||
              (b.bonds().a[k - 1] == b.bonds().a[k] && b.bonds().b[k - 1] < b.bonds().b[k])));
   }
+  SECTION("built for a resumed run, the effect installs none: the checkpoint's bonds take their place") {
+    World w;
+    w.particles = lattice(4, 4, 6, 2e-3);
+    w.walls = BoxWalls::make(8e-3, 8e-3, 12e-3, 4e6, 4e6, 0.0, 0.0);
+    const auto fresh = s.build(w, 1, EffectStart::fresh), resumed = s.build(w, 1, EffectStart::resumed);
+    CHECK(dynamic_cast<const ParallelBonds&>(*fresh).bonds().size() == 224);
+    CHECK(dynamic_cast<const ParallelBonds&>(*resumed).bonds().size() == 0);
+  }
   SECTION("end zones: grains within 2.5 mm of the platens at z = 0 and 12 mm get none") {
     const Particles p = lattice(4, 4, 6, 2e-3);  // layers at z = 1, 3, ..., 11 mm
     s.unbonded_end_zone = 2.5e-3;
