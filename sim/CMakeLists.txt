@@ -79,8 +79,9 @@ endif()
 target_compile_options(dem_sim PUBLIC -march=${dem_march})
 # The SIMD sweeps load each pair's particles from scattered places. GCC 12's generic tuning packs
 # such operands from scalar loads; the processor's gather instructions ran the peers' scene 13 %
-# faster here (bench/README.md, session 21) and late scene 2 as fast, to the same bits. Off on
-# Intel processors whose Downfall (GDS) microcode mitigation slows gathers, and for other compilers.
+# faster here (bench/README.md, session 21) and late scene 2 as fast, to the same bits. Turn it
+# off (-DDEM_GATHER=OFF) on Intel processors whose Downfall (GDS) microcode mitigation slows
+# gathers; other compilers keep their own choice.
 option(DEM_GATHER "SIMD gather instructions in the sweeps (GCC: -mtune-ctrl=use_gather)" ON)
 if(DEM_GATHER AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   include(CheckCXXCompilerFlag)

@@ -22,7 +22,7 @@ struct SampleFacts {
 // What an effect is built for: a new run, on whose world it sets itself up (the bonds
 // installed), or a resumed one, whose checkpoint then replaces that state (Effect::load_state):
 // setting up is skipped there (on a late checkpoint of scene 2, the bonds' search over 98,000
-// particles listed 8 million candidate pairs, 1.2 GB, to be thrown away).
+// particles listed 8 million candidate pairs, about 1 GB, to be thrown away).
 enum class EffectStart { fresh, resumed };
 
 class EffectSettings {
