@@ -87,19 +87,18 @@ SolverSettings solver_settings(const Scene& scene, double sample_skin) {
 // The scene's effects, in the registry's order (effects/registry.h): a checkpoint stores their
 // states in this order. Built before initialise(), so that the first time step counts their
 // springs (the bonds'); on a resume they are built empty of what they would install, and the
-// checkpoint's state fills them. `fresh`: a new run, whose run table records what building the
-// effects found.
-void add_scene_effects(PreparedRun& run, const Scene& scene, bool fresh) {
+// checkpoint's state fills them. A fresh run's table records what building the effects found.
+void add_scene_effects(PreparedRun& run, const Scene& scene, EffectStart start) {
   for (const auto& settings : scene.effects) {
     std::unique_ptr<Effect> fx;
     try {
-      fx = settings->build(run.sim->world(), scene.seed, fresh ? EffectStart::fresh : EffectStart::resumed);
+      fx = settings->build(run.sim->world(), scene.seed, start);
     } catch (const EffectNotBuilt& e) {
       throw EffectNotBuilt(scene.path + ": " + e.what());
     } catch (const SceneError& e) {  // e.g. more target_bonds than the sample has pairs
       throw SceneError(scene.path + ": " + e.what());
     }
-    if (fresh) fx->start_facts(run.facts);
+    if (start == EffectStart::fresh) fx->start_facts(run.facts);
     run.sim->add_effect(std::move(fx));
   }
 }
@@ -135,7 +134,7 @@ PreparedRun prepare_run(const Scene& scene, std::unique_ptr<Domain> domain) {
   }
   check_against_sample(scene, pk);
   run.sim = std::make_unique<Simulation>(std::move(w), solver_settings(scene, 0.05 * r_min));
-  add_scene_effects(run, scene, true);
+  add_scene_effects(run, scene, EffectStart::fresh);
   if (domain) {
     // Stages 2-4 of docs/MPI-PLAN.md: contacts, damping, walls, the platen, bonds and crushing;
     // the other effects follow.

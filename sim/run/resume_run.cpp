@@ -125,7 +125,7 @@ RunOutcome resume_run(const std::string& path, const RunOptions& opt_in, ResumeR
       throw CheckpointError("checkpoint at step " + std::to_string(from) + " was saved with other solver settings than "
                             "run.scene gives: " + other);
     run.sim = std::make_unique<Simulation>(std::move(world), settings);
-    add_scene_effects(run, scene, false);
+    add_scene_effects(run, scene, EffectStart::resumed);
     run.sim->load_state(*state);
   } catch (const CheckpointError& e) {
     throw events::LogError(path + ": " + e.what());

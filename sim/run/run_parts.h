@@ -4,6 +4,7 @@
 #pragma once
 #include <string>
 
+#include "core/effect_settings.h"
 #include "run/runner.h"
 
 namespace dem {
@@ -21,7 +22,7 @@ double mean_diameter(const Particles& p);  // [m] over all particles
 // the sample (prepare_run: 5 % of the smallest radius; resume: the checkpoint's own).
 SolverSettings solver_settings(const Scene& scene, double sample_skin);
 // The scene's effects, built and added to run.sim in the registry's order (prepare_run.cpp).
-void add_scene_effects(PreparedRun& run, const Scene& scene, bool fresh);
+void add_scene_effects(PreparedRun& run, const Scene& scene, EffectStart start);
 // Why a run across MPI ranks cannot take this simulation's effects yet (all but the bonds and
 // crushing), naming them; "" when it can take them all.
 std::string effects_not_split(const Simulation& sim);
