@@ -215,7 +215,9 @@ void gather_pairs(Particles& p, ContactList& c, const WallContactList& wc) {
     const double r = p.radius[q];
     for (std::uint32_t e = first[q]; e < first[q + 1]; ++e) {
       const std::uint32_t k = entry[e] >> 1;
-      const double sign = (entry[e] & 1u) ? -1.0 : 1.0;  // j receives -f
+      // j receives -f. Arithmetic, not a select: GCC made the select a branch, which the
+      // sides' mixed order mispredicts.
+      const double sign = 1.0 - 2.0 * static_cast<double>(entry[e] & 1u);
       f += sign * cf[k];
       t += (r - ch[k]) * cm[k];
       if constexpr (Largest) most = std::max(most, fn[k]);
