@@ -188,6 +188,7 @@ void ParallelBonds::apply_intact(Particles& p) {
   const Vec3* __restrict bf = list_.f.data();
   const Vec3* __restrict tb = list_.tb.data();
   const std::uint32_t* __restrict other = list_.b.data();
+  const Vec3* __restrict X = p.x.data();
   const BondFailure* __restrict failed = list_.failure.data();
   const std::uint32_t* __restrict entry = by_grain_entry_.data();
   // A grain without bonds would add zeros: skipped, its forces are the same (a contact sum is
@@ -203,13 +204,12 @@ void ParallelBonds::apply_intact(Particles& p) {
       for (std::uint32_t e = first[m]; e < first[m + 1]; ++e) {
         const std::uint32_t k = entry[e] >> 1;
         if (failed[k] != BondFailure::none) continue;
-        if (entry[e] & 1u) {  // q is b: +f and tb
-          f += bf[k];
-          t += tb[k];
-        } else {  // q is a: -f, and the moments about the two centres differ by (x_b - x_a) x f
-          f -= bf[k];
-          t -= tb[k] + (p.x[other[k]] - p.x[q]).cross(bf[k]);
-        }
+        // q is b: +f and tb. q is a: -f, and the moments about the two centres differ by
+        // (x_b - x_a) x f, a lever that is exactly zero from b's side. Arithmetic, not a branch
+        // on the side: the sides come mixed, and the branch mispredicted.
+        const double sign = 2.0 * static_cast<double>(entry[e] & 1u) - 1.0;
+        f += sign * bf[k];
+        t += sign * (tb[k] + (X[other[k]] - X[q]).cross(bf[k]));
       }
       p.f[q] += f;
       p.torque[q] += t;
