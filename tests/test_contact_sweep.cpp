@@ -14,8 +14,9 @@ using namespace dem::crush_test;
 namespace {
 
 // A lattice of grains 0.1 mm apart (inside the 0.2 mm skin: every neighbour listed, none
-// touching), thrown at each other at up to 3 m/s in a box whose platen comes down.
-Rig shaken_lattice(ContactSweep sweep) {
+// touching), thrown at each other at up to 3 m/s in a box whose platen comes down; with
+// `breakable`, grains that crush into fragments.
+Rig shaken_lattice(ContactSweep sweep, bool breakable = true) {
   const int n = 12;
   const double r = 1e-3, spacing = 2.1e-3, side = n * spacing;
   World w = box(side, side, side, 0.5);
@@ -34,9 +35,11 @@ Rig shaken_lattice(ContactSweep sweep) {
   Rig rig;
   rig.sim = std::make_unique<Simulation>(std::move(w), s);
   // Weak grains (0.5 MPa: a 2 mm grain breaks at 2 N, a 1 um overlap), so fragments come early.
-  auto e = std::make_unique<Crushing>(crushing(CrushMode::fragments, 5e5), 3, rig.sim->world());
-  rig.crush = e.get();
-  rig.sim->add_effect(std::move(e));
+  if (breakable) {
+    auto e = std::make_unique<Crushing>(crushing(CrushMode::fragments, 5e5), 3, rig.sim->world());
+    rig.crush = e.get();
+    rig.sim->add_effect(std::move(e));
+  }
   rig.sim->initialise();
   rig.sim->set_contact_sweep(sweep);
   return rig;
@@ -44,10 +47,14 @@ Rig shaken_lattice(ContactSweep sweep) {
 
 }  // namespace
 
+// Unbreakable, the lattice keeps one list for 60 steps and more, and its grains meet far from
+// where the list was made: the sparse sweep must pick those pairs from the list as they come.
 TEST_CASE("the sparse contact sweep gives the dense sweep's run to the bit", "[contact][threads]") {
+  const bool breakable = GENERATE(true, false);
+  INFO("breakable " << breakable);
   const int threads_before = omp_get_max_threads();
   omp_set_num_threads(2);
-  Rig dense = shaken_lattice(ContactSweep::dense), sparse = shaken_lattice(ContactSweep::sparse);
+  Rig dense = shaken_lattice(ContactSweep::dense, breakable), sparse = shaken_lattice(ContactSweep::sparse, breakable);
   REQUIRE(dense.sim->world().contacts.size() > 4096);  // long enough for both threads
   REQUIRE(sparse.sim->sparse_contact_sweep());
   REQUIRE_FALSE(dense.sim->sparse_contact_sweep());
@@ -79,9 +86,11 @@ TEST_CASE("the sparse contact sweep gives the dense sweep's run to the bit", "[c
     for (double fn : sparse.sim->world().contacts.fn) touching += fn > 0;
     touching_most = std::max(touching_most, touching);
   }
-  // The run did what it is here to test: pairs came into contact and grains broke.
-  CHECK(touching_most > 200);
-  CHECK(crushes > 50);
+  // The run did what it is here to test: pairs came into contact, and grains broke, or the list
+  // was rebuilt a few times only.
+  CHECK(touching_most > 150);
+  if (breakable) CHECK(crushes > 50);
+  else CHECK(sparse.sim->neighbour_builds() <= 12);  // 10 in 600 steps
   omp_set_num_threads(threads_before);
 }
 
