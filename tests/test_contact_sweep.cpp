@@ -88,7 +88,7 @@ TEST_CASE("the sparse contact sweep gives the dense sweep's run to the bit", "[c
   }
   // The run did what it is here to test: pairs came into contact, and grains broke, or the list
   // was rebuilt a few times only.
-  CHECK(touching_most > 150);
+  CHECK(touching_most > (breakable ? 200 : 150));  // unbreakable: 194 at most
   if (breakable) CHECK(crushes > 50);
   else CHECK(sparse.sim->neighbour_builds() <= 12);  // 10 in 600 steps
   omp_set_num_threads(threads_before);
